@@ -1,0 +1,128 @@
+"""Forward kinematics of the slewing, n-arm planar boom (Jin & Wu 2013, Section 2, Eq. 1-3).
+
+Joint vector ``q = [slew, theta_2, theta_3, ..., theta_{n+1}]`` in radians, the paper's Table 1
+convention: ``slew`` turns the boom about the vertical axis; ``theta_2`` is the elevation of arm 1
+above the horizontal; ``theta_3 .. theta_{n+1}`` are the *interior* angles between consecutive
+arms (pi = straight on, 0 = folded back onto the previous arm).  The absolute elevation of arm k
+is therefore::
+
+    phi_1 = theta_2,    phi_k = phi_{k-1} + theta_{k+1} - pi
+
+and, with the horizontal reach ``R = sum_k l_k cos(phi_k)``, the outlet in ``boom_base``
+(REP-103: x forward at slew 0, z up) is::
+
+    x = R cos(slew),  y = R sin(slew),  z = base_height + sum_k l_k sin(phi_k)
+
+This is Eq. 3 of the paper: there ``-l_2 c23 = l_2 cos(theta_2 + theta_3 - pi)``, ``+l_3 c234 =
+l_3 cos(theta_2 + theta_3 + theta_4 - 2 pi)`` and so on, the alternating signs being the interior
+angle convention.  The paper's frame has y up and z sideways, so its point (x, y, z) is
+(x, -z, y) here; its p_z = -s1(...) puts the boom on -z for a positive slew, which is +y in ROS.
+
+The printed A6 matrix of Eq. 1 carries ``-l_5`` in its translation column.  With the signs of
+A2..A5 alternating (+l1, -l2, +l3, -l4) the fifth must be ``+l_5``, and Eq. 3's ``+l_5 c23456``
+agrees: A6's sign is a typo and Eq. 3 is what is implemented (``test_kinematics`` checks the
+product of the corrected matrices against this closed form).
+
+Everything is vectorised over a swarm: ``q`` of shape ``(N, n_joints)`` (or ``(n_joints,)``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .config import BoomGeometry
+
+GRAVITY = 9.80665  # m/s^2
+
+
+def arm_elevations(q: np.ndarray) -> np.ndarray:
+    """Absolute elevation phi_k of every arm, shape ``(..., n_arms)``."""
+    q = np.asarray(q, dtype=float)
+    bends = q[..., 2:] - np.pi
+    phi = np.empty(q.shape[:-1] + (q.shape[-1] - 1,))
+    phi[..., 0] = q[..., 1]
+    phi[..., 1:] = q[..., 1:2] + np.cumsum(bends, axis=-1)
+    return phi
+
+
+def planar_points(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:
+    """Joint points in the boom plane as (R, z): shape ``(..., n_arms + 1, 2)``.
+
+    Point 0 is the arm-1 pivot, point k the end of arm k, the last one the material outlet.
+    """
+    phi = arm_elevations(q)
+    steps = np.stack((boom.arm_lengths * np.cos(phi), boom.arm_lengths * np.sin(phi)), axis=-1)
+    points = np.zeros(phi.shape[:-1] + (boom.n_arms + 1, 2))
+    np.cumsum(steps, axis=-2, out=points[..., 1:, :])
+    points[..., 1] += boom.base_height
+    return points
+
+
+def to_base_frame(q: np.ndarray, planar: np.ndarray) -> np.ndarray:
+    """Rotate planar (R, z) points by the slew angle into ``boom_base``: ``(..., m, 3)``."""
+    slew = np.asarray(q, dtype=float)[..., 0, None]
+    radius = planar[..., 0]
+    return np.stack((radius * np.cos(slew), radius * np.sin(slew), planar[..., 1]), axis=-1)
+
+
+def joint_points(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:
+    """All joint points (pivot, arm ends, outlet) in ``boom_base``: ``(..., n_arms + 1, 3)``."""
+    return to_base_frame(q, planar_points(boom, q))
+
+
+def outlet(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:
+    """Material outlet position in ``boom_base`` (Eq. 3 in ROS axes): ``(..., 3)``."""
+    return joint_points(boom, q)[..., -1, :]
+
+
+def outlet_jacobian(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:
+    """d(outlet)/dq, shape ``(..., 3, n_joints)``, analytic.
+
+    Joint ``theta_{m}`` (m >= 2) turns every arm from arm m-1 on, so its column is the planar
+    lever ``(-dz, dR)`` of the outlet about that joint, rotated by the slew.
+    """
+    q = np.asarray(q, dtype=float)
+    phi = arm_elevations(q)
+    dr = boom.arm_lengths * np.cos(phi)
+    dz = boom.arm_lengths * np.sin(phi)
+    # Outlet offset from the joint that starts arm k: sums over arms k..n.
+    lever_r = np.cumsum(dr[..., ::-1], axis=-1)[..., ::-1]
+    lever_z = np.cumsum(dz[..., ::-1], axis=-1)[..., ::-1]
+    slew = q[..., 0]
+    c, s = np.cos(slew), np.sin(slew)
+    radius = lever_r[..., 0]
+    jac = np.zeros(q.shape[:-1] + (3, q.shape[-1]))
+    jac[..., 0, 0] = -radius * s
+    jac[..., 1, 0] = radius * c
+    # d R / d theta = -lever_z ; d z / d theta = lever_r
+    jac[..., 0, 1:] = -lever_z * c[..., None]
+    jac[..., 1, 1:] = -lever_z * s[..., None]
+    jac[..., 2, 1:] = lever_r
+    return jac
+
+
+def centre_of_gravity_radius(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:
+    """Horizontal distance of the boom's centre of gravity from the slewing axis (m).
+
+    The physical quantity behind f3 (Eq. 11): each arm's mass sits at its midpoint.  Shape
+    ``(...,)``.
+    """
+    points = planar_points(boom, q)
+    mid_r = 0.5 * (points[..., 1:, 0] + points[..., :-1, 0])
+    total = boom.arm_masses.sum()
+    if total <= 0.0:
+        return np.abs(mid_r.mean(axis=-1))
+    return np.abs(mid_r @ boom.arm_masses) / total
+
+
+def potential_energy(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:
+    """Gravitational potential energy of the arms relative to the pivot height (J)."""
+    points = planar_points(boom, q)
+    mid_z = 0.5 * (points[..., 1:, 1] + points[..., :-1, 1]) - boom.base_height
+    return GRAVITY * (mid_z @ boom.arm_masses)
+
+
+def in_limits(boom: BoomGeometry, q: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """True where every joint lies within its limits (``(...,)`` bool)."""
+    q = np.asarray(q, dtype=float)
+    return np.all((q >= boom.joint_min - tol) & (q <= boom.joint_max + tol), axis=-1)
