@@ -1,0 +1,27 @@
+"""``boom-bag``: rosbag2 (Jazzy format) recording and playback of the boom topics.
+
+One concept per module: :mod:`.topics` (the topic/QoS table), :mod:`.qos` (QoS conversions and
+policies), :mod:`.reader` (reading + validation), :mod:`.info` (summaries), :mod:`.recorder`,
+:mod:`.player`, :mod:`.cli`.  Importing this package does not import rclpy nodes or init ROS.
+"""
+
+from .errors import BagError
+from .info import BagSummary, bag_info, format_info
+from .player import BagPlayer
+from .reader import message_class, read_messages, read_raw
+from .recorder import BagRecorder
+from .topics import TOPICS, TopicSpec
+
+__all__ = [
+    "TOPICS",
+    "BagError",
+    "BagPlayer",
+    "BagRecorder",
+    "BagSummary",
+    "TopicSpec",
+    "bag_info",
+    "format_info",
+    "message_class",
+    "read_messages",
+    "read_raw",
+]
