@@ -1,0 +1,286 @@
+"""Collision model of the boom: arm capsules against scene obstacles, and arm against arm.
+
+Two layers, one authority:
+
+* **Swarm layer (numpy).**  The objective (f4, Eq. 12) and the feasibility test of every particle
+  need the surface distance from every arm capsule to every obstacle, thousands of times per plan.
+  FCL's Python bindings cost microseconds per call, so a particle x arm x obstacle loop would
+  dominate a plan.  Here the signed distance of the arm's centre line to a convex obstacle is a
+  convex function along the arm, so its minimum is found for the whole swarm at once by a grid
+  and two refinement grids (a few millimetres of error); a bounding-sphere lower bound skips the
+  pairs too far away to matter.
+* **Authority (python-fcl).**  Whether a configuration or a trajectory sample keeps its clearances
+  is decided by FCL signed-distance queries between ``fcl.Capsule`` arms and the obstacles' FCL
+  shapes (boxes, spheres, cylinders, capsules for conductors, a large box for the ground, since
+  FCL's half-space distance crashes).  The numpy lower bound only skips FCL calls that cannot
+  change the verdict: a pair whose bound already exceeds its clearance.
+
+Self-collision (non-adjacent arms) is decided in the boom plane.  A planar centre-line model
+stacks folded arms exactly on top of each other, where real booms keep them apart with pin
+offsets of a few decimetres, so "distance below 2 x radius" would make the transport pose and
+every unfolding from it a collision.  The rule used: two non-adjacent arms collide when their
+centre lines *cross* in the boom plane, i.e. one arm lies on both sides of the other within both
+lengths, at an angle of more than ``collision.stack_angle_deg``, which is what swinging an arm
+through another means.  Arms lying on each other (parallel or nearly so, overlapping, as folded:
+the real machine's pin offsets stack them) or touching end to end do not cross.  ``test_collision`` checks both
+halves: unfolding from transport is free, an arm swung through another is caught.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import fcl
+import numpy as np
+
+from .config import BoomGeometry, CollisionSettings
+from .kinematics import joint_points, planar_points
+from .scene import Obstacle, Scene
+
+#: Half extent of the FCL box that stands in for the ground half-space (m).
+GROUND_HALF_EXTENT = 1000.0
+#: An arm end closer than this (m) to another arm's centre line touches it, it does not cross.
+CROSSING_TOLERANCE = 1e-6
+#: Grid sizes of the three-level minimisation along an arm (first grid, then two zooms).
+GRID = (17, 9, 9)
+
+
+def arm_segments(boom: BoomGeometry, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Start and end points of every arm: two arrays ``(..., n_arms, 3)``."""
+    points = joint_points(boom, q)
+    return points[..., :-1, :], points[..., 1:, :]
+
+
+def signed_distance(obstacle: Obstacle, points: np.ndarray) -> np.ndarray:
+    """Signed distance (m, negative inside) from ``points (..., 3)`` to ``obstacle``'s surface."""
+    if obstacle.kind == "ground":
+        return points[..., 2] - obstacle.z
+    if obstacle.kind == "sphere":
+        return np.linalg.norm(points - obstacle.position, axis=-1) - obstacle.radius
+    if obstacle.kind == "power_line":
+        axis = obstacle.end - obstacle.start
+        t = np.clip(((points - obstacle.start) @ axis) / (axis @ axis), 0.0, 1.0)
+        nearest = obstacle.start + t[..., None] * axis
+        return np.linalg.norm(points - nearest, axis=-1) - obstacle.radius
+    local = (points - obstacle.position) @ obstacle.rotation
+    if obstacle.kind == "box":
+        excess = np.abs(local) - obstacle.size / 2.0
+    else:  # cylinder, axis = local z
+        excess = np.stack((np.hypot(local[..., 0], local[..., 1]) - obstacle.radius,
+                           np.abs(local[..., 2]) - obstacle.length / 2.0), axis=-1)
+    outside = np.linalg.norm(np.maximum(excess, 0.0), axis=-1)
+    inside = np.minimum(excess.max(axis=-1), 0.0)
+    return outside + inside
+
+
+def segment_distance(obstacle: Obstacle, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """Smallest signed distance from the segments ``start -> end`` (``(M, 3)``) to the obstacle.
+
+    The signed distance to a convex set is convex along a line, so the minimum lies in the
+    bracket around the best grid point; two zooms bring the error to well under a centimetre on
+    a 10 m arm (the ground is linear: its minimum is at an end).
+    """
+    if obstacle.kind == "ground":
+        return np.minimum(start[:, 2], end[:, 2]) - obstacle.z
+    direction = end - start
+    lo = np.zeros(start.shape[0])
+    width = np.ones(start.shape[0])
+    best = None
+    for level, n in enumerate(GRID):
+        t = lo[:, None] + width[:, None] * np.linspace(0.0, 1.0, n)
+        d = signed_distance(obstacle, start[:, None, :] + t[..., None] * direction[:, None, :])
+        k = d.argmin(axis=1)
+        best = d[np.arange(d.shape[0]), k]
+        if level + 1 < len(GRID):
+            step = width / (n - 1)
+            lo = np.clip(t[np.arange(t.shape[0]), k] - step, 0.0, 1.0)
+            width = np.minimum(2.0 * step, 1.0 - lo)
+    return best
+
+
+@dataclass(frozen=True)
+class Verification:
+    """Outcome of checking configurations (usually trajectory samples) with FCL."""
+
+    collision_free: bool
+    min_clearance: float | None       # smallest arm-obstacle surface distance seen (m)
+    first_violation: int | None       # index of the first sample that breaks a clearance
+    reason: str                       # empty when collision-free
+
+
+class CollisionModel:
+    """Distances and verdicts for one boom in one scene."""
+
+    def __init__(self, boom: BoomGeometry, scene: Scene, settings: CollisionSettings) -> None:
+        self.boom = boom
+        self.scene = scene
+        self.settings = settings
+        self.clearances = np.array([o.clearance for o in scene.obstacles], dtype=float)
+        self._centres = np.array([o.position for o in scene.obstacles]).reshape(-1, 3)
+        self._bounds = np.array([o.bounding_radius for o in scene.obstacles], dtype=float)
+        self._fcl_obstacles = [fcl.CollisionObject(*_fcl_geometry(o)) for o in scene.obstacles]
+        self._fcl_arms = [fcl.CollisionObject(fcl.Capsule(boom.link_radius, float(length)))
+                          for length in boom.arm_lengths]
+        self._request = fcl.DistanceRequest(enable_signed_distance=True)
+        self._stack_sine = np.sin(np.deg2rad(settings.stack_angle_deg))
+        n = boom.n_arms
+        self._pairs = np.array([(i, j) for i in range(n) for j in range(i + 2, n)],
+                               dtype=int).reshape(-1, 2)
+
+    @property
+    def has_obstacles(self) -> bool:
+        return len(self.scene) > 0
+
+    # ---- swarm layer -------------------------------------------------------------------------
+    def lower_bounds(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+        """Cheap lower bounds of arm-obstacle surface distances, ``(M, n_obstacles)``.
+
+        Distance from the arm segment to a sphere enclosing the obstacle, less both radii (the
+        ground, having no enclosing sphere, is computed exactly).
+        """
+        direction = end - start
+        rel = self._centres[None, :, :] - start[:, None, :]
+        length2 = np.maximum((direction * direction).sum(axis=-1), 1e-12)
+        t = np.clip((rel * direction[:, None, :]).sum(axis=-1) / length2[:, None], 0.0, 1.0)
+        gap = np.linalg.norm(rel - t[..., None] * direction[:, None, :], axis=-1)
+        bounds = gap - self._bounds - self.boom.link_radius
+        for k, obstacle in enumerate(self.scene.obstacles):
+            if obstacle.kind == "ground":
+                bounds[:, k] = segment_distance(obstacle, start, end) - self.boom.link_radius
+        return bounds
+
+    def obstacle_distances(self, q: np.ndarray, horizon: float | None = None) -> np.ndarray:
+        """Surface distance from the boom to each obstacle, ``(N, n_obstacles)`` (numpy layer).
+
+        Pairs whose lower bound is beyond ``clearance + horizon`` keep the bound (it is all the
+        objective needs there); the rest get the grid-refined distance.
+        """
+        q = np.atleast_2d(q)
+        n, n_arms = q.shape[0], self.boom.n_arms
+        if not self.has_obstacles:
+            return np.zeros((n, 0))
+        start, end = arm_segments(self.boom, q)
+        start = start.reshape(-1, 3)
+        end = end.reshape(-1, 3)
+        horizon = self.settings.influence_distance if horizon is None else horizon
+        distance = self.lower_bounds(start, end)
+        near = distance < self.clearances + horizon
+        for k, obstacle in enumerate(self.scene.obstacles):
+            rows = np.flatnonzero(near[:, k])
+            if rows.size and obstacle.kind != "ground":
+                distance[rows, k] = (segment_distance(obstacle, start[rows], end[rows])
+                                     - self.boom.link_radius)
+        return distance.reshape(n, n_arms, -1).min(axis=1)
+
+    def self_collisions(self, q: np.ndarray) -> np.ndarray:
+        """True where two non-adjacent arms cross in the boom plane, ``(N,)``."""
+        return self.crossing_depth(q) > 0.0
+
+    def crossing_depth(self, q: np.ndarray) -> np.ndarray:
+        """How deep non-adjacent arms cross in the boom plane (m, summed over pairs), ``(N,)``.
+
+        For a crossing pair, the smallest distance an arm end has to move to undo the crossing;
+        0 where no arms cross.  A graded measure lets the swarm climb out of a crossing.
+        """
+        q = np.atleast_2d(q)
+        if not len(self._pairs):
+            return np.zeros(q.shape[0])
+        points = planar_points(self.boom, q)
+        a0, a1 = points[:, self._pairs[:, 0]], points[:, self._pairs[:, 0] + 1]
+        b0, b1 = points[:, self._pairs[:, 1]], points[:, self._pairs[:, 1] + 1]
+        u, v = a1 - a0, b1 - b0
+        len_u = np.linalg.norm(u, axis=-1)
+        len_v = np.linalg.norm(v, axis=-1)
+        # Signed distances (m) of each arm's ends from the other arm's centre line.
+        a_side0, a_side1 = _cross(v, a0 - b0) / len_v, _cross(v, a1 - b0) / len_v
+        b_side0, b_side1 = _cross(u, b0 - a0) / len_u, _cross(u, b1 - a0) / len_u
+        tol = CROSSING_TOLERANCE
+        crossing = ((np.minimum(a_side0, a_side1) < -tol) & (np.maximum(a_side0, a_side1) > tol)
+                    & (np.minimum(b_side0, b_side1) < -tol) & (np.maximum(b_side0, b_side1) > tol))
+        sine = np.abs(_cross(u, v)) / (len_u * len_v)
+        depth = np.min(np.abs(np.stack((a_side0, a_side1, b_side0, b_side1))), axis=0)
+        return np.where(crossing & (sine > self._stack_sine), depth, 0.0).sum(axis=1)
+
+    def point_distances(self, point: np.ndarray) -> np.ndarray:
+        """Signed distance from one point (the goal) to each obstacle's surface, ``(n_obs,)``."""
+        return np.array([float(signed_distance(o, np.asarray(point, dtype=float)))
+                         for o in self.scene.obstacles])
+
+    # ---- authority ---------------------------------------------------------------------------
+    def fcl_distances(self, q: np.ndarray, margin: float = 0.5) -> np.ndarray:
+        """FCL signed surface distances, boom to each obstacle, ``(N, n_obstacles)``.
+
+        Pairs whose numpy lower bound exceeds ``clearance + margin`` cannot break their clearance
+        and keep the bound; every other arm-obstacle pair is measured by FCL.
+        """
+        q = np.atleast_2d(q)
+        n, n_arms = q.shape[0], self.boom.n_arms
+        if not self.has_obstacles:
+            return np.zeros((n, 0))
+        start, end = arm_segments(self.boom, q)
+        bounds = self.lower_bounds(start.reshape(-1, 3), end.reshape(-1, 3)).reshape(
+            n, n_arms, -1)
+        rotations = _arm_rotations(start, end)
+        centres = (start + end) / 2.0
+        todo = np.argwhere(bounds < self.clearances + margin)
+        for i, a, k in todo:
+            arm = self._fcl_arms[a]
+            arm.setTransform(fcl.Transform(rotations[i, a], centres[i, a]))
+            result = fcl.DistanceResult()
+            bounds[i, a, k] = fcl.distance(arm, self._fcl_obstacles[k], self._request, result)
+        return bounds.min(axis=1)
+
+    def verify(self, q: np.ndarray) -> Verification:
+        """Check configurations in order: limits are the caller's; clearances and self-collision
+        are decided here, obstacle distances by FCL."""
+        q = np.atleast_2d(q)
+        crossing = self.self_collisions(q)
+        distances = self.fcl_distances(q)
+        violated = (distances < self.clearances).any(axis=1) if self.has_obstacles else \
+            np.zeros(q.shape[0], dtype=bool)
+        bad = np.flatnonzero(violated | crossing)
+        min_clearance = float(distances.min()) if self.has_obstacles else None
+        if not bad.size:
+            return Verification(True, min_clearance, None, "")
+        first = int(bad[0])
+        if crossing[first]:
+            reason = "two arms cross each other"
+        else:
+            k = int(np.argmin(distances[first] - self.clearances))
+            obstacle = self.scene.obstacles[k]
+            reason = (f"{obstacle.name} at {distances[first, k]:.2f} m, inside its "
+                      f"{obstacle.clearance:.2f} m clearance")
+        return Verification(False, min_clearance, first, reason)
+
+
+def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def _arm_rotations(start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """Rotations whose z axis runs along each arm (FCL capsules lie along local z)."""
+    axis = end - start
+    axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+    side = np.cross(axis, np.array([0.0, 0.0, 1.0]))
+    norm = np.linalg.norm(side, axis=-1, keepdims=True)
+    fallback = np.broadcast_to(np.array([0.0, 1.0, 0.0]), side.shape)
+    side = np.where(norm > 1e-9, side / np.maximum(norm, 1e-12), fallback)
+    third = np.cross(side, axis)
+    return np.stack((third, side, axis), axis=-1)
+
+
+def _fcl_geometry(obstacle: Obstacle) -> tuple[fcl.CollisionGeometry, fcl.Transform]:
+    if obstacle.kind == "box":
+        return fcl.Box(*obstacle.size), fcl.Transform(obstacle.rotation, obstacle.position)
+    if obstacle.kind == "sphere":
+        return fcl.Sphere(obstacle.radius), fcl.Transform(obstacle.position)
+    if obstacle.kind == "cylinder":
+        return (fcl.Cylinder(obstacle.radius, obstacle.length),
+                fcl.Transform(obstacle.rotation, obstacle.position))
+    if obstacle.kind == "power_line":
+        rotation = _arm_rotations(obstacle.start[None], obstacle.end[None])[0]
+        return fcl.Capsule(obstacle.radius, obstacle.length), fcl.Transform(rotation,
+                                                                             obstacle.position)
+    centre = np.array([0.0, 0.0, obstacle.z - GROUND_HALF_EXTENT])
+    side = 2.0 * GROUND_HALF_EXTENT
+    return fcl.Box(side, side, side), fcl.Transform(centre)

@@ -1,0 +1,392 @@
+"""The planner: from the current configuration and an outlet goal to a verified trajectory.
+
+Section 4's procedure (Fig. 3) with what a real boom needs around it:
+
+1. Geometry rules out what no swarm can reach, fast: non-finite goals, goals beyond the reach,
+   below the ground, or inside an obstacle's clearance (the outlet is on the last arm, so within
+   ``clearance + link_radius`` of an obstacle is refused).
+2. The (improved) PSO minimises Eq. 14 over the joint limits.  Beyond the paper, part of the swarm
+   is warm-started around the current configuration with the slew already turned towards the goal
+   (the nearer way round within the slew range), so a small jog of the remote controller gives a
+   small motion instead of a far-away solution.
+3. Damped least squares (:mod:`.refine`) takes the best few candidates to the goal (<= 1 mm); the
+   best feasible one by Eq. 14 wins, and FCL confirms its clearances.
+4. :mod:`.trajectory` times the motion; the whole path is checked with FCL at steps of at most
+   ``check_step`` of boom motion.  Where the direct path collides, a swarm searches via-points
+   that make both legs collision-free (up to ``max_via_points``), or the plan fails with the
+   reason.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .collision import CollisionModel, Verification
+from .config import PlannerConfig, PSOSettings
+from .kinematics import outlet, potential_energy
+from .objectives import Evaluation, Fitness, energy_eq8
+from .pso import PSOResult, minimise
+from .refine import refine_position
+from .scene import Scene
+from .trajectory import Trajectory, check_samples, time_parameterise
+
+#: A plan succeeds when the outlet ends within this distance of the goal (m).
+POSITION_TOLERANCE = 1e-3
+#: Joint angles this far (rad) outside a limit still count as on it (sensor rounding).
+LIMIT_TOLERANCE = 1e-6
+#: Damped-least-squares steps that move the cold part of the initial swarm towards the goal.
+SEED_PROJECTION_STEPS = 4
+#: Candidates (best personal bests) refined after the swarm.
+REFINED_CANDIDATES = 6
+#: Samples per leg when the via-point swarm scores a candidate path (coarse; FCL checks finely).
+VIA_SAMPLES = 24
+#: Swarm settings of the via-point search.
+VIA_PSO = PSOSettings(algorithm="improved", particles=30, iterations=60, stall_iterations=15)
+
+
+class GoalRejected(ValueError):
+    """A goal that geometry alone rules out; the message says why."""
+
+
+@dataclass
+class PlanResult:
+    """Everything a caller needs to act on a plan, or to know why there is none."""
+
+    success: bool
+    message: str
+    start: np.ndarray
+    goal: np.ndarray
+    joints: np.ndarray | None = None
+    outlet: np.ndarray | None = None
+    position_error: float | None = None
+    min_clearance: float | None = None
+    collision_free: bool = False
+    plan_time: float = 0.0
+    iterations: int = 0
+    evaluations: int = 0
+    objectives: dict[str, float] = field(default_factory=dict)
+    potential_energy_change: float | None = None
+    trajectory: Trajectory | None = None
+    history: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    extras: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form of ``boom-plan`` (angles in degrees, lengths in metres)."""
+        def vec(a: np.ndarray | None, deg: bool = False) -> list[float] | None:
+            if a is None:
+                return None
+            return [float(v) for v in (np.rad2deg(a) if deg else a)]
+        traj = None
+        if self.trajectory is not None:
+            traj = {"t": vec(self.trajectory.t),
+                    "joints_deg": [vec(row, deg=True) for row in self.trajectory.q]}
+        return {
+            "success": self.success,
+            "message": self.message,
+            "start_deg": vec(self.start, deg=True),
+            "goal": vec(self.goal),
+            "joints_deg": vec(self.joints, deg=True),
+            "outlet": vec(self.outlet),
+            "position_error_m": self.position_error,
+            "min_clearance_m": self.min_clearance,
+            "collision_free": self.collision_free,
+            "plan_time_s": self.plan_time,
+            "iterations": self.iterations,
+            "evaluations": self.evaluations,
+            "objectives": dict(self.objectives),
+            "potential_energy_change_j": self.potential_energy_change,
+            "duration_s": None if self.trajectory is None else self.trajectory.duration,
+            "trajectory": traj,
+            **self.extras,
+        }
+
+
+class Planner:
+    """Plans outlet goals for one boom in one scene."""
+
+    def __init__(self, config: PlannerConfig, scene: Scene | None = None) -> None:
+        self.config = config
+        self.boom = config.boom
+        self.scene = scene or Scene()
+        self.collision = CollisionModel(self.boom, self.scene, config.collision)
+        self.hydraulics = getattr(config, "hydraulics", None)
+
+    def with_scene(self, scene: Scene) -> "Planner":
+        return Planner(self.config, scene)
+
+    # ---- checks ------------------------------------------------------------------------------
+    def check_start(self, start: np.ndarray) -> np.ndarray:
+        """The start as a float array; ValueError naming the joint when it is unusable."""
+        start = np.asarray(start, dtype=float)
+        if start.shape != (self.boom.n_joints,):
+            raise ValueError(f"start has {start.size} joints; the boom has {self.boom.n_joints}")
+        if not np.all(np.isfinite(start)):
+            raise ValueError("start has a non-finite joint angle")
+        outside = np.flatnonzero((start < self.boom.joint_min - LIMIT_TOLERANCE)
+                                 | (start > self.boom.joint_max + LIMIT_TOLERANCE))
+        if outside.size:
+            i = int(outside[0])
+            raise ValueError(f"start joint {self.boom.joint_names[i]} at "
+                             f"{math.degrees(start[i]):.2f} deg is outside its limits "
+                             f"[{math.degrees(self.boom.joint_min[i]):.1f}, "
+                             f"{math.degrees(self.boom.joint_max[i]):.1f}]")
+        return np.clip(start, self.boom.joint_min, self.boom.joint_max)
+
+    def check_goal(self, goal: np.ndarray) -> np.ndarray:
+        """Raise :class:`GoalRejected` for goals that geometry alone rules out."""
+        goal = np.asarray(goal, dtype=float)
+        if goal.shape != (3,):
+            raise GoalRejected(f"a goal has 3 coordinates, got {goal.size}")
+        if not np.all(np.isfinite(goal)):
+            raise GoalRejected("goal has a non-finite coordinate")
+        offset = goal - np.array([0.0, 0.0, self.boom.base_height])
+        distance = float(np.linalg.norm(offset))
+        if distance > self.boom.reach - 1e-6:
+            raise GoalRejected(f"goal is {distance:.2f} m from the boom pivot, beyond the "
+                               f"{self.boom.reach:.2f} m reach")
+        radius = self.boom.link_radius
+        for obstacle, d in zip(self.scene.obstacles, self.collision.point_distances(goal)):
+            if obstacle.kind == "ground" and d < radius:
+                raise GoalRejected(f"goal is {-(d - radius):.2f} m below the ground "
+                                   f"({obstacle.name})" if d < 0 else
+                                   f"goal is too close to the ground ({obstacle.name})")
+            if d < obstacle.clearance + radius:
+                raise GoalRejected(f"goal is inside the {obstacle.clearance:.2f} m clearance of "
+                                   f"{obstacle.name} ({max(d - radius, 0.0):.2f} m from it)")
+        return goal
+
+    # ---- planning ----------------------------------------------------------------------------
+    def plan(self, start: np.ndarray, goal: np.ndarray, seed: int = 0) -> PlanResult:
+        """Plan from ``start`` (rad, ``(n_joints,)``) to the outlet ``goal`` (m, boom_base)."""
+        began = time.perf_counter()
+        start = self.check_start(start)
+        goal_in = np.asarray(goal, dtype=float)
+        try:
+            goal = self.check_goal(goal_in)
+        except GoalRejected as exc:
+            return PlanResult(False, str(exc), start, goal_in.copy(),
+                              plan_time=time.perf_counter() - began)
+        rng = np.random.default_rng(seed)
+        fitness = self._fitness(start, goal)
+        swarm = minimise(fitness, self.boom.joint_min, self.boom.joint_max, self.config.pso, rng,
+                         initial=self.initial_swarm(start, goal, rng))
+        result = self._finish(start, goal, fitness, swarm, rng)
+        result.plan_time = time.perf_counter() - began
+        return result
+
+    def _fitness(self, start: np.ndarray, goal: np.ndarray) -> Fitness:
+        measure = energy_eq8
+        if self.hydraulics is not None and self.config.params.get(
+                "weights.energy_measure") == "oil_volume":
+            measure = self.hydraulics.oil_volume_between
+        return Fitness(self.boom, self.collision, self.config.weights, start, goal, measure)
+
+    def goal_slew(self, start: np.ndarray, goal: np.ndarray) -> float:
+        """Slew angle that points the boom plane at the goal, the shorter way within limits."""
+        if math.hypot(goal[0], goal[1]) < 1e-6:
+            return float(start[0])
+        azimuth = math.atan2(goal[1], goal[0])
+        lo, hi = self.boom.joint_min[0], self.boom.joint_max[0]
+        options = [azimuth + k * 2.0 * math.pi for k in range(-2, 3)]
+        options = [a for a in options if lo <= a <= hi] or [float(np.clip(azimuth, lo, hi))]
+        return min(options, key=lambda a: abs(a - start[0]))
+
+    def initial_swarm(self, start: np.ndarray, goal: np.ndarray,
+                      rng: np.random.Generator) -> np.ndarray:
+        """Warm start: a share of the swarm around the start, the rest spread over the limits.
+
+        Every particle starts with the slew that points the boom plane at the goal (the goal's
+        azimuth fixes the slew; the arms are what the swarm optimises).  The warm share (its
+        first particle exactly the start) samples around the current arm angles; the others
+        are drawn uniformly (one of them is the boom stretched out towards the goal) and moved a
+        few damped-least-squares steps towards the goal, so that even a goal at the edge of the
+        reach, seen from the folded transport pose, starts the swarm near configurations that
+        reach it.
+        """
+        settings = self.config.pso
+        n, dim = settings.particles, self.boom.n_joints
+        lower, upper = self.boom.joint_min, self.boom.joint_max
+        swarm = lower + rng.random((n, dim)) * (upper - lower)
+        warm = int(round(settings.warm_start_fraction * n))
+        if warm:
+            spread = math.radians(settings.warm_start_spread_deg)
+            swarm[:warm] = start + rng.normal(0.0, spread, (warm, dim))
+            swarm[0] = start
+        swarm[:, 0] = self.goal_slew(start, goal)
+        if warm < n:
+            swarm[warm] = self.stretched_towards(start, goal)
+        swarm = np.clip(swarm, lower, upper)
+        if warm < n:
+            swarm[warm:], _ = refine_position(self.boom, swarm[warm:], goal,
+                                              iterations=SEED_PROJECTION_STEPS)
+        return swarm
+
+    def stretched_towards(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """The boom straight (interior angles 180 deg) with arm 1 pointing at the goal."""
+        q = np.full(self.boom.n_joints, math.pi)
+        q[0] = self.goal_slew(start, goal)
+        q[1] = math.atan2(goal[2] - self.boom.base_height, math.hypot(goal[0], goal[1]))
+        return np.clip(q, self.boom.joint_min, self.boom.joint_max)
+
+    def _finish(self, start: np.ndarray, goal: np.ndarray, fitness: Fitness, swarm: PSOResult,
+                rng: np.random.Generator) -> PlanResult:
+        order = np.argsort(swarm.personal_best_fitness)[:REFINED_CANDIDATES]
+        candidates = np.vstack((swarm.x[None, :], swarm.personal_best[order]))
+        refined, errors = refine_position(self.boom, candidates, goal,
+                                          tolerance=POSITION_TOLERANCE / 10.0)
+        evaluation = fitness.evaluate(refined)
+        ok = (errors <= POSITION_TOLERANCE) & evaluation.feasible
+        base = PlanResult(False, "", start, goal, iterations=swarm.nit,
+                          history=swarm.history)
+        base.evaluations = fitness.evaluations
+        if not ok.any():
+            best = int(np.argmin(evaluation.fitness))
+            self._describe(base, refined[best], evaluation, best, errors[best])
+            if (errors <= POSITION_TOLERANCE).any():
+                base.message = ("no configuration reaching the goal keeps the clearances "
+                                "(or keeps the arms from crossing)")
+            else:
+                base.message = (f"no configuration reaches the goal: best outlet error "
+                                f"{errors.min():.3f} m within the joint limits")
+            return base
+        ranked = np.flatnonzero(ok)[np.argsort(evaluation.fitness[ok])]
+        reason = ""
+        for index in ranked:
+            q_goal = refined[index]
+            final = self.collision.verify(q_goal[None, :])
+            if not final.collision_free:
+                reason = f"final configuration: {final.reason}"
+                continue
+            self._describe(base, q_goal, evaluation, int(index), errors[index])
+            path, verification = self.find_path(start, q_goal, rng)
+            base.evaluations = fitness.evaluations
+            if path is None:
+                base.message = f"no collision-free path to the goal: {verification.reason}"
+                base.min_clearance = verification.min_clearance
+                return base
+            base.trajectory = time_parameterise(path, self.config.trajectory, self.hydraulics)
+            base.success = True
+            base.collision_free = True
+            base.min_clearance = verification.min_clearance
+            base.message = ("reached" if len(path) == 2 else
+                            f"reached through {len(path) - 2} via-point(s)")
+            return base
+        self._describe(base, refined[ranked[0]], evaluation, int(ranked[0]), errors[ranked[0]])
+        base.message = f"no configuration passed the FCL check ({reason})"
+        return base
+
+    def _describe(self, result: PlanResult, q: np.ndarray, evaluation: Evaluation, index: int,
+                  error: float) -> None:
+        result.joints = q.copy()
+        result.outlet = outlet(self.boom, q)
+        result.position_error = float(error)
+        result.objectives = evaluation.at(index)
+        result.potential_energy_change = float(potential_energy(self.boom, q)
+                                               - potential_energy(self.boom, result.start))
+
+    # ---- path --------------------------------------------------------------------------------
+    def verify_path(self, waypoints: np.ndarray) -> Verification:
+        """FCL check of the straight legs through ``waypoints``, finely sampled."""
+        samples = np.vstack([check_samples(self.boom, a, b, self.config.trajectory.check_step)
+                             for a, b in zip(waypoints[:-1], waypoints[1:])])
+        return self.collision.verify(samples)
+
+    def find_path(self, start: np.ndarray, goal_q: np.ndarray,
+                  rng: np.random.Generator) -> tuple[np.ndarray | None, Verification]:
+        """Waypoints from ``start`` to ``goal_q`` whose legs are collision-free, or None.
+
+        Tried in order: the direct leg; the staged motions an operator uses to unfold (slew and
+        arm 1 first, then one joint after the other, outwards or inwards), with every waypoint
+        that is not needed cut out again; then via-points found by a swarm.
+        """
+        direct = np.vstack((start, goal_q))
+        verification = self.verify_path(direct)
+        if verification.collision_free:
+            return direct, verification
+        for outwards in (True, False):
+            staged = self.staged_path(start, goal_q, outwards)
+            if self.verify_path(staged).collision_free:
+                path = self.shortcut(staged)
+                return path, self.verify_path(path)
+        path = direct
+        for _ in range(self.config.trajectory.max_via_points):
+            path = self._insert_via_point(path, rng)
+            if path is None:
+                break
+            check = self.verify_path(path)
+            if check.collision_free:
+                return path, check
+            verification = check
+        return None, verification
+
+    def staged_path(self, start: np.ndarray, goal_q: np.ndarray, outwards: bool) -> np.ndarray:
+        """One joint group at a time: slew + arm 1, then the arm joints outwards or inwards."""
+        arms = list(range(2, self.boom.n_joints))
+        if not outwards:
+            arms.reverse()
+        groups = [[0, 1]] + [[j] for j in arms]
+        waypoints = [start.copy()]
+        for group in groups:
+            q = waypoints[-1].copy()
+            q[group] = goal_q[group]
+            if not np.allclose(q, waypoints[-1]):
+                waypoints.append(q)
+        return np.vstack(waypoints)
+
+    def shortcut(self, path: np.ndarray) -> np.ndarray:
+        """Drop every via-point whose neighbours can be joined by one collision-free leg."""
+        kept = [path[0]]
+        i = 0
+        while i < len(path) - 1:
+            j = len(path) - 1
+            while j > i + 1 and not self.verify_path(np.vstack((path[i], path[j]))).collision_free:
+                j -= 1
+            kept.append(path[j])
+            i = j
+        return np.vstack(kept)
+
+    def _insert_via_point(self, path: np.ndarray, rng: np.random.Generator) -> np.ndarray | None:
+        """Split the first colliding leg of ``path`` at a via-point found by a swarm."""
+        for leg, (a, b) in enumerate(zip(path[:-1], path[1:])):
+            if self.verify_path(np.vstack((a, b))).collision_free:
+                continue
+            via = self._via_point(a, b, rng)
+            if via is None:
+                return None
+            return np.vstack((path[:leg + 1], via[None, :], path[leg + 1:]))
+        return path
+
+    def _via_point(self, a: np.ndarray, b: np.ndarray,
+                   rng: np.random.Generator) -> np.ndarray | None:
+        """A configuration v such that a -> v -> b keeps every clearance (coarse check)."""
+        s = np.linspace(0.0, 1.0, VIA_SAMPLES)[None, :, None]
+        lower, upper = self.boom.joint_min, self.boom.joint_max
+        span = np.abs(b - a) + np.abs(upper - lower) * 0.1
+
+        def cost(v: np.ndarray) -> np.ndarray:
+            legs = np.concatenate((a + s * (v[:, None, :] - a), v[:, None, :] +
+                                   s * (b - v[:, None, :])), axis=1)
+            flat = legs.reshape(-1, a.size)
+            shortfall = self.collision.crossing_depth(flat)
+            if self.collision.has_obstacles:
+                distance = self.collision.obstacle_distances(flat, horizon=0.5)
+                shortfall = shortfall + np.maximum(
+                    self.collision.clearances + 0.1 - distance, 0.0).sum(axis=-1)
+            violation = shortfall.reshape(v.shape[0], -1).sum(axis=1)
+            length = (np.abs(v - a) + np.abs(b - v)) @ (1.0 / np.arange(1, a.size + 1))
+            return np.where(violation > 0, 1e3 + violation, 0.0) + length
+
+        midpoint = (a + b) / 2.0
+        initial = np.clip(midpoint + rng.normal(0.0, 1.0, (VIA_PSO.particles, a.size)) * span,
+                          lower, upper)
+        initial[0] = midpoint
+        lifted = midpoint.copy()
+        lifted[1] = upper[1] * 0.9
+        initial[1] = lifted
+        result = minimise(cost, lower, upper, VIA_PSO, rng, initial=initial)
+        return result.x if result.fun < 1e3 else None

@@ -1,0 +1,147 @@
+"""Joint trajectories: synchronised, limit-respecting timing and a fine collision check.
+
+A motion runs through waypoints ``q_0 (start), [via points], q_k (goal)``.  Each segment is a
+straight line in joint space, ``q(s) = q_a + s (q_b - q_a)``, timed by one trapezoidal profile
+of the path parameter ``s``, so all joints start and arrive together and every joint's velocity is
+continuous (zero at both ends).  The peak rate ``ds/dt`` is the largest that keeps every joint
+under its velocity limit and, when a hydraulics model is given, every cylinder under its rod-speed
+limit and all cylinders together under the pump's flow (:meth:`HydraulicsModel.max_path_rate`);
+the acceleration of ``s`` keeps every joint under its acceleration limit.
+
+The collision check samples each segment so finely that no point of the boom moves more than
+``check_step`` between two samples: a joint's change moves the boom's points by at most the change
+times the distance from that joint to the outlet end of the chain (the reach for the slew).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from .config import BoomGeometry, TrajectorySettings
+
+#: Samples along a segment at which the hydraulic limits are evaluated.
+RATE_SAMPLES = 33
+
+
+class RateLimit(Protocol):
+    """``max_path_rate(q (K, n), dq_ds (K, n)) -> float``: largest admissible ds/dt."""
+
+    def max_path_rate(self, q_samples: np.ndarray, dq_ds: np.ndarray) -> float: ...
+
+
+@dataclass(frozen=True)
+class Trapezoid:
+    """Rest-to-rest profile of ``s`` from 0 to 1 with peak rate ``rate`` and ``accel``."""
+
+    rate: float
+    accel: float
+
+    @property
+    def ramp(self) -> float:
+        return min(self.rate / self.accel, np.sqrt(1.0 / self.accel))
+
+    @property
+    def peak(self) -> float:
+        return self.accel * self.ramp
+
+    @property
+    def duration(self) -> float:
+        cruise = max(0.0, 1.0 - self.peak * self.ramp) / self.peak
+        return 2.0 * self.ramp + cruise
+
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``s, ds/dt, d2s/dt2`` at times ``t`` (0 <= t <= duration)."""
+        ta, peak, a, total = self.ramp, self.peak, self.accel, self.duration
+        t = np.clip(t, 0.0, total)
+        rise = t < ta
+        fall = t > total - ta
+        back = total - t
+        s = np.where(rise, 0.5 * a * t * t,
+                     np.where(fall, 1.0 - 0.5 * a * back * back, 0.5 * a * ta * ta +
+                              peak * (t - ta)))
+        ds = np.where(rise, a * t, np.where(fall, a * back, peak))
+        dds = np.where(rise, a, np.where(fall, -a, 0.0))
+        return s, ds, dds
+
+
+@dataclass
+class Trajectory:
+    """Sampled joint trajectory: times ``(K,)``, positions, velocities, accelerations ``(K, n)``."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    waypoints: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1]) if self.t.size else 0.0
+
+
+def segment_profile(q_a: np.ndarray, q_b: np.ndarray, settings: TrajectorySettings,
+                    rate_limit: RateLimit | None = None) -> Trapezoid | None:
+    """The fastest admissible profile of one segment (None when it does not move)."""
+    delta = np.abs(q_b - q_a)
+    moving = delta > 1e-12
+    if not moving.any():
+        return None
+    rate = float(np.min(settings.max_velocity[moving] / delta[moving]))
+    accel = float(np.min(settings.max_acceleration[moving] / delta[moving]))
+    if rate_limit is not None:
+        s = np.linspace(0.0, 1.0, RATE_SAMPLES)[:, None]
+        q_samples = q_a + s * (q_b - q_a)
+        dq_ds = np.broadcast_to(q_b - q_a, q_samples.shape)
+        rate = min(rate, float(rate_limit.max_path_rate(q_samples, dq_ds)))
+    return Trapezoid(rate=rate, accel=accel)
+
+
+def time_parameterise(waypoints: np.ndarray, settings: TrajectorySettings,
+                      rate_limit: RateLimit | None = None) -> Trajectory:
+    """Sample the motion through ``waypoints (m, n)`` every ``sample_period`` (and at each end).
+
+    Segments run one after the other, each from rest to rest, so the boom pauses an instant at a
+    via point: a safe, predictable motion for a 40 t machine.
+    """
+    waypoints = np.atleast_2d(np.asarray(waypoints, dtype=float))
+    times, qs, qds, qdds = [np.zeros(1)], [waypoints[:1]], [np.zeros_like(waypoints[:1])], \
+        [np.zeros_like(waypoints[:1])]
+    offset = 0.0
+    for q_a, q_b in zip(waypoints[:-1], waypoints[1:]):
+        profile = segment_profile(q_a, q_b, settings, rate_limit)
+        if profile is None:
+            continue
+        total = profile.duration
+        count = max(1, int(np.ceil(total / settings.sample_period - 1e-9)))
+        t = np.linspace(0.0, total, count + 1)[1:]
+        s, ds, dds = profile.sample(t)
+        delta = q_b - q_a
+        times.append(offset + t)
+        qs.append(q_a + s[:, None] * delta)
+        qds.append(ds[:, None] * delta)
+        qdds.append(dds[:, None] * delta)
+        offset += total
+    return Trajectory(t=np.concatenate(times), q=np.concatenate(qs), qd=np.concatenate(qds),
+                      qdd=np.concatenate(qdds), waypoints=waypoints)
+
+
+def joint_levers(boom: BoomGeometry) -> np.ndarray:
+    """How far (m) a unit change of each joint can move any point of the boom, ``(n,)``.
+
+    The slew moves points up to the full reach from the axis; an arm joint at most the length of
+    the arms beyond it.
+    """
+    beyond = np.cumsum(boom.arm_lengths[::-1])[::-1]
+    return np.concatenate(([boom.reach], beyond))
+
+
+def check_samples(boom: BoomGeometry, q_a: np.ndarray, q_b: np.ndarray,
+                  check_step: float) -> np.ndarray:
+    """Configurations along ``q_a -> q_b`` no more than ``check_step`` of boom motion apart."""
+    travel = float(np.abs(q_b - q_a) @ joint_levers(boom))
+    count = max(2, int(np.ceil(travel / check_step)) + 1)
+    s = np.linspace(0.0, 1.0, count)[:, None]
+    return q_a + s * (q_b - q_a)
