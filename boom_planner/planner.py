@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -161,8 +161,13 @@ class Planner:
         return goal
 
     # ---- planning ----------------------------------------------------------------------------
-    def plan(self, start: np.ndarray, goal: np.ndarray, seed: int = 0) -> PlanResult:
-        """Plan from ``start`` (rad, ``(n_joints,)``) to the outlet ``goal`` (m, boom_base)."""
+    def plan(self, start: np.ndarray, goal: np.ndarray, seed: int = 0,
+             cancelled: Callable[[], bool] | None = None) -> PlanResult:
+        """Plan from ``start`` (rad, ``(n_joints,)``) to the outlet ``goal`` (m, boom_base).
+
+        ``cancelled`` (polled every swarm iteration) lets a caller pre-empt the plan, e.g. when a
+        newer goal arrives; the result then says ``cancelled`` and carries no trajectory.
+        """
         began = time.perf_counter()
         start = self.check_start(start)
         goal_in = np.asarray(goal, dtype=float)
@@ -174,7 +179,10 @@ class Planner:
         rng = np.random.default_rng(seed)
         fitness = self._fitness(start, goal)
         swarm = minimise(fitness, self.boom.joint_min, self.boom.joint_max, self.config.pso, rng,
-                         initial=self.initial_swarm(start, goal, rng))
+                         initial=self.initial_swarm(start, goal, rng), cancelled=cancelled)
+        if swarm.message == "cancelled":
+            return PlanResult(False, "cancelled", start, goal, iterations=swarm.nit,
+                              plan_time=time.perf_counter() - began)
         result = self._finish(start, goal, fitness, swarm, rng)
         result.plan_time = time.perf_counter() - began
         return result

@@ -66,11 +66,13 @@ def inertia(settings: PSOSettings, t: int) -> float:
 
 def minimise(fun: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: np.ndarray,
              settings: PSOSettings, rng: np.random.Generator,
-             initial: np.ndarray | None = None) -> PSOResult:
+             initial: np.ndarray | None = None,
+             cancelled: Callable[[], bool] | None = None) -> PSOResult:
     """Minimise ``fun: (N, D) -> (N,)`` within ``[lower, upper]``.
 
     ``initial`` (``(N, D)``) sets the starting swarm (the planner warm-starts it around the
-    current configuration); otherwise it is drawn uniformly within the bounds.
+    current configuration); otherwise it is drawn uniformly within the bounds.  ``cancelled``
+    is polled once per iteration; when it returns True the run stops (message ``cancelled``).
     """
     began = time.perf_counter()
     lower = np.asarray(lower, dtype=float)
@@ -94,6 +96,9 @@ def minimise(fun: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: 
     stall, nit, message = 0, 0, "reached the iteration limit"
     improved = settings.algorithm == "improved"
     for t in range(settings.iterations):
+        if cancelled is not None and cancelled():
+            message = "cancelled"
+            break
         g = p[best]
         r1 = rng.random((n, dim))
         r2 = rng.random((n, dim))
