@@ -15,10 +15,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
 
 import numpy as np
 import yaml
+
+if TYPE_CHECKING:
+    from .hydraulics import HydraulicsModel
 
 N_JOINTS_PER_ARM_OFFSET = 1  # joints = slew + one per arm
 
@@ -128,6 +131,7 @@ def register_schema(provider: Callable[[], Sequence[Parameter]]) -> None:
 
 def schema() -> tuple[Parameter, ...]:
     """All parameters: the core's and those registered by other modules."""
+    import boom_planner.hydraulics  # noqa: F401  (registers the hydraulics.* group)
     extra: list[Parameter] = []
     for provider in _EXTRA_SCHEMAS:
         extra.extend(provider())
@@ -215,6 +219,7 @@ class PlannerConfig:
     profiles: Mapping[str, Weights]
     collision: CollisionSettings
     trajectory: TrajectorySettings
+    hydraulics: "HydraulicsModel"
     params: Mapping[str, Any] = field(repr=False, default_factory=dict)
 
     def with_profile(self, name: str) -> "PlannerConfig":
@@ -380,6 +385,7 @@ def validate(params: Mapping[str, Any]) -> dict[str, Any]:
 
 def config_from_params(params: Mapping[str, Any]) -> PlannerConfig:
     """Build a :class:`PlannerConfig` from flat parameters (validated here)."""
+    from .hydraulics import HydraulicsModel
     p = validate(params)
     rad = np.deg2rad
     boom = BoomGeometry(
@@ -413,7 +419,7 @@ def config_from_params(params: Mapping[str, Any]) -> PlannerConfig:
     )
     return PlannerConfig(boom=boom, pso=pso, weights=profiles[p["weights.profile"]],
                          profiles=profiles, collision=collision, trajectory=trajectory,
-                         params=p)
+                         hydraulics=HydraulicsModel(boom, p), params=p)
 
 
 def load_config(path: str | Path) -> PlannerConfig:

@@ -46,3 +46,45 @@
       max_via_points: 2
       max_velocity_deg: [6.0, 4.0, 5.0, 6.0, 8.0, 10.0]        # deg/s
       max_acceleration_deg: [3.0, 2.0, 3.0, 4.0, 5.0, 6.0]     # deg/s^2
+    hydraulics:
+      # Cylinder i drives arm joint i (q[i]); arrays are [cylinder_1 .. cylinder_5].
+      # Pins are polar (radius m, angle deg) about the joint, from the proximal reference
+      # (horizontal for arm 1, back along the previous arm otherwise); arm pins from the arm's axis.
+      # A triangle mount cannot drive 180 deg or more with a lever arm (L(theta) turns at
+      # theta + beta - alpha = 0 / 180 deg), so only arm 1 (0-90 deg) has one; arms 2-5
+      # (0-180, 0-180, 0-200, 0-240 deg) use the rocker + link deflection linkage of real booms.
+      # Same cylinder set as config/boom_46m.yaml (the paper gives no hydraulic data); its
+      # 10 m arm 1 is within what these cylinders reach. Geometry: sized by a search maximising the smallest lever arm over the
+      # Table 1 range with linkage pins within ~1 m of the joint and stroke <= 1.85 x retracted length.
+      four_bar_joints: [arm_2_joint, arm_3_joint, arm_4_joint, arm_5_joint]
+      # Bores/rods: 46 m-class booms use ~250/140 mm on arm 1 down to ~125/80 mm on arm 5
+      # (ISO 3320 series sizes); arm 1 must hold ~2.3 MN m with the boom stretched out.
+      bore_m: [0.25, 0.2, 0.18, 0.14, 0.125]
+      rod_m: [0.14, 0.125, 0.11, 0.09, 0.08]
+      # Pin-to-pin lengths: the joint's end stops lie 15-25 mm inside the cylinder's, so the
+      # cylinder never bottoms out on its cushions; dead length = piston + gland + eyes.
+      min_length_m: [2.78, 2.59, 2.58, 2.52, 2.27]
+      max_length_m: [5.08, 4.82, 4.70, 4.63, 3.99]
+      dead_length_m: [0.38, 0.33, 0.3, 0.28, 0.25]
+      base_pin_radius_m: [1.65, 3.79, 3.77, 3.77, 3.64]
+      base_pin_angle_deg: [-48.0, -9.9, -6.4, -4.6, -6.1]     # arm 1: turret pin below and ahead
+      arm_pin_radius_m: [3.8, 1.0, 0.54, 0.42, 0.52]
+      arm_pin_angle_deg: [-6.0, 78.0, 76.0, 81.3, 83.6]
+      rocker_pivot_radius_m: [0.0, 0.5, 0.44, 0.29, 0.75]      # 0.0: unused (triangle mount)
+      rocker_pivot_angle_deg: [0.0, 60.0, 49.4, -50.7, 54.2]
+      rocker_length_m: [0.0, 1.26, 1.34, 1.18, 1.21]
+      link_length_m: [0.0, 1.43, 1.3, 1.22, 0.92]
+      linkage_branch: [0.0, 1.0, 1.0, -1.0, 1.0]
+      # Rod speed: seals and end cushions of boom cylinders are rated ~0.2-0.3 m/s; 0.2 m/s keeps
+      # the arm tips (up to 40 m out) at walking pace.
+      max_rod_speed_m_s: [0.2, 0.2, 0.2, 0.2, 0.2]
+      # Proportional sectional valve (load-sensing, pressure-compensated, e.g. HAWE PSL/PSV size 3:
+      # up to ~120 L/min per section), 0-800 mA coils with ~10 % deadband.
+      valve_max_flow_l_min: [120.0, 100.0, 80.0, 60.0, 60.0]
+      pump_flow_l_min: 120.0          # boom circuit pump of a 42-47 m truck: order 100-200 L/min
+      valve_deadband_mA: 80.0
+      valve_max_current_mA: 800.0
+      valve_ramp_time_s: 1.0          # amplifier ramp, smooths starting/stopping of the boom
+      slew_max_rate_deg_s: 6.0        # slewing gear; matches trajectory.max_velocity_deg[0]
+      nominal_pressure_bar: 250.0     # nominal working pressure (relief ~350 bar), for work = p V
+      min_lever_arm_m: 0.1            # m/rad: a cylinder must keep at least this lever arm
