@@ -177,7 +177,7 @@ class Planner:
             return PlanResult(False, str(exc), start, goal_in.copy(),
                               plan_time=time.perf_counter() - began)
         rng = np.random.default_rng(seed)
-        fitness = self._fitness(start, goal)
+        fitness = self.fitness(start, goal)
         swarm = minimise(fitness, self.boom.joint_min, self.boom.joint_max, self.config.pso, rng,
                          initial=self.initial_swarm(start, goal, rng), cancelled=cancelled)
         if swarm.message == "cancelled":
@@ -187,7 +187,7 @@ class Planner:
         result.plan_time = time.perf_counter() - began
         return result
 
-    def _fitness(self, start: np.ndarray, goal: np.ndarray) -> Fitness:
+    def fitness(self, start: np.ndarray, goal: np.ndarray) -> Fitness:
         measure = energy_eq8
         if self.hydraulics is not None and self.config.params.get(
                 "weights.energy_measure") == "oil_volume":

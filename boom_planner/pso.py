@@ -18,7 +18,12 @@ Improved PSO:
   ``((1 - |p - x|) / (x^max - x^min))^2``, which mixes radians with a pure number and changes
   with the unit of the angles.  The consistent reading is ``(1 - |p - x| / (x^max - x^min))^2``:
   1 when the particle sits on its memory, falling to 0 when it is a whole range away, so far
-  particles are pulled gently and near ones firmly.  It replaces ``c1``/``c2`` (as in Eq. 7).
+  particles are pulled gently and near ones firmly.  Eq. 7 prints the factor in place of ``c1``
+  and ``c2``, yet Section 5 sets ``c1 = c2 = 1.49`` for the improved PSO's runs, which would then
+  be unused; the factor is read as modulating them: ``c1 k1 r1 (p - x) + c2 k2 r2 (g - x)``.
+  (Without ``c1``/``c2`` the pull never exceeds 1 and the swarm, its inertia annealed to 0,
+  stalls early: on the Section 5 case its median final fitness over 20 seeds is worse than the
+  standard PSO's, with them it is better; ``bench/`` reports both.)
 
 Both variants clip positions to the bounds (the joint limits) and stop a velocity component that
 runs into a bound.  Randomness comes only from the ``numpy.random.Generator`` passed in, so the
@@ -64,6 +69,11 @@ def inertia(settings: PSOSettings, t: int) -> float:
     return settings.w0 * (1.0 + np.cos(np.pi * phase)) / 2.0
 
 
+def attraction(memory: np.ndarray, x: np.ndarray, span: np.ndarray) -> np.ndarray:
+    """Eq. 7's factor, consistent reading: ``(1 - |memory - x| / span)^2``, dimensionless."""
+    return (1.0 - np.abs(memory - x) / span) ** 2
+
+
 def minimise(fun: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: np.ndarray,
              settings: PSOSettings, rng: np.random.Generator,
              initial: np.ndarray | None = None,
@@ -104,9 +114,9 @@ def minimise(fun: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: 
         r2 = rng.random((n, dim))
         w = inertia(settings, t)
         if improved:                                       # Eq. 7
-            k1 = (1.0 - np.abs(p - x) / span) ** 2
-            k2 = (1.0 - np.abs(g - x) / span) ** 2
-            v = w * v + k1 * r1 * (p - x) + k2 * r2 * (g - x)
+            k1 = attraction(p, x, span)
+            k2 = attraction(g, x, span)
+            v = w * v + settings.c1 * k1 * r1 * (p - x) + settings.c2 * k2 * r2 * (g - x)
             np.clip(v, -v_max, v_max, out=v)               # Eq. 6
         else:                                              # Eq. 4
             v = w * v + settings.c1 * r1 * (p - x) + settings.c2 * r2 * (g - x)

@@ -1,0 +1,159 @@
+"""Figures: the boom like the paper's Figs. 4-7 and the convergence plot of Fig. 8.
+
+Only ``boom-plan --plot/--convergence`` and the benchmark import this module (matplotlib).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .config import PlannerConfig  # noqa: E402
+from .kinematics import joint_points  # noqa: E402
+from .planner import Planner, PlanResult  # noqa: E402
+from .pso import minimise  # noqa: E402
+from .scene import Obstacle, Scene  # noqa: E402
+
+#: Trajectory samples drawn as the swept path.
+SWEPT_LINES = 25
+
+
+def _obstacle_outline(obstacle: Obstacle, side: bool) -> tuple[np.ndarray, np.ndarray] | None:
+    """Outline of an obstacle in the side (x-z) or top (x-y) view, grown by nothing."""
+    if obstacle.kind == "ground":
+        return None
+    if obstacle.kind == "power_line":
+        pts = np.vstack((obstacle.start, obstacle.end))
+        return pts[:, 0], pts[:, 2] if side else pts[:, 1]
+    if obstacle.kind == "sphere":
+        a = np.linspace(0, 2 * np.pi, 60)
+        c = obstacle.position
+        return c[0] + obstacle.radius * np.cos(a), (c[2] if side else c[1]) + \
+            obstacle.radius * np.sin(a)
+    half = (obstacle.size / 2.0 if obstacle.kind == "box" else
+            np.array([obstacle.radius, obstacle.radius, obstacle.length / 2.0]))
+    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    world = obstacle.position + (corners * half) @ obstacle.rotation.T
+    u, v = world[:, 0], world[:, 2] if side else world[:, 1]
+    order = np.argsort(np.arctan2(v - v.mean(), u - u.mean()))
+    return np.append(u[order], u[order][0]), np.append(v[order], v[order][0])
+
+
+def _draw_scene(ax: Any, scene: Scene, side: bool) -> None:
+    for obstacle in scene.obstacles:
+        if obstacle.kind == "ground":
+            if side:
+                ax.axhline(obstacle.z, color="saddlebrown", lw=1.5)
+            continue
+        outline = _obstacle_outline(obstacle, side)
+        if outline is None:
+            continue
+        u, v = outline
+        color = "orange" if obstacle.kind == "power_line" else "dimgray"
+        ax.plot(u, v, color=color, lw=2 if obstacle.kind == "power_line" else 1)
+        if obstacle.kind != "power_line":
+            ax.fill(u, v, color=color, alpha=0.4)
+        ax.plot(u, v, color=color, lw=8 * max(obstacle.clearance, 0.1), alpha=0.12,
+                solid_capstyle="round")
+
+
+def plot_plan(planner: Planner, result: PlanResult, path: Path,
+              cylinders: dict[str, Any] | None = None) -> None:
+    """Side and top view with obstacles, start, final configuration and swept path."""
+    boom = planner.boom
+    panels = 3 if cylinders else 2
+    fig, axes = plt.subplots(1, panels, figsize=(6 * panels, 5.5))
+    for ax, side in zip(axes[:2], (True, False)):
+        _draw_scene(ax, planner.scene, side)
+        if result.trajectory is not None:
+            step = max(1, len(result.trajectory.q) // SWEPT_LINES)
+            for q in result.trajectory.q[::step]:
+                p = joint_points(boom, q)
+                ax.plot(p[:, 0], p[:, 2] if side else p[:, 1], color="tab:blue", alpha=0.15)
+        start = joint_points(boom, result.start)
+        ax.plot(start[:, 0], start[:, 2] if side else start[:, 1], "o--", color="gray",
+                label="start")
+        if result.joints is not None:
+            final = joint_points(boom, result.joints)
+            ax.plot(final[:, 0], final[:, 2] if side else final[:, 1], "o-", color="tab:red",
+                    lw=2.5, label="final")
+        ax.plot(result.goal[0], result.goal[2] if side else result.goal[1], "*", ms=14,
+                color="gold", markeredgecolor="k", label="goal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("z (m)" if side else "y (m)")
+        ax.set_title("side view" if side else "top view")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="best")
+    if cylinders:
+        ax = axes[2]
+        t = np.asarray(cylinders["t"])
+        stroke = np.asarray(cylinders["stroke_m"])
+        current = np.asarray(cylinders["valve_current_ma"])
+        for k in range(stroke.shape[1]):
+            ax.plot(t, stroke[:, k], label=f"stroke {k + 1}")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("stroke (m)")
+        twin = ax.twinx()
+        for k in range(current.shape[1]):
+            twin.plot(t, current[:, k], ls=":", lw=1)
+        twin.set_ylabel("valve current (mA, dotted)")
+        ax.legend(loc="upper left", fontsize=8)
+        ax.set_title("cylinders")
+    status = "reached" if result.success else "FAILED"
+    error = "" if result.position_error is None else f", error {result.position_error:.2e} m"
+    fig.suptitle(f"{status}{error}: {result.message}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def convergence_histories(config: PlannerConfig, scene: Scene, start: np.ndarray,
+                          goal: np.ndarray, seeds: int = 9) -> dict[str, np.ndarray]:
+    """Best fitness per iteration, ``(seeds, Tmax + 1)``, for the improved and standard PSO.
+
+    Runs the swarm alone (no early stop, no refinement), exactly as Fig. 8 compares them.
+    """
+    from dataclasses import replace
+    histories: dict[str, np.ndarray] = {}
+    for algorithm in ("improved", "standard"):
+        cfg = config.with_algorithm(algorithm)
+        settings = replace(cfg.pso, stall_iterations=0)
+        planner = Planner(cfg, scene)
+        runs = []
+        for seed in range(seeds):
+            rng = np.random.default_rng(seed)
+            fitness = planner.fitness(start, goal)
+            result = minimise(fitness, planner.boom.joint_min, planner.boom.joint_max, settings,
+                              rng, initial=planner.initial_swarm(start, goal, rng))
+            runs.append(result.history)
+        histories[algorithm] = np.vstack(runs)
+    return histories
+
+
+def plot_convergence(config: PlannerConfig, scene: Scene, start: np.ndarray, goal: np.ndarray,
+                     path: Path, seeds: int = 9) -> dict[str, np.ndarray]:
+    """Fig. 8: median best fitness against iteration with the inter-quartile band."""
+    histories = convergence_histories(config, scene, start, goal, seeds)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for algorithm, color in (("improved", "tab:red"), ("standard", "tab:blue")):
+        h = histories[algorithm]
+        q25, med, q75 = np.percentile(h, [25, 50, 75], axis=0)
+        x = np.arange(h.shape[1])
+        ax.plot(x, med, color=color, label=f"{algorithm} PSO (median of {h.shape[0]})")
+        ax.fill_between(x, q25, q75, color=color, alpha=0.2)
+    ax.set_yscale("log")
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("best fitness (Eq. 14)")
+    ax.legend()
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return histories
