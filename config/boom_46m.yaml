@@ -54,7 +54,8 @@
       # theta + beta - alpha = 0 / 180 deg), so only arm 1 (0-90 deg) has one; arms 2-5
       # (0-180, 0-180, 0-200, 0-240 deg) use the rocker + link deflection linkage of real booms.
       # Geometry: sized for this boom by a search maximising the smallest lever arm over the
-      # Table 1 range with linkage pins within ~1 m of the joint and stroke <= 1.85 x retracted length.
+      # Table 1 range, with linkage pins within ~1 m of the joint and stroke <= 1.85 x
+      # retracted length. Unfolding arms 2, 3 and 5 retracts their cylinders (dL/dtheta < 0).
       four_bar_joints: [arm_2_joint, arm_3_joint, arm_4_joint, arm_5_joint]
       # Bores/rods: 46 m-class booms use ~250/140 mm on arm 1 down to ~125/80 mm on arm 5
       # (ISO 3320 series sizes); arm 1 must hold ~2.3 MN m with the boom stretched out.

@@ -53,9 +53,10 @@
       # A triangle mount cannot drive 180 deg or more with a lever arm (L(theta) turns at
       # theta + beta - alpha = 0 / 180 deg), so only arm 1 (0-90 deg) has one; arms 2-5
       # (0-180, 0-180, 0-200, 0-240 deg) use the rocker + link deflection linkage of real booms.
-      # Same cylinder set as config/boom_46m.yaml (the paper gives no hydraulic data); its
-      # 10 m arm 1 is within what these cylinders reach. Geometry: sized by a search maximising the smallest lever arm over the
-      # Table 1 range with linkage pins within ~1 m of the joint and stroke <= 1.85 x retracted length.
+      # Same cylinder set as config/boom_46m.yaml: the paper gives no hydraulic data, and the
+      # mounts are local to each joint, so they fit the 10/9/9/9/9 m arms as well. Geometry:
+      # sized by a search maximising the smallest lever arm over the Table 1 range, with
+      # linkage pins within ~1 m of the joint and stroke <= 1.85 x retracted length.
       four_bar_joints: [arm_2_joint, arm_3_joint, arm_4_joint, arm_5_joint]
       # Bores/rods: 46 m-class booms use ~250/140 mm on arm 1 down to ~125/80 mm on arm 5
       # (ISO 3320 series sizes); arm 1 must hold ~2.3 MN m with the boom stretched out.
