@@ -428,19 +428,16 @@ def load_config(path: str | Path) -> PlannerConfig:
 
 
 def default_config_path(name: str = "boom_46m.yaml") -> Path:
-    """Path of a shipped config file, in the source tree or an installed share directory."""
-    here = Path(__file__).resolve().parent
-    candidates = [here.parent / "config" / name]
+    """Path of a shipped config file: in the source tree, else in the installed share directory
+    (``share/boom_planner/config``, found through the ament index)."""
+    source = Path(__file__).resolve().parent.parent / "config" / name
+    if source.is_file():
+        return source
     try:
-        from ament_index_python.packages import (PackageNotFoundError,
-                                                 get_package_share_directory)
-        try:
-            candidates.append(Path(get_package_share_directory("boom_planner")) / "config" / name)
-        except PackageNotFoundError:
-            pass
-    except ImportError:
-        pass
-    for candidate in candidates:
-        if candidate.is_file():
-            return candidate
-    raise ConfigError("--config", f"cannot find the shipped config {name}")
+        from ament_index_python.packages import get_package_share_directory
+        installed = Path(get_package_share_directory("boom_planner")) / "config" / name
+    except (ImportError, LookupError, OSError):  # no ament index, or the package not in it
+        installed = None
+    if installed is not None and installed.is_file():
+        return installed
+    raise ConfigError("--config", f"cannot find the shipped config {name}; give --config")

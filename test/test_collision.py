@@ -1,0 +1,137 @@
+"""Collision model: FCL distances against hand-computed values, the numpy layer against FCL,
+the self-collision rule, scene validation and power-line clearances."""
+
+import numpy as np
+import pytest
+
+from boom_planner.collision import CollisionModel
+from boom_planner.config import ConfigError, load_config
+from boom_planner.scene import (Scene, load_scene, power_line_clearance, scene_from_mapping)
+from boom_planner.trajectory import check_samples
+
+CONFIG = load_config("config/boom_46m.yaml")
+BOOM = CONFIG.boom
+R = BOOM.link_radius
+#: The boom stretched out horizontally along +x: arms cover x in [0, 46] at z = 0.
+STRAIGHT = np.array([0.0, 0.0, np.pi, np.pi, np.pi, np.pi])
+
+
+def model(*entries):
+    scene = scene_from_mapping({"obstacles": list(entries)}, 0.5, "industry")
+    return CollisionModel(BOOM, scene, CONFIG.collision)
+
+
+BOX_ABOVE = {"name": "slab", "type": "box", "size": [4.0, 4.0, 2.0], "position": [20, 0, 6]}
+SPHERE_BESIDE = {"name": "ball", "type": "sphere", "radius": 1.0, "position": [30, 5, 0]}
+LINE_ABOVE = {"name": "line", "type": "power_line", "start": [0, -20, 8], "end": [60, -20, 8],
+              "voltage_kv": 20.0}
+GROUND = {"name": "ground", "type": "ground", "z": -4.0}
+POLE = {"name": "pole", "type": "cylinder", "radius": 0.5, "length": 10.0,
+        "position": [10, 3, 0], "rpy": [0.0, 0.0, 0.0]}
+
+
+@pytest.mark.parametrize("entry, expected", [
+    (BOX_ABOVE, 6.0 - 1.0 - R),                        # box bottom at z = 5
+    (SPHERE_BESIDE, 5.0 - 1.0 - R),
+    (LINE_ABOVE, np.hypot(20.0, 8.0) - 0.02 - R),        # parallel conductor
+    (GROUND, 4.0 - R),
+    (POLE, 3.0 - 0.5 - R),                             # vertical pole beside the boom
+])
+def test_fcl_distances_match_hand_computed_values(entry, expected):
+    collision = model(entry)
+    assert collision.fcl_distances(STRAIGHT, margin=100.0)[0, 0] == pytest.approx(expected,
+                                                                                   abs=1e-3)
+    assert collision.obstacle_distances(STRAIGHT)[0, 0] == pytest.approx(expected, abs=5e-3)
+
+
+def test_fcl_reports_penetration_as_negative_distance():
+    collision = model({"name": "wall", "type": "box", "size": [1, 10, 10],
+                       "position": [20, 0, 0]})
+    assert collision.fcl_distances(STRAIGHT)[0, 0] < 0
+    verdict = collision.verify(STRAIGHT[None, :])
+    assert not verdict.collision_free and "wall" in verdict.reason
+
+
+def test_numpy_layer_agrees_with_fcl_near_obstacles():
+    collision = model(BOX_ABOVE, SPHERE_BESIDE, POLE,
+                      {"name": "tilted", "type": "box", "size": [3, 1, 6], "position": [25, 0, 10],
+                       "rpy": [0.3, 0.5, 0.2]},
+                      {"name": "drum", "type": "cylinder", "radius": 1.5, "length": 3.0,
+                       "position": [15, 0, 12], "rpy": [1.2, 0.0, 0.4]})
+    q = np.random.default_rng(5).uniform(BOOM.joint_min, BOOM.joint_max, (300, 6))
+    q[:, 0] = np.random.default_rng(6).uniform(-0.3, 0.3, 300)
+    fast = collision.obstacle_distances(q, horizon=1e6)
+    exact = collision.fcl_distances(q, margin=1e6)
+    outside = exact > 0                      # inside, FCL's EPA depth is only approximate
+    np.testing.assert_allclose(fast[outside], exact[outside], atol=5e-3)
+    assert (fast[~outside] <= 1e-3).all()
+
+
+def test_transport_pose_and_unfolding_are_free_of_self_collision():
+    collision = model()
+    assert not collision.self_collisions(BOOM.transport_pose)[0]
+    goal = np.deg2rad([0, 14, 175, 172, 175, 175])
+    # Unfold joint by joint, inner first, as an operator does.
+    waypoints = [BOOM.transport_pose.copy()]
+    for joints in ([0, 1], [2], [3], [4], [5]):
+        q = waypoints[-1].copy()
+        q[joints] = goal[joints]
+        waypoints.append(q)
+    samples = np.vstack([check_samples(BOOM, a, b, 0.05) for a, b in zip(waypoints,
+                                                                           waypoints[1:])])
+    assert not collision.self_collisions(samples).any()
+
+
+def test_an_arm_swung_through_another_is_caught():
+    collision = model()
+    # Arm 1 horizontal, arm 2 folded back and down, arm 3 pointing straight up through arm 1
+    # (arms 4 and 5 folded onto arm 3).
+    through = np.deg2rad([0, 0, 30, 60, 0, 0])
+    assert collision.self_collisions(through)[0]
+    assert collision.crossing_depth(through)[0] > 0.5
+    verdict = collision.verify(through[None, :])
+    assert not verdict.collision_free and "cross" in verdict.reason
+    # Between a free pose and that one, the sampled swing is caught on the way.
+    free = np.deg2rad([0, 0, 30, 0, 0, 0])
+    assert not collision.self_collisions(free)[0]
+    assert collision.self_collisions(check_samples(BOOM, free, through, 0.05)).any()
+
+
+def test_power_line_clearance_rules():
+    assert power_line_clearance(20.0, "industry") == pytest.approx(6.096)
+    assert power_line_clearance(500.0, "industry") == pytest.approx(15.24)
+    assert power_line_clearance(40.0, "osha") == pytest.approx(3.048)
+    assert power_line_clearance(400.0, "osha") == pytest.approx(7.62)
+    assert power_line_clearance(None, "industry") == pytest.approx(6.096)
+    with pytest.raises(ConfigError):
+        power_line_clearance(1200.0, "osha")
+    scene = scene_from_mapping({"obstacles": [LINE_ABOVE]}, 0.5, "industry")
+    assert scene.obstacles[0].clearance == pytest.approx(6.096)
+
+
+@pytest.mark.parametrize("entry, key", [
+    ({"name": "b", "type": "box", "position": [0, 0, 0]}, "obstacles[0].size"),
+    ({"name": "b", "type": "box", "size": [1, -1, 1], "position": [0, 0, 0]},
+     "obstacles[0].size"),
+    ({"name": "s", "type": "sphere", "radius": 1.0, "position": [0, float("nan"), 0]},
+     "obstacles[0].position"),
+    ({"name": "x", "type": "pyramid"}, "obstacles[0].type"),
+    ({"type": "sphere", "radius": 1.0, "position": [0, 0, 0]}, "obstacles[0].name"),
+    ({"name": "l", "type": "power_line", "start": [0, 0, 0], "end": [0, 0, 0]},
+     "obstacles[0].end"),
+])
+def test_bad_scene_entries_are_refused_with_their_key(entry, key):
+    with pytest.raises(ConfigError) as info:
+        scene_from_mapping({"obstacles": [entry]}, 0.5, "industry")
+    assert info.value.key == key
+
+
+def test_shipped_scenes_load(tmp_path):
+    for path in sorted(__import__("pathlib").Path("config/scenes").glob("*.yaml")):
+        scene = load_scene(path, 0.5, "industry")
+        assert len(scene) >= 1
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("obstacles: [1, 2")
+    with pytest.raises(ConfigError, match="bad.yaml"):
+        load_scene(bad, 0.5, "industry")
+    assert len(Scene()) == 0
