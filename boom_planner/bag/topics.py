@@ -58,8 +58,10 @@ _SPECS = (
     TopicSpec("/boom/goal", "geometry_msgs/msg/PointStamped", RELIABLE_10),
     TopicSpec("/joint_states", "sensor_msgs/msg/JointState", SENSOR_DATA),
     TopicSpec("/boom/obstacles", "visualization_msgs/msg/MarkerArray", LATCHED),
-    TopicSpec("/boom/joint_trajectory", "trajectory_msgs/msg/JointTrajectory", LATCHED),
-    TopicSpec("/boom/cylinder_commands", "trajectory_msgs/msg/JointTrajectory", LATCHED),
+    # Motion commands are volatile, never latched: a latched trajectory would be replayed to a
+    # sim or controller that starts (or restarts) late and move the boom without a new goal.
+    TopicSpec("/boom/joint_trajectory", "trajectory_msgs/msg/JointTrajectory", RELIABLE_10),
+    TopicSpec("/boom/cylinder_commands", "trajectory_msgs/msg/JointTrajectory", RELIABLE_10),
     TopicSpec("/boom/stop", "std_msgs/msg/Empty", RELIABLE_10),
     TopicSpec("/boom/resume", "std_msgs/msg/Empty", RELIABLE_10),
     TopicSpec("/boom/outlet", "geometry_msgs/msg/PointStamped", SENSOR_DATA),
