@@ -9,8 +9,9 @@ Section 4's procedure (Fig. 3) with what a real boom needs around it:
    is warm-started around the current configuration with the slew already turned towards the goal
    (the nearer way round within the slew range), so a small jog of the remote controller gives a
    small motion instead of a far-away solution.
-3. Damped least squares (:mod:`.refine`) takes the best few candidates to the goal (<= 1 mm); the
-   best feasible one by Eq. 14 wins, and FCL confirms its clearances.
+3. Damped least squares (:mod:`.refine`) takes the best few candidates to the goal (<= 1 mm) and
+   slides them along the goal's redundancy set to lower Eq. 14's sub-objectives; the best
+   feasible one wins, and FCL confirms its clearances.
 4. :mod:`.trajectory` times the motion; the whole path is checked with FCL at steps of at most
    ``check_step`` of boom motion.  Where the direct path collides, a swarm searches via-points
    that make both legs collision-free (up to ``max_via_points``), or the plan fails with the
@@ -31,7 +32,7 @@ from .config import PlannerConfig, PSOSettings
 from .kinematics import outlet, potential_energy
 from .objectives import Evaluation, Fitness, energy_eq8
 from .pso import PSOResult, minimise
-from .refine import refine_position
+from .refine import descend_on_goal, refine_position
 from .scene import Scene
 from .trajectory import Trajectory, check_samples, time_parameterise
 
@@ -247,6 +248,9 @@ class Planner:
         candidates = np.vstack((swarm.x[None, :], swarm.personal_best[order]))
         refined, errors = refine_position(self.boom, candidates, goal,
                                           tolerance=POSITION_TOLERANCE / 10.0)
+        refined = descend_on_goal(self.boom, fitness, refined, goal,
+                                  tolerance=POSITION_TOLERANCE / 10.0)
+        errors = np.linalg.norm(outlet(self.boom, refined) - goal, axis=-1)
         evaluation = fitness.evaluate(refined)
         ok = (errors <= POSITION_TOLERANCE) & evaluation.feasible
         base = PlanResult(False, "", start, goal, iterations=swarm.nit,

@@ -10,9 +10,14 @@ moves the outlet onto the goal while changing the joints as little as possible, 
 sub-objectives the swarm chose (energy, tilt, clearances) are kept to first order.  Joints that
 reach a limit are frozen (their Jacobian column removed) and the step is recomputed, so the
 result stays within the limits.  Vectorised over a batch of candidates.
+
+Then :func:`descend_on_goal` slides the candidates along the set of configurations that reach the
+goal (the boom's redundancy) to lower the sub-objectives of Eq. 14.
 """
 
 from __future__ import annotations
+
+from typing import Callable
 
 import numpy as np
 
@@ -54,3 +59,59 @@ def refine_position(boom: BoomGeometry, q: np.ndarray, goal: np.ndarray,
         q[active] = np.clip(q[active] + step, lower, upper)
     error = np.linalg.norm(goal - outlet(boom, q), axis=-1)
     return q, error
+
+
+#: Finite-difference step (rad) of the secondary-objective gradient.
+GRADIENT_STEP = 1e-4
+#: Trial step lengths (rad, largest joint change) of the null-space line search.
+NULL_SPACE_STEPS = (0.16, 0.04, 0.01)
+#: Null-space descent iterations after the position is reached.
+NULL_SPACE_ITERATIONS = 12
+
+
+def descend_on_goal(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarray],
+                    q: np.ndarray, goal: np.ndarray, tolerance: float = 1e-4,
+                    iterations: int = NULL_SPACE_ITERATIONS) -> np.ndarray:
+    """Lower ``cost`` (Eq. 14) while the outlet stays on ``goal``: redundancy resolution.
+
+    The swarm places a candidate near the goal and DLS puts it on the goal, but neither moves it
+    along the three-dimensional set of configurations that reach the goal (the boom is
+    redundant), where the paper's sub-objectives trade against each other.  Each iteration takes
+    the cost gradient (central differences, batched), projects it into the null space of the
+    outlet Jacobian, ``dq = -(I - J^+ J) grad``, tries a few step lengths, pulls each trial back
+    onto the goal with DLS and keeps the best trial that lowers the cost.  ``q`` is ``(M, n)``;
+    infeasible trials (cost ``inf`` or penalised) are never taken since they cost more.
+    """
+    q = np.array(np.atleast_2d(q), dtype=float)
+    m, n = q.shape
+    lower, upper = boom.joint_min, boom.joint_max
+    current = cost(q)
+    offsets = np.concatenate((np.eye(n), -np.eye(n))) * GRADIENT_STEP
+    eye = np.eye(3) * DAMPING ** 2
+    for _ in range(iterations):
+        probes = np.clip(q[:, None, :] + offsets[None], lower, upper).reshape(-1, n)
+        values = cost(probes).reshape(m, 2, n)
+        grad = (values[:, 0] - values[:, 1]) / (2 * GRADIENT_STEP)
+        grad = np.where(np.isfinite(grad), grad, 0.0)
+        jac = outlet_jacobian(boom, q)
+        pinv = jac.transpose(0, 2, 1) @ np.linalg.inv(jac @ jac.transpose(0, 2, 1) + eye)
+        direction = -(grad[..., None] - pinv @ (jac @ grad[..., None]))[..., 0]
+        at_bound = ((q <= lower) & (direction < 0)) | ((q >= upper) & (direction > 0))
+        direction[at_bound] = 0.0
+        size = np.abs(direction).max(axis=1, keepdims=True)
+        if not (size > 1e-9).any():
+            break
+        unit = direction / np.maximum(size, 1e-12)
+        trials = np.clip(q[:, None, :] + np.array(NULL_SPACE_STEPS)[None, :, None] *
+                         unit[:, None, :], lower, upper).reshape(-1, n)
+        trials, _ = refine_position(boom, trials, goal, tolerance, iterations=8)
+        trial_cost = cost(trials).reshape(m, len(NULL_SPACE_STEPS))
+        best = trial_cost.argmin(axis=1)
+        best_cost = trial_cost[np.arange(m), best]
+        better = best_cost < current - 1e-9
+        if not better.any():
+            break
+        chosen = trials.reshape(m, len(NULL_SPACE_STEPS), n)[np.arange(m), best]
+        q[better] = chosen[better]
+        current[better] = best_cost[better]
+    return q

@@ -6,7 +6,10 @@ of the path parameter ``s``, so all joints start and arrive together and every j
 continuous (zero at both ends).  The peak rate ``ds/dt`` is the largest that keeps every joint
 under its velocity limit and, when a hydraulics model is given, every cylinder under its rod-speed
 limit and all cylinders together under the pump's flow (:meth:`HydraulicsModel.max_path_rate`);
-the acceleration of ``s`` keeps every joint under its acceleration limit.
+the acceleration of ``s`` keeps every joint under its acceleration limit (the hydraulics model's
+valve-ramp limit, :meth:`HydraulicsModel.joint_acceleration_limits`).  The ``trajectory.max_*``
+parameters are operator caps on top: the hydraulics decide how fast the boom can go, the caps
+how fast it may.
 
 The collision check samples each segment so finely that no point of the boom moves more than
 ``check_step`` between two samples: a joint's change moves the boom's points by at most the change
@@ -27,9 +30,13 @@ RATE_SAMPLES = 33
 
 
 class RateLimit(Protocol):
-    """``max_path_rate(q (K, n), dq_ds (K, n)) -> float``: largest admissible ds/dt."""
+    """What the hydraulics model offers the timing (:class:`HydraulicsModel`)."""
 
-    def max_path_rate(self, q_samples: np.ndarray, dq_ds: np.ndarray) -> float: ...
+    def max_path_rate(self, q_samples: np.ndarray, dq_ds: np.ndarray) -> float:
+        """Largest admissible ds/dt along the samples of a path."""
+
+    def joint_acceleration_limits(self, q: np.ndarray) -> np.ndarray:
+        """Per-joint acceleration limits (rad/s^2) at configurations ``(..., n)``."""
 
 
 @dataclass(frozen=True)
@@ -96,6 +103,8 @@ def segment_profile(q_a: np.ndarray, q_b: np.ndarray, settings: TrajectorySettin
         q_samples = q_a + s * (q_b - q_a)
         dq_ds = np.broadcast_to(q_b - q_a, q_samples.shape)
         rate = min(rate, float(rate_limit.max_path_rate(q_samples, dq_ds)))
+        joint_accel = rate_limit.joint_acceleration_limits(q_samples)[:, moving]
+        accel = min(accel, float(np.min(joint_accel / delta[moving])))
     return Trapezoid(rate=rate, accel=accel)
 
 
