@@ -1,0 +1,176 @@
+"""The whole plan: paper cases, warm starts, obstacles and via-points, trajectories, refusals."""
+
+import numpy as np
+import pytest
+
+from boom_planner.collision import CollisionModel
+from boom_planner.config import load_config
+from boom_planner.kinematics import in_limits, joint_points, outlet
+from boom_planner.planner import Planner
+from boom_planner.scene import load_scene, scene_from_mapping
+from boom_planner.trajectory import check_samples, joint_levers
+
+CONFIG46 = load_config("config/boom_46m.yaml")
+CONFIG5 = load_config("config/paper_sim.yaml")
+SECTION5_START = np.deg2rad([0, 60, 150, 150, 162, 150])
+SECTION5_GOAL = np.array([30.0, 0.0, 20.0])
+SECTION6_GOAL = np.array([45.5, 0.0, 1.5])
+
+
+def assert_valid_plan(planner, result, goal):
+    """Success means: on the goal, in limits, and every part of the path clear (FCL, fine)."""
+    assert result.success, result.message
+    assert result.position_error <= 1e-3
+    np.testing.assert_allclose(outlet(planner.boom, result.joints), goal, atol=1e-3)
+    traj = result.trajectory
+    assert in_limits(planner.boom, traj.q).all()
+    np.testing.assert_allclose(traj.q[0], result.start, atol=1e-12)
+    np.testing.assert_allclose(traj.q[-1], result.joints, atol=1e-12)
+    samples = np.vstack([check_samples(planner.boom, a, b, 0.02)
+                         for a, b in zip(traj.waypoints[:-1], traj.waypoints[1:])])
+    verdict = CollisionModel(planner.boom, planner.scene, planner.config.collision).verify(samples)
+    assert verdict.collision_free, verdict.reason
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_section6_from_the_folded_truck_within_a_millimetre(seed):
+    planner = Planner(CONFIG46)
+    result = planner.plan(CONFIG46.boom.transport_pose, SECTION6_GOAL, seed=seed)
+    assert_valid_plan(planner, result, SECTION6_GOAL)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_section5_within_a_millimetre(seed):
+    planner = Planner(CONFIG5)
+    result = planner.plan(SECTION5_START, SECTION5_GOAL, seed=seed)
+    assert_valid_plan(planner, result, SECTION5_GOAL)
+
+
+def test_same_seed_same_plan():
+    planner = Planner(CONFIG5)
+    a = planner.plan(SECTION5_START, SECTION5_GOAL, seed=11)
+    b = planner.plan(SECTION5_START, SECTION5_GOAL, seed=11)
+    assert a.joints.tobytes() == b.joints.tobytes()
+    assert a.trajectory.q.tobytes() == b.trajectory.q.tobytes()
+
+
+def test_a_small_jog_gives_a_small_motion():
+    """Warm start: 0.5 m of remote-controller jog must not flip the boom elsewhere."""
+    planner = Planner(CONFIG5)
+    here = planner.plan(SECTION5_START, SECTION5_GOAL, seed=0).joints
+    jog = outlet(planner.boom, here) + np.array([0.3, 0.0, -0.4])
+    result = planner.plan(here, jog, seed=1)
+    assert_valid_plan(planner, result, jog)
+    moved = np.abs(result.joints - here) @ joint_levers(planner.boom)
+    assert moved < 6.0          # metres of boom motion bound for a 0.5 m outlet move
+    assert np.rad2deg(np.abs(result.joints - here)).max() < 10.0
+
+
+def test_profiles_trade_energy_against_tilt():
+    """Figs. 4-5: the energy profile moves the joints less, the tilt profile keeps the centre of
+    gravity nearer the slewing axis (medians over seeds)."""
+    def medians(profile):
+        planner = Planner(CONFIG5.with_profile(profile))
+        results = [planner.plan(SECTION5_START, SECTION5_GOAL, seed=s) for s in range(6)]
+        assert all(r.success for r in results)
+        return (np.median([r.objectives["energy"] for r in results]),
+                np.median([r.objectives["tilt"] for r in results]))
+    energy_e, energy_t = medians("energy")
+    tilt_e, tilt_t = medians("tilt")
+    assert energy_e < tilt_e
+    assert tilt_t < energy_t
+
+
+def test_straight_path_through_obstacles_gets_a_clear_trajectory():
+    """Fig. 7's scene: the direct joint-space leg collides; the plan goes around, clear of every
+    obstacle by its clearance along the whole finely sampled path."""
+    scene = load_scene("config/scenes/two_boxes.yaml", 0.5, "industry")
+    planner = Planner(CONFIG5, scene)
+    successes = 0
+    for seed in range(3):
+        result = planner.plan(SECTION5_START, SECTION5_GOAL, seed=seed)
+        if not result.success:
+            assert "collision-free" in result.message or "clearance" in result.message
+            continue
+        successes += 1
+        assert_valid_plan(planner, result, SECTION5_GOAL)
+        assert result.min_clearance >= 1.0
+    assert successes >= 2
+
+
+def test_via_points_when_the_direct_leg_collides():
+    """A sphere placed on the sweep of the direct joint-space leg: FCL refuses that leg, the
+    path found around it clears the sphere by its clearance."""
+    q_a = np.deg2rad([0, 60, 150, 150, 162, 150])
+    q_b = np.deg2rad([0, 75, 160, 160, 150, 120])
+    middle = joint_points(CONFIG5.boom, (q_a + q_b) / 2)
+    centre = (middle[3] + middle[4]) / 2                   # on arm 4, half way
+    ball = {"name": "ball", "type": "sphere", "radius": 0.8, "position": centre.tolist(),
+            "clearance": 0.5}
+    planner = Planner(CONFIG5, scene_from_mapping({"obstacles": [ball]}, 0.5, "industry"))
+    ends = planner.collision.verify(np.vstack((q_a, q_b)))
+    assert ends.collision_free, "both ends must be clear for this test to mean anything"
+    assert not planner.verify_path(np.vstack((q_a, q_b))).collision_free
+    path, verdict = planner.find_path(q_a, q_b, np.random.default_rng(0))
+    assert path is not None, verdict.reason
+    assert len(path) >= 3
+    np.testing.assert_allclose(path[[0, -1]], np.vstack((q_a, q_b)))
+    samples = np.vstack([check_samples(planner.boom, a, b, 0.02) for a, b in zip(path, path[1:])])
+    assert planner.collision.fcl_distances(samples).min() >= 0.5
+
+
+def test_trajectory_respects_limits_and_joints_arrive_together():
+    planner = Planner(CONFIG46)
+    result = planner.plan(np.deg2rad([0, 30, 120, 150, 160, 170]), np.array([25.0, 10.0, 12.0]))
+    assert result.success, result.message
+    traj = result.trajectory
+    assert np.diff(traj.t).max() <= CONFIG46.trajectory.sample_period + 1e-9
+    assert np.all(np.diff(traj.t) > 0)
+    settings = CONFIG46.trajectory
+    hydraulic_accel = CONFIG46.hydraulics.joint_acceleration_limits(traj.q)
+    assert np.all(np.abs(traj.qd) <= settings.max_velocity + 1e-9)
+    assert np.all(np.abs(traj.qdd) <= np.minimum(settings.max_acceleration, hydraulic_accel)
+                  + 1e-9)
+    np.testing.assert_allclose(traj.qd[[0, -1]], 0.0, atol=1e-12)
+    # Joints start and arrive together: each moving joint's progress is the same fraction.
+    delta = traj.q[-1] - traj.q[0]
+    moving = np.abs(delta) > 1e-6
+    progress = (traj.q[:, moving] - traj.q[0, moving]) / delta[moving]
+    np.testing.assert_allclose(progress, progress[:, :1].repeat(moving.sum(), axis=1),
+                               atol=1e-9)
+    # The hydraulics, not the config caps, set the pace: pump flow and rod speeds are kept.
+    cyl = CONFIG46.hydraulics.cylinder_trajectory(traj.t, traj.q, traj.qd)
+    assert np.abs(cyl.flow).sum(axis=1).max() <= CONFIG46.hydraulics.pump_flow * (1 + 1e-6)
+
+
+@pytest.mark.parametrize("goal, words", [
+    ([80.0, 0.0, 0.0], "beyond"),
+    ([float("nan"), 0.0, 0.0], "non-finite"),
+    ([20.0, 0.0, -10.0], "below the ground"),
+    ([20.0, 0.0, 3.0], "clearance of building"),
+])
+def test_goals_that_geometry_rules_out_are_refused_fast(goal, words):
+    scene = load_scene("config/scenes/building.yaml", 0.5, "industry")
+    result = Planner(CONFIG46, scene).plan(CONFIG46.boom.transport_pose, np.array(goal))
+    assert not result.success
+    assert words in result.message
+    assert result.iterations == 0 and result.trajectory is None
+
+
+def test_start_outside_the_limits_is_refused_naming_the_joint():
+    start = CONFIG46.boom.transport_pose.copy()
+    start[3] = np.deg2rad(-5)
+    with pytest.raises(ValueError, match="arm_3_joint at -5.00 deg"):
+        Planner(CONFIG46).plan(start, SECTION6_GOAL)
+
+
+def test_power_line_clearance_is_kept_over_the_path():
+    scene = load_scene("config/scenes/power_line.yaml", 0.5, "industry")
+    planner = Planner(CONFIG46, scene)
+    goal = np.array([32.0, 0.0, 2.0])                      # beyond the line, low
+    result = planner.plan(np.deg2rad([0, 20, 170, 170, 180, 180]), goal, seed=0)
+    assert_valid_plan(planner, result, goal)
+    line = planner.scene.names().index("line_20kv")
+    distances = planner.collision.fcl_distances(result.trajectory.q)
+    assert distances[:, line].min() >= 6.096
+    assert result.min_clearance == pytest.approx(distances.min(), abs=0.05)
