@@ -316,7 +316,9 @@ def check_value(param: Parameter, value: Any, n_arms: int | None = None) -> Any:
         raise ConfigError(key, f"expected a list, got {value!r}")
     expected = _expected_length(param, n_arms)
     if expected is not None and len(value) != expected:
-        raise ConfigError(key, f"expected {expected} values, got {len(value)}")
+        basis = {"arms": " (one per arm of boom.arm_lengths)",
+                 "joints": " (slew + one per arm of boom.arm_lengths)"}.get(str(param.length), "")
+        raise ConfigError(key, f"expected {expected} values{basis}, got {len(value)}")
     if param.kind == "str[]":
         if not all(isinstance(v, str) and v for v in value):
             raise ConfigError(key, "expected non-empty strings")

@@ -1,0 +1,137 @@
+"""``boom-plan`` as a user runs it: the installed console script, its JSON and its errors."""
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from boom_planner.cli import main
+
+BOOM_PLAN = shutil.which("boom-plan") or str(Path(sys.executable).parent / "boom-plan")
+
+
+def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([BOOM_PLAN, *args], capture_output=True, text=True, timeout=120,
+                          cwd=cwd)
+
+
+def test_section6_json_has_every_field_and_reaches_the_goal():
+    out = run("--config", "config/boom_46m.yaml", "--goal", "45.5", "0", "1.5", "--json",
+              "--cylinders")
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    for key in ("success", "joints_deg", "outlet", "position_error_m", "min_clearance_m",
+                "collision_free", "plan_time_s", "iterations", "objectives", "trajectory",
+                "message", "cylinders"):
+        assert key in result
+    assert result["success"] and result["collision_free"]
+    assert result["position_error_m"] <= 1e-3
+    np.testing.assert_allclose(result["outlet"], [45.5, 0.0, 1.5], atol=1e-3)
+    assert result["min_clearance_m"] is None                 # no obstacles
+    assert set(result["objectives"]) == {"energy", "flexibility", "tilt", "obstacle"}
+    traj = result["trajectory"]
+    assert len(traj["t"]) == len(traj["joints_deg"]) and traj["t"][0] == 0.0
+    np.testing.assert_allclose(traj["joints_deg"][-1], result["joints_deg"], atol=1e-9)
+    cylinders = result["cylinders"]
+    assert np.asarray(cylinders["stroke_m"]).shape == (len(traj["t"]), 5)
+    assert cylinders["total_oil_volume_l"] > 10.0               # unfolding 46 m of boom
+
+
+def test_readable_line_and_plots(tmp_path):
+    plot, convergence = tmp_path / "boom.png", tmp_path / "fig8.png"
+    out = run("--config", "config/paper_sim.yaml", "--obstacles", "config/scenes/two_boxes.yaml",
+              "--start", "0", "60", "150", "150", "162", "150", "--goal", "30", "0", "20",
+              "--plot", str(plot), "--convergence", str(convergence), "--cylinders")
+    assert out.returncode == 0, out.stderr
+    line = out.stdout.strip()
+    assert line.startswith("OK") and "min clearance" in line and "mm" in line
+    for png in (plot, convergence):
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+
+
+def test_batch_keeps_going_past_bad_rows(tmp_path):
+    goals = tmp_path / "goals.csv"
+    goals.write_text("s0,s1,s2,s3,s4,s5,gx,gy,gz\n"
+                     "0,60,150,150,162,150,30,0,20\n"
+                     "0,60,150,150,162,150,90,0,0\n"
+                     "0,60,150,150,162,150,nan,0,0\n"
+                     "0,60,150,150,abc,150,30,0,20\n"
+                     "0,60,150,150,162,150,30,0\n"
+                     "0,60,150,-20,162,150,30,0,20\n"
+                     "0,60,150,150,162,150,25,5,15\n")
+    out = run("--config", "config/paper_sim.yaml", "--batch", str(goals), "--json-lines")
+    assert out.returncode == 0, out.stderr
+    results = [json.loads(line) for line in out.stdout.splitlines()]
+    assert [r["success"] for r in results] == [True, False, False, False, False, False, True]
+    assert "beyond" in results[1]["message"]
+    assert "non-finite" in results[2]["message"]
+    assert "row 5" in results[3]["message"]
+    assert "expected 9 values" in results[4]["message"]
+    assert "outside its limits" in results[5]["message"]
+
+
+def _broken_config(tmp_path, key_path, value):
+    document = yaml.safe_load(Path("config/paper_sim.yaml").read_text())
+    section = document["/**"]["ros__parameters"]
+    *parents, leaf = key_path.split(".")
+    for name in parents:
+        section = section[name]
+    if value is None:
+        del section[leaf]
+    else:
+        section[leaf] = value
+    path = tmp_path / "broken.yaml"
+    path.write_text(yaml.safe_dump(document))
+    return path
+
+
+@pytest.mark.parametrize("key, value, words", [
+    ("boom.arm_lengths", None, "boom.arm_lengths: missing"),
+    ("boom.arm_lengths", [10.0, 9.0, 9.0, 9.0],
+     "boom.joint_names: expected 5 values (slew + one per arm of boom.arm_lengths), got 6"),
+    ("boom.arm_lengths", [10.0, -9.0, 9.0, 9.0, 9.0], "boom.arm_lengths[1]"),
+    ("boom.joint_max_deg", [270.0, 90.0, 180.0, 180.0, 200.0, ".nan"], "boom.joint_max_deg[5]"),
+    ("boom.joint_min_deg", [-270.0, 95.0, 0.0, 0.0, 0.0, 0.0], "not below its maximum"),
+    ("pso.particles", 0, "pso.particles"),
+    ("boom.link_radius", float("inf"), "boom.link_radius: must be finite"),
+])
+def test_config_errors_name_the_key_and_exit_2(tmp_path, key, value, words):
+    path = _broken_config(tmp_path, key, value)
+    out = run("--config", str(path), "--goal", "30", "0", "20")
+    assert out.returncode == 2
+    assert words in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--goal", "1", "2"], "--goal"),
+    (["--goal", "1", "2", "x"], "--goal"),
+    (["--start", "0", "0", "0", "--goal", "30", "0", "20"], "--start needs 6 joint angles"),
+    (["--batch", "missing.csv"], "cannot read missing.csv"),
+    ([], "give --goal"),
+    (["--goal", "30", "0", "20", "--profile", "fast"], "weights.profile"),
+    (["--goal", "30", "0", "20", "--obstacles", "nope.yaml"], "nope.yaml"),
+])
+def test_bad_arguments_give_one_line_and_exit_2(args, words):
+    out = run(*args)
+    assert out.returncode == 2
+    assert words in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_an_unreachable_goal_is_a_failed_goal_not_a_failed_run(capsys):
+    assert main(["--config", "config/paper_sim.yaml", "--goal", "0", "0", "60", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["success"] is False and "reach" in result["message"]
+
+
+def test_python_dash_m_is_the_same_command():
+    out = subprocess.run([sys.executable, "-m", "boom_planner", "--goal", "30", "0", "20",
+                          "--config", "config/paper_sim.yaml", "--json"], capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0 and json.loads(out.stdout)["success"]
