@@ -1,0 +1,134 @@
+"""Goal sets of the benchmark: the paper's two cases, random reachable goals, obstacle scenes.
+
+Every set is a list of :class:`Case` drawn from a fixed seed, so a run is reproducible.  Random
+goals are the outlet (FK) of random in-limit configurations, so each has at least one solution:
+
+* ``random_*``: configurations free of self-collision (arms not crossing), starts likewise;
+* scenes: configurations that pass ``collision.verify`` (FCL clearances and self-collision) and
+  whose outlet the planner does not refuse (outside every obstacle's clearance), starts likewise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from boom_planner.config import PlannerConfig, load_config
+from boom_planner.kinematics import outlet
+from boom_planner.planner import GoalRejected, Planner
+from boom_planner.scene import Scene, load_scene
+
+ROOT = Path(__file__).resolve().parent.parent
+PAPER_SIM = ROOT / "config" / "paper_sim.yaml"
+BOOM_46M = ROOT / "config" / "boom_46m.yaml"
+SCENES = ROOT / "config" / "scenes"
+
+#: Section 5 start (deg) and goal (ROS frame, m); Section 6 goal (from the transport pose).
+SECTION5_START_DEG = (0.0, 60.0, 150.0, 150.0, 162.0, 150.0)
+SECTION5_GOAL = (30.0, 0.0, 20.0)
+SECTION6_GOAL = (45.5, 0.0, 1.5)
+#: Seed of every random draw of goals and starts (one offset per set).
+GOAL_SEED = 20130
+
+
+@dataclass(frozen=True)
+class Case:
+    """One planning problem: boom, scene, start (rad), goal (m) and the planner's seed."""
+
+    set_name: str
+    config_path: Path
+    scene_path: Path | None
+    start: np.ndarray
+    goal: np.ndarray
+    seed: int
+
+
+@dataclass(frozen=True)
+class GoalSet:
+    """A named list of cases on one boom and one scene."""
+
+    name: str
+    description: str
+    config_path: Path
+    scene_path: Path | None
+    cases: list[Case]
+
+
+def load(config_path: Path, scene_path: Path | None) -> tuple[PlannerConfig, Scene]:
+    """The configuration and (possibly empty) scene of a set."""
+    config = load_config(config_path)
+    scene = (load_scene(scene_path, config.collision.default_clearance,
+                        config.collision.power_line_rule) if scene_path else Scene())
+    return config, scene
+
+
+def paper_case(name: str, seeds: int) -> GoalSet:
+    """Section 5 (paper_sim, no obstacles) or Section 6 (46 m boom from transport), many seeds."""
+    if name == "paper_s5":
+        config_path, start = PAPER_SIM, np.deg2rad(SECTION5_START_DEG)
+        goal, text = np.array(SECTION5_GOAL), "Section 5: paper_sim, start [0,60,150,150,162,150] deg"
+    else:
+        config_path = BOOM_46M
+        start = load_config(BOOM_46M).boom.transport_pose
+        goal, text = np.array(SECTION6_GOAL), "Section 6: 46 m boom, transport pose"
+    cases = [Case(name, config_path, None, start, goal, seed) for seed in range(seeds)]
+    return GoalSet(name, f"{text} -> goal {tuple(goal)}", config_path, None, cases)
+
+
+def _draw(planner: Planner, rng: np.random.Generator, count: int,
+          with_scene: bool) -> np.ndarray:
+    """``count`` random in-limit configurations that are free of collision.
+
+    Without a scene "free" means no crossing arms; with one it means ``collision.verify`` passes
+    and the planner accepts the outlet as a goal (outside every clearance).  Drawn in batches.
+    """
+    boom = planner.boom
+    kept: list[np.ndarray] = []
+    while len(kept) < count:
+        q = boom.joint_min + rng.random((256, boom.n_joints)) * (boom.joint_max - boom.joint_min)
+        q = q[~planner.collision.self_collisions(q)]
+        for row in q:
+            if with_scene:
+                if not planner.collision.verify(row[None, :]).collision_free:
+                    continue
+                try:
+                    planner.check_goal(outlet(boom, row))
+                except GoalRejected:
+                    continue
+            kept.append(row)
+            if len(kept) == count:
+                break
+    return np.vstack(kept)
+
+
+def random_set(name: str, config_path: Path, scene_path: Path | None, count: int,
+               offset: int) -> GoalSet:
+    """``count`` random reachable goals with random collision-free starts on one boom/scene."""
+    config, scene = load(config_path, scene_path)
+    planner = Planner(config, scene)
+    rng = np.random.default_rng(GOAL_SEED + offset)
+    with_scene = scene_path is not None
+    targets = _draw(planner, rng, count, with_scene)
+    starts = _draw(planner, rng, count, with_scene)
+    goals = outlet(config.boom, targets)
+    cases = [Case(name, config_path, scene_path, s, g, seed)
+             for seed, (s, g) in enumerate(zip(starts, goals))]
+    where = f"scene {scene_path.name}" if scene_path else "no obstacles"
+    text = (f"{count} random reachable goals, {config_path.name}, {where}; starts random "
+            + ("collision-free (FCL)" if with_scene else "without crossing arms"))
+    return GoalSet(name, text, config_path, scene_path, cases)
+
+
+def goal_sets(paper_seeds: int, random_goals: int, scene_goals: int) -> list[GoalSet]:
+    """All sets of a run: both paper cases, random goals per boom, three obstacle scenes."""
+    return [
+        paper_case("paper_s5", paper_seeds),
+        paper_case("paper_s6", paper_seeds),
+        random_set("random_paper_sim", PAPER_SIM, None, random_goals, 1),
+        random_set("random_46m", BOOM_46M, None, random_goals, 2),
+        random_set("scene_two_boxes", PAPER_SIM, SCENES / "two_boxes.yaml", scene_goals, 3),
+        random_set("scene_power_line", BOOM_46M, SCENES / "power_line.yaml", scene_goals, 4),
+        random_set("scene_building", BOOM_46M, SCENES / "building.yaml", scene_goals, 5),
+    ]

@@ -1,0 +1,321 @@
+"""The benchmark: ``make bench`` (full run) or ``python bench/run.py --quick`` (a small one).
+
+Runs our planner (improved PSO with both Eq. 5 readings, standard PSO) and the peers (pyswarms,
+SLSQP, ikpy) on every goal set of :mod:`goals`, draws the Fig. 8 convergence plots, profiles
+where a plan's time goes, and writes ``bench/results.json`` and ``bench/results.md`` (per-case
+records go to ``bench/out/records.json``).  Everything is seeded; runs are sequential so the
+times are not disturbed by the benchmark itself.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from boom_planner.planner import Planner  # noqa: E402
+from boom_planner.plotting import plot_convergence  # noqa: E402
+
+import goals  # noqa: E402
+import report  # noqa: E402
+import solvers  # noqa: E402
+from profile_plan import profile_plans  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+#: (paper seeds, random goals per boom, goals per scene, convergence seeds, profiled plans,
+#: scene goals for the two comparison variants).  A failing obstacle plan searches via-points for
+#: seconds, so the comparison variants (Eq. 5 as printed, standard PSO) get the first 20 goals of
+#: each scene to keep ``make bench`` near 20 minutes; the improved PSO and the peers get all.
+FULL = (20, 200, 50, 30, 40, 20)
+QUICK = (3, 12, 6, 5, 6, 3)
+#: Variants that run on the reduced share of the scene goals.
+SCENE_SUBSET_VARIANTS = ("improved_paper", "standard")
+#: Our variants: name -> (algorithm, Eq. 5 reading).
+VARIANTS = {"improved": ("improved", "half_cosine"),
+            "improved_paper": ("improved", "paper"),
+            "standard": ("standard", "half_cosine")}
+NO_OBSTACLE_SETS = ("paper_s5", "paper_s6", "random_paper_sim", "random_46m")
+RANDOM_SETS = ("random_paper_sim", "random_46m")
+SCENE_SETS = ("scene_two_boxes", "scene_power_line", "scene_building")
+
+
+def log(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def run_set(goal_set: goals.GoalSet, variant_cases: int) -> dict[str, list[solvers.Record]]:
+    """Every solver on every case of one set (comparison variants: ``variant_cases`` of a
+    scene's)."""
+    config, scene = goals.load(goal_set.config_path, goal_set.scene_path)
+    runners: dict[str, tuple[Planner, Callable[[Planner, goals.Case], solvers.Record]]] = {}
+    for name, (algorithm, schedule) in VARIANTS.items():
+        runners[name] = (Planner(solvers.variant(config, algorithm, schedule), scene),
+                         solvers.ours(name))
+    peer_planner = runners["improved"][0]
+    runners["pyswarms"] = (peer_planner, solvers.pyswarms_solve)
+    runners["slsqp"] = (peer_planner, solvers.slsqp_solve)
+    runners["ikpy"] = (peer_planner, solvers.ikpy_solver(config.boom))
+    records: dict[str, list[solvers.Record]] = {}
+    for name, (planner, solve) in runners.items():
+        began = time.perf_counter()
+        cases = goal_set.cases
+        if goal_set.scene_path is not None and name in SCENE_SUBSET_VARIANTS:
+            cases = cases[:variant_cases]
+        records[name] = [solve(planner, case) for case in cases]
+        ok = np.mean([r.success for r in records[name]])
+        log(f"  {goal_set.name:18s} {name:15s} {100 * ok:5.1f} % in "
+            f"{time.perf_counter() - began:6.1f} s")
+    return records
+
+
+def pooled(records: dict[str, dict[str, list[solvers.Record]]], sets: tuple[str, ...],
+           solver: str) -> list[solvers.Record]:
+    return [r for s in sets if s in records for r in records[s][solver]]
+
+
+def targets(records: dict[str, dict[str, list[solvers.Record]]],
+            convergence: dict[str, Any]) -> list[dict[str, Any]]:
+    """The issue's targets, each with its measured value and verdict."""
+    out: list[dict[str, Any]] = []
+
+    def add(name: str, value: str, met: bool) -> None:
+        out.append({"target": name, "value": value, "met": bool(met)})
+
+    for case in ("paper_s5", "paper_s6"):
+        rs = records[case]["improved"]
+        worst = max(r.error for r in rs)
+        add(f"{case}: error <= 1 mm on every seed", f"max {worst * 1e3:.3g} mm over {len(rs)} "
+            f"seeds, {sum(r.success for r in rs)}/{len(rs)} successful", worst <= 1e-3
+            and all(r.success for r in rs))
+    for label, sets, goal in (("random reachable goals", RANDOM_SETS, 0.995),
+                              ("obstacle scenes", SCENE_SETS, 0.98)):
+        rs = pooled(records, sets, "improved")
+        rate = np.mean([r.success for r in rs])
+        per = ", ".join(f"{s}: {100 * np.mean([r.success for r in records[s]['improved']]):.1f} %"
+                        for s in sets)
+        add(f"{label}: >= {100 * goal:.1f} % solved", f"{100 * rate:.1f} % of {len(rs)} ({per})",
+            rate >= goal)
+    timing = (("without obstacles", NO_OBSTACLE_SETS, 20.0, 50.0),
+              ("obstacle scenes with <= 4 obstacles (two_boxes, power_line)",
+               ("scene_two_boxes", "scene_power_line"), 60.0, 150.0),
+              ("building scene (5 obstacles incl. ground)", ("scene_building",), 60.0, 150.0))
+    for label, sets, median_goal, p95_goal in timing:
+        t = np.array([r.time for r in pooled(records, sets, "improved")]) * 1e3
+        med, p95 = float(np.median(t)), float(np.percentile(t, 95))
+        add(f"plan time {label}: median <= {median_goal:g} ms, p95 <= {p95_goal:g} ms",
+            f"median {med:.1f} ms, p95 {p95:.1f} ms", med <= median_goal and p95 <= p95_goal)
+    all_sets = tuple(records)
+    energy = report.paired_energy(pooled(records, all_sets, "improved"),
+                                  pooled(records, all_sets, "slsqp"))
+    add("median energy (Eq. 8) <= SLSQP's on goals both solve",
+        f"{energy['energy'][0]:.3f} vs {energy['energy'][1]:.3f} rad on {energy['goals']} goals "
+        f"(ours lower or equal on {100 * energy['share_lower_or_equal']:.0f} %)",
+        energy["energy"][0] <= energy["energy"][1])
+    for case, c in convergence.items():
+        add(f"improved vs standard PSO, swarm alone on {case} (Fig. 8)",
+            f"median final fitness {c['final_median']['improved']:.4g} vs "
+            f"{c['final_median']['standard']:.4g}; improved better on "
+            f"{100 * c['improved_better_share']:.0f} % of {c['seeds']} paired seeds",
+            c["final_median"]["improved"] < c["final_median"]["standard"])
+    return out
+
+
+def convergence(seeds: int) -> dict[str, Any]:
+    """Fig. 8: Section 5 without obstacles and in the two-box scene, improved vs standard."""
+    out: dict[str, Any] = {}
+    config, _ = goals.load(goals.PAPER_SIM, None)
+    start, goal = np.deg2rad(goals.SECTION5_START_DEG), np.array(goals.SECTION5_GOAL)
+    for name, scene_path in (("section5", None),
+                             ("two_boxes", goals.SCENES / "two_boxes.yaml")):
+        _, scene = goals.load(goals.PAPER_SIM, scene_path)
+        histories = plot_convergence(config, scene, start, goal,
+                                     HERE / f"convergence_{name}.png", seeds=seeds)
+        final = {k: h[:, -1] for k, h in histories.items()}
+        at50 = {k: float(np.median(h[:, min(50, h.shape[1] - 1)])) for k, h in histories.items()}
+        out[name] = {
+            "seeds": seeds,
+            "final_median": {k: float(np.median(v)) for k, v in final.items()},
+            "final_iqr": {k: [float(np.percentile(v, 25)), float(np.percentile(v, 75))]
+                          for k, v in final.items()},
+            "median_at_iteration_50": at50,
+            "improved_better_share": float(np.mean(final["improved"] < final["standard"])),
+        }
+        log(f"  convergence {name}: {out[name]['final_median']}")
+    return out
+
+
+def failures(records: dict[str, dict[str, list[solvers.Record]]],
+             sets: list[goals.GoalSet], limit: int = 12) -> list[dict[str, Any]]:
+    """Our (improved) planner's failures with what reproduces them."""
+    cases = {(c.set_name, c.seed): (g, c) for g in sets for c in g.cases}
+    out = []
+    for set_name, by_solver in records.items():
+        for r in by_solver["improved"]:
+            if r.success:
+                continue
+            g, c = cases[(set_name, r.seed)]
+            out.append({"set": set_name, "config": str(g.config_path.relative_to(goals.ROOT)),
+                        "scene": (str(g.scene_path.relative_to(goals.ROOT))
+                                  if g.scene_path else None),
+                        "start_deg": [round(float(v), 3) for v in np.rad2deg(c.start)],
+                        "goal": [round(float(v), 4) for v in c.goal], "seed": c.seed,
+                        "error_mm": r.error * 1e3, "time_ms": r.time * 1e3,
+                        "message": r.message})
+    return out[:limit] if limit else out
+
+
+def markdown(result: dict[str, Any], descriptions: dict[str, str]) -> str:
+    """``bench/results.md``."""
+    m = result["machine"]
+    lines = ["# Benchmark results", "",
+             f"Generated by `make bench` ({'quick' if result['quick'] else 'full'} run) on "
+             f"{m['date']}, commit `{m['commit']}`.", "",
+             f"Machine: {m['cpu']}, {m['cores']} cores, {m['platform']}; Python {m['python']}, "
+             f"numpy {m['numpy']}, scipy {m['scipy']}, python-fcl {m['python-fcl']}, "
+             f"pyswarms {m['pyswarms']}, ikpy {m['ikpy']}.  The machine is shared; times are "
+             "wall-clock, one plan at a time.", "",
+             "Success = outlet error ≤ 1 mm, joints in limits, whole path collision-free.  Our "
+             "planner verifies its own path (FCL along the timed trajectory, via-points where "
+             "needed); a peer returns a configuration only, so its path is the straight joint "
+             "leg from the start, checked with `planner.verify_path`.  Our time is the whole "
+             "plan (swarm, refinement, trajectory, verification); a peer's is its solve alone.  "
+             "Energy, oil and clearance are medians over the solver's successes (oil: "
+             "`hydraulics.oil_volume_between`).", "",
+             "## Targets", "", "| target | measured | met |", "|---|---|---|"]
+    for t in result["targets"]:
+        lines.append(f"| {t['target']} | {t['value']} | {'met' if t['met'] else 'NOT met'} |")
+    lines += ["", "## Results per goal set"]
+    lines += report.results_table(result["summary"], descriptions)
+    lines += ["", "## Energy against SLSQP (goals both solve)", "",
+              "| set | goals | Eq. 8 ours / SLSQP (rad) | oil ours / SLSQP (L) | ours ≤ SLSQP |",
+              "|---|---|---|---|---|"]
+    for set_name, e in result["energy_vs_slsqp"].items():
+        lines.append(f"| {set_name} | {e['goals']} | {report._f(e['energy'][0], 3)} / "
+                     f"{report._f(e['energy'][1], 3)} | {report._f(e['oil_litres'][0])} / "
+                     f"{report._f(e['oil_litres'][1])} | "
+                     f"{report._f(100 * e['share_lower_or_equal'], 0)} % |")
+    lines += ["", "## Improved against standard PSO (Fig. 8)", "",
+              "Swarm alone (no early stop, no refinement), Section 5 start and goal, median best "
+              "Eq. 14 fitness with the inter-quartile band: `bench/convergence_section5.png`, "
+              "`bench/convergence_two_boxes.png`.", "",
+              "| case | seeds | final median improved / standard | final IQR improved | "
+              "final IQR standard | median at it. 50 improved / standard | improved better |",
+              "|---|---|---|---|---|---|---|"]
+    for case, c in result["convergence"].items():
+        fi, fs = c["final_iqr"]["improved"], c["final_iqr"]["standard"]
+        lines.append(f"| {case} | {c['seeds']} | {c['final_median']['improved']:.4g} / "
+                     f"{c['final_median']['standard']:.4g} | {fi[0]:.4g}–{fi[1]:.4g} | "
+                     f"{fs[0]:.4g}–{fs[1]:.4g} | {c['median_at_iteration_50']['improved']:.4g} / "
+                     f"{c['median_at_iteration_50']['standard']:.4g} | "
+                     f"{100 * c['improved_better_share']:.0f} % |")
+    lines += ["", "![Fig. 8, Section 5](convergence_section5.png)",
+              "![Fig. 8, two boxes](convergence_two_boxes.png)", "", "## Where a plan's time goes",
+              "", "Exclusive wall time per (phase, kind of work), by timers wrapped around the "
+              "core's functions (`bench/profile_plan.py`); improved PSO."]
+    for name, profile in result["profile"].items():
+        lines += ["", f"### {name}", ""] + report.profile_table(profile)
+    lines += ["", "## Failures of our planner (improved PSO)", "",
+              f"{result['failure_count']} failures in all; the first ones, each reproducible "
+              "with `Planner(load_config(config), load_scene(scene)).plan(deg2rad(start), goal, "
+              "seed)`:", "", "| set | seed | start (deg) | goal (m) | error (mm) | time (ms) | "
+              "message |", "|---|---|---|---|---|---|---|"]
+    for f in result["failures"]:
+        lines.append(f"| {f['set']} | {f['seed']} | {f['start_deg']} | {f['goal']} | "
+                     f"{f['error_mm']:.3g} | {f['time_ms']:.0f} | {f['message']} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="small run for development")
+    parser.add_argument("--out", type=Path, default=HERE / "results.json")
+    parser.add_argument("--markdown", type=Path, default=HERE / "results.md")
+    args = parser.parse_args(argv)
+    paper_seeds, random_goals, scene_goals, conv_seeds, profiled, variant_cases = (
+        QUICK if args.quick else FULL)
+    began = time.perf_counter()
+    solvers.quiet_pyswarms()
+    sets = goals.goal_sets(paper_seeds, random_goals, scene_goals)
+    descriptions = {g.name: g.description for g in sets}
+    records: dict[str, dict[str, list[solvers.Record]]] = {}
+    for goal_set in sets:
+        log(f"{goal_set.name}: {len(goal_set.cases)} cases")
+        records[goal_set.name] = run_set(goal_set, variant_cases)
+    log("convergence (Fig. 8)")
+    conv = convergence(conv_seeds)
+    log("profile")
+    profile: dict[str, Any] = {}
+    by_name = {g.name: g for g in sets}
+    for label, names in (("without obstacles (random goals, both booms)", RANDOM_SETS),
+                         ("obstacle scenes (all three)", SCENE_SETS)):
+        cases = [c for n in names for c in by_name[n].cases[:profiled // len(names)]]
+        planners = {n: Planner(*goals.load(by_name[n].config_path, by_name[n].scene_path))
+                    for n in names}
+        parts = [profile_plans(planners[n], [c for c in cases if c.set_name == n])
+                 for n in names]
+        profile[label] = merge_profiles(parts)
+    all_failures = failures(records, sets, limit=0)
+    result = {
+        "quick": args.quick, "machine": report.machine(),
+        "sizes": {"paper_seeds": paper_seeds, "random_goals": random_goals,
+                  "scene_goals": scene_goals, "convergence_seeds": conv_seeds,
+                  "scene_goals_comparison_variants": variant_cases},
+        "summary": {s: {k: report.summarise(v) for k, v in by.items()}
+                    for s, by in records.items()},
+        "energy_vs_slsqp": {s: report.paired_energy(by["improved"], by["slsqp"])
+                            for s, by in records.items()},
+        "convergence": conv, "profile": profile,
+        "targets": targets(records, conv),
+        "failure_count": len(all_failures), "failures": all_failures[:15],
+        "wall_time_s": time.perf_counter() - began,
+    }
+    args.out.write_text(json.dumps(result, indent=1, default=_jsonable))
+    raw = HERE / "out"
+    raw.mkdir(exist_ok=True)
+    (raw / "records.json").write_text(json.dumps(
+        {s: {k: [asdict(r) for r in v] for k, v in by.items()} for s, by in records.items()},
+        default=_jsonable))
+    args.markdown.write_text(markdown(result, descriptions))
+    log(f"done in {result['wall_time_s']:.0f} s: {args.out}, {args.markdown}")
+    return 0
+
+
+def merge_profiles(parts: list[dict[str, Any]]) -> dict[str, Any]:
+    """Per-plan averages over several profiled sets, weighted by their plan counts."""
+    plans = sum(p["plans"] for p in parts)
+    cells: dict[tuple[str, str], list[float]] = {}
+    for p in parts:
+        for row in p["rows"]:
+            cell = cells.setdefault((row["phase"], row["kind"]), [0.0, 0.0])
+            cell[0] += row["ms_per_plan"] * p["plans"]
+            cell[1] += row["calls_per_plan"] * p["plans"]
+    total = sum(p["ms_per_plan"] * p["plans"] for p in parts) / plans
+    rows = [{"phase": k[0], "kind": k[1], "ms_per_plan": v[0] / plans,
+             "share": v[0] / plans / total, "calls_per_plan": v[1] / plans}
+            for k, v in sorted(cells.items(), key=lambda kv: -kv[1][0])]
+    return {"plans": plans, "ms_per_plan": total, "rows": rows}
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, Path):
+        return str(value)
+    if isinstance(value, float) and math.isinf(value):
+        return None
+    raise TypeError(f"cannot serialise {type(value)}")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
