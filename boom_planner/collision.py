@@ -20,10 +20,14 @@ stacks folded arms exactly on top of each other, where real booms keep them apar
 offsets of a few decimetres, so "distance below 2 x radius" would make the transport pose and
 every unfolding from it a collision.  The rule used: two non-adjacent arms collide when their
 centre lines *cross* in the boom plane, i.e. one arm lies on both sides of the other within both
-lengths, at an angle of more than ``collision.stack_angle_deg``, which is what swinging an arm
-through another means.  Arms lying on each other (parallel or nearly so, overlapping, as folded:
-the real machine's pin offsets stack them) or touching end to end do not cross.  ``test_collision`` checks both
-halves: unfolding from transport is free, an arm swung through another is caught.
+lengths, which is what swinging an arm through another means -- unless the two lie within
+``collision.stack_angle_deg`` of parallel with a folded joint (interior angle below that angle)
+between them.  Such an arm was folded back onto its neighbour and lies in a layer of the folded
+stack, where the model's centre lines coincide but the machine's pin offsets keep the layers
+apart (it may overlap arms further along the stack, e.g. a 10 m arm 4 folded onto an 8 m arm 3
+reaches back over arm 2).  A small-angle crossing without a fold in between is a real crossing.
+Arms touching end to end do not cross.  ``test_collision`` checks both halves: unfolding from
+transport is free, an arm swung through another is caught.
 """
 
 from __future__ import annotations
@@ -122,10 +126,15 @@ class CollisionModel:
         self._fcl_arms = [fcl.CollisionObject(fcl.Capsule(boom.link_radius, float(length)))
                           for length in boom.arm_lengths]
         self._request = fcl.DistanceRequest(enable_signed_distance=True)
-        self._stack_sine = np.sin(np.deg2rad(settings.stack_angle_deg))
         n = boom.n_arms
         self._pairs = np.array([(i, j) for i in range(n) for j in range(i + 2, n)],
                                dtype=int).reshape(-1, 2)
+        self._stack_angle = np.deg2rad(settings.stack_angle_deg)
+        self._stack_sine = np.sin(self._stack_angle)
+        # Joint indices (into q) between arm i and arm j: theta of joints i+2 .. j+1.
+        self._between = np.zeros((len(self._pairs), boom.n_joints), dtype=bool)
+        for k, (i, j) in enumerate(self._pairs):
+            self._between[k, i + 2:j + 2] = True
 
     @property
     def has_obstacles(self) -> bool:
@@ -176,11 +185,18 @@ class CollisionModel:
         """True where two non-adjacent arms cross in the boom plane, ``(N,)``."""
         return self.crossing_depth(q) > 0.0
 
-    def crossing_depth(self, q: np.ndarray) -> np.ndarray:
+    def crossing_depth(self, q: np.ndarray, strict: bool = False) -> np.ndarray:
         """How deep non-adjacent arms cross in the boom plane (m, summed over pairs), ``(N,)``.
 
-        For a crossing pair, the smallest distance an arm end has to move to undo the crossing;
-        0 where no arms cross.  A graded measure lets the swarm climb out of a crossing.
+        For each pair, the *straddle* of an arm is how far its ends reach across the other arm's
+        centre line on the side it reaches least (negative: how far it stays short of crossing).
+        Two arms cross when both straddle; the depth is the smaller straddle, the distance an arm
+        end would have to move to undo it, graded so that the swarm can climb out of a crossing.
+
+        The default is the path rule of the module docstring (folded stacks pass).  ``strict``
+        is the rule for goal configurations: arms in a folded stack count, and so does coming
+        within ``collision.self_clearance`` of a crossing, so that a goal never sits folded or on
+        the edge of a crossing, from where nearly every motion would cross.
         """
         q = np.atleast_2d(q)
         if not len(self._pairs):
@@ -194,12 +210,16 @@ class CollisionModel:
         # Signed distances (m) of each arm's ends from the other arm's centre line.
         a_side0, a_side1 = _cross(v, a0 - b0) / len_v, _cross(v, a1 - b0) / len_v
         b_side0, b_side1 = _cross(u, b0 - a0) / len_u, _cross(u, b1 - a0) / len_u
-        tol = CROSSING_TOLERANCE
-        crossing = ((np.minimum(a_side0, a_side1) < -tol) & (np.maximum(a_side0, a_side1) > tol)
-                    & (np.minimum(b_side0, b_side1) < -tol) & (np.maximum(b_side0, b_side1) > tol))
-        sine = np.abs(_cross(u, v)) / (len_u * len_v)
-        depth = np.min(np.abs(np.stack((a_side0, a_side1, b_side0, b_side1))), axis=0)
-        return np.where(crossing & (sine > self._stack_sine), depth, 0.0).sum(axis=1)
+        straddle_a = np.minimum(np.maximum(a_side0, a_side1), -np.minimum(a_side0, a_side1))
+        straddle_b = np.minimum(np.maximum(b_side0, b_side1), -np.minimum(b_side0, b_side1))
+        margin = self.settings.self_clearance if strict else -CROSSING_TOLERANCE
+        depth = np.minimum(straddle_a, straddle_b) + margin
+        if not strict:
+            folded = q[:, None, :] < self._stack_angle                    # (N, 1, n_joints)
+            fold_between = np.any(folded & self._between[None], axis=-1)  # (N, pairs)
+            parallel = np.abs(_cross(u, v)) < self._stack_sine * len_u * len_v
+            depth = np.where(parallel & fold_between, 0.0, depth)
+        return np.maximum(depth, 0.0).sum(axis=1)
 
     def point_distances(self, point: np.ndarray) -> np.ndarray:
         """Signed distance from one point (the goal) to each obstacle's surface, ``(n_obs,)``."""

@@ -103,8 +103,8 @@ PARAMETERS: tuple[Parameter, ...] = (
        low=0.0, high=100.0),
     _p("collision.influence_distance", "float", "Distance beyond clearance where f4 acts (m)",
        low=0.01, high=100.0),
-    _p("collision.self_clearance", "float", "Clearance between non-adjacent unstacked arms (m)",
-       low=0.0, high=10.0),
+    _p("collision.self_clearance", "float", "How far from crossing each other non-adjacent arms "
+       "of a goal configuration stay (m)", low=0.0, high=10.0),
     _p("collision.stack_angle_deg", "float", "Arms nearer parallel than this are stacked (deg)",
        low=0.0, high=45.0),
     _p("collision.power_line_rule", "str", "Power-line clearance table",
@@ -113,8 +113,8 @@ PARAMETERS: tuple[Parameter, ...] = (
        high=0.1),
     _p("trajectory.check_step", "float", "Most an arm point moves between checked samples (m)",
        low=0.001, high=0.5),
-    _p("trajectory.max_via_points", "int", "Via-points tried when the direct path collides",
-       low=0, high=4),
+    _p("trajectory.path_search_extensions", "int", "Tree extensions of the via-point search "
+       "when the direct and staged paths collide (0: no search)", low=0, high=100000),
     _p("trajectory.max_velocity_deg", "float[]", "Joint speed limits (deg/s)", low=1e-3,
        high=180.0, length="joints"),
     _p("trajectory.max_acceleration_deg", "float[]", "Joint acceleration limits (deg/s^2)",
@@ -204,7 +204,7 @@ class CollisionSettings:
 class TrajectorySettings:
     sample_period: float
     check_step: float
-    max_via_points: int
+    path_search_extensions: int
     max_velocity: np.ndarray       # rad/s per joint
     max_acceleration: np.ndarray   # rad/s^2 per joint
 
@@ -415,7 +415,7 @@ def config_from_params(params: Mapping[str, Any]) -> PlannerConfig:
     trajectory = TrajectorySettings(
         sample_period=p["trajectory.sample_period"],
         check_step=p["trajectory.check_step"],
-        max_via_points=p["trajectory.max_via_points"],
+        path_search_extensions=p["trajectory.path_search_extensions"],
         max_velocity=rad(np.asarray(p["trajectory.max_velocity_deg"], dtype=float)),
         max_acceleration=rad(np.asarray(p["trajectory.max_acceleration_deg"], dtype=float)),
     )

@@ -18,7 +18,8 @@
 * ``f4`` obstacles (Eq. 12): the paper maximises the distance to obstacles.  As a cost that falls
   to zero once the boom is far enough: ``sum_obstacles (1 - (d - c)/h)^2`` for distances ``d``
   within ``c + h`` (clearance ``c``, influence distance ``h``).  A distance below the clearance,
-  or two arms crossing, makes a configuration *infeasible*: its fitness gets
+  or two arms crossing or within ``collision.self_clearance`` of it (folded stacks included: a goal
+  is never a stacked pose), makes a configuration *infeasible*: its fitness gets
   :data:`INFEASIBLE_PENALTY` plus the violation, so every feasible configuration beats every
   infeasible one (not just a cost to trade against the others).
 """
@@ -111,7 +112,7 @@ class Fitness:
         f1 = self.energy_measure(self.q_start, q)
         f2 = flexibility(self.q_start, q, self.weights.discord_factor)
         f3 = centre_of_gravity_radius(self.boom, q)
-        violation = self.collision.crossing_depth(q)
+        violation = self.collision.crossing_depth(q, strict=True)
         if self.collision.has_obstacles:
             distances = self.collision.obstacle_distances(q)
             clearances = self.collision.clearances

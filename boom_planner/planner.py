@@ -13,9 +13,9 @@ Section 4's procedure (Fig. 3) with what a real boom needs around it:
    slides them along the goal's redundancy set to lower Eq. 14's sub-objectives; the best
    feasible one wins, and FCL confirms its clearances.
 4. :mod:`.trajectory` times the motion; the whole path is checked with FCL at steps of at most
-   ``check_step`` of boom motion.  Where the direct path collides, a swarm searches via-points
-   that make both legs collision-free (up to ``max_via_points``), or the plan fails with the
-   reason.
+   ``check_step`` of boom motion.  Where the direct path collides, the staged unfolding an
+   operator would use is tried, then a sampling search for via-points, or the plan fails with
+   the reason.
 """
 
 from __future__ import annotations
@@ -28,9 +28,10 @@ from typing import Any, Callable
 import numpy as np
 
 from .collision import CollisionModel, Verification
-from .config import PlannerConfig, PSOSettings
+from .config import PlannerConfig
 from .kinematics import outlet, potential_energy
 from .objectives import Evaluation, Fitness, energy_eq8
+from .path_search import PathSearch
 from .pso import PSOResult, minimise
 from .refine import descend_on_goal, refine_position
 from .scene import Scene
@@ -44,10 +45,10 @@ LIMIT_TOLERANCE = 1e-6
 SEED_PROJECTION_STEPS = 4
 #: Candidates (best personal bests) refined after the swarm.
 REFINED_CANDIDATES = 6
-#: Samples per leg when the via-point swarm scores a candidate path (coarse; FCL checks finely).
-VIA_SAMPLES = 24
-#: Swarm settings of the via-point search.
-VIA_PSO = PSOSettings(algorithm="improved", particles=30, iterations=60, stall_iterations=15)
+#: Candidates closer than this (rad, every joint) count as one.
+DUPLICATE_TOLERANCE = 1e-3
+#: Goal configurations for which the (costlier) sampling search is tried.
+VIA_CANDIDATES = 2
 
 
 class GoalRejected(ValueError):
@@ -267,29 +268,42 @@ class Planner:
                                 f"{errors.min():.3f} m within the joint limits")
             return base
         ranked = np.flatnonzero(ok)[np.argsort(evaluation.fitness[ok])]
+        goals: list[int] = []
         reason = ""
         for index in ranked:
-            q_goal = refined[index]
-            final = self.collision.verify(q_goal[None, :])
-            if not final.collision_free:
-                reason = f"final configuration: {final.reason}"
+            if any(np.abs(refined[index] - refined[g]).max() < DUPLICATE_TOLERANCE for g in goals):
                 continue
-            self._describe(base, q_goal, evaluation, int(index), errors[index])
-            path, verification = self.find_path(start, q_goal, rng)
-            base.evaluations = fitness.evaluations
-            if path is None:
-                base.message = f"no collision-free path to the goal: {verification.reason}"
-                base.min_clearance = verification.min_clearance
-                return base
-            base.trajectory = time_parameterise(path, self.config.trajectory, self.hydraulics)
-            base.success = True
-            base.collision_free = True
-            base.min_clearance = verification.min_clearance
-            base.message = ("reached" if len(path) == 2 else
-                            f"reached through {len(path) - 2} via-point(s)")
+            final = self.collision.verify(refined[index][None, :])
+            if final.collision_free:
+                goals.append(int(index))
+            else:
+                reason = final.reason
+        if not goals:
+            self._describe(base, refined[ranked[0]], evaluation, int(ranked[0]),
+                           errors[ranked[0]])
+            base.message = f"no configuration passed the FCL check ({reason})"
             return base
-        self._describe(base, refined[ranked[0]], evaluation, int(ranked[0]), errors[ranked[0]])
-        base.message = f"no configuration passed the FCL check ({reason})"
+        # Cheap paths (direct, staged) to every candidate first, then via-point searches.
+        verification = None
+        for search in (False, True):
+            for index in goals[:VIA_CANDIDATES] if search else goals:
+                path, verification = self.find_path(start, refined[index], rng, search)
+                if path is None:
+                    continue
+                self._describe(base, refined[index], evaluation, index, errors[index])
+                base.evaluations = fitness.evaluations
+                base.trajectory = time_parameterise(path, self.config.trajectory,
+                                                    self.hydraulics)
+                base.success = True
+                base.collision_free = True
+                base.min_clearance = verification.min_clearance
+                base.message = ("reached" if len(path) == 2 else
+                                f"reached through {len(path) - 2} via-point(s)")
+                return base
+        self._describe(base, refined[goals[0]], evaluation, goals[0], errors[goals[0]])
+        base.evaluations = fitness.evaluations
+        base.message = f"no collision-free path to the goal: {verification.reason}"
+        base.min_clearance = verification.min_clearance
         return base
 
     def _describe(self, result: PlanResult, q: np.ndarray, evaluation: Evaluation, index: int,
@@ -308,13 +322,14 @@ class Planner:
                              for a, b in zip(waypoints[:-1], waypoints[1:])])
         return self.collision.verify(samples)
 
-    def find_path(self, start: np.ndarray, goal_q: np.ndarray,
-                  rng: np.random.Generator) -> tuple[np.ndarray | None, Verification]:
+    def find_path(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
+                  search: bool = True) -> tuple[np.ndarray | None, Verification]:
         """Waypoints from ``start`` to ``goal_q`` whose legs are collision-free, or None.
 
         Tried in order: the direct leg; the staged motions an operator uses to unfold (slew and
         arm 1 first, then one joint after the other, outwards or inwards), with every waypoint
-        that is not needed cut out again; then via-points found by a swarm.
+        that is not needed cut out again; then (when ``search``) via-points found by a sampling
+        search (:mod:`.path_search`), shortcut the same way.
         """
         direct = np.vstack((start, goal_q))
         verification = self.verify_path(direct)
@@ -325,16 +340,15 @@ class Planner:
             if self.verify_path(staged).collision_free:
                 path = self.shortcut(staged)
                 return path, self.verify_path(path)
-        path = direct
-        for _ in range(self.config.trajectory.max_via_points):
-            path = self._insert_via_point(path, rng)
-            if path is None:
-                break
-            check = self.verify_path(path)
-            if check.collision_free:
-                return path, check
-            verification = check
-        return None, verification
+        if not search:
+            return None, verification
+        found = PathSearch(self.boom, self.collision).search(
+            start, goal_q, rng, self.config.trajectory.path_search_extensions)
+        if found is None:
+            return None, verification
+        path = self.shortcut(found)
+        check = self.verify_path(path)
+        return (path, check) if check.collision_free else (None, check)
 
     def staged_path(self, start: np.ndarray, goal_q: np.ndarray, outwards: bool) -> np.ndarray:
         """One joint group at a time: slew + arm 1, then the arm joints outwards or inwards."""
@@ -361,44 +375,3 @@ class Planner:
             kept.append(path[j])
             i = j
         return np.vstack(kept)
-
-    def _insert_via_point(self, path: np.ndarray, rng: np.random.Generator) -> np.ndarray | None:
-        """Split the first colliding leg of ``path`` at a via-point found by a swarm."""
-        for leg, (a, b) in enumerate(zip(path[:-1], path[1:])):
-            if self.verify_path(np.vstack((a, b))).collision_free:
-                continue
-            via = self._via_point(a, b, rng)
-            if via is None:
-                return None
-            return np.vstack((path[:leg + 1], via[None, :], path[leg + 1:]))
-        return path
-
-    def _via_point(self, a: np.ndarray, b: np.ndarray,
-                   rng: np.random.Generator) -> np.ndarray | None:
-        """A configuration v such that a -> v -> b keeps every clearance (coarse check)."""
-        s = np.linspace(0.0, 1.0, VIA_SAMPLES)[None, :, None]
-        lower, upper = self.boom.joint_min, self.boom.joint_max
-        span = np.abs(b - a) + np.abs(upper - lower) * 0.1
-
-        def cost(v: np.ndarray) -> np.ndarray:
-            legs = np.concatenate((a + s * (v[:, None, :] - a), v[:, None, :] +
-                                   s * (b - v[:, None, :])), axis=1)
-            flat = legs.reshape(-1, a.size)
-            shortfall = self.collision.crossing_depth(flat)
-            if self.collision.has_obstacles:
-                distance = self.collision.obstacle_distances(flat, horizon=0.5)
-                shortfall = shortfall + np.maximum(
-                    self.collision.clearances + 0.1 - distance, 0.0).sum(axis=-1)
-            violation = shortfall.reshape(v.shape[0], -1).sum(axis=1)
-            length = (np.abs(v - a) + np.abs(b - v)) @ (1.0 / np.arange(1, a.size + 1))
-            return np.where(violation > 0, 1e3 + violation, 0.0) + length
-
-        midpoint = (a + b) / 2.0
-        initial = np.clip(midpoint + rng.normal(0.0, 1.0, (VIA_PSO.particles, a.size)) * span,
-                          lower, upper)
-        initial[0] = midpoint
-        lifted = midpoint.copy()
-        lifted[1] = upper[1] * 0.9
-        initial[1] = lifted
-        result = minimise(cost, lower, upper, VIA_PSO, rng, initial=initial)
-        return result.x if result.fun < 1e3 else None

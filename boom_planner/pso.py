@@ -21,9 +21,8 @@ Improved PSO:
   particles are pulled gently and near ones firmly.  Eq. 7 prints the factor in place of ``c1``
   and ``c2``, yet Section 5 sets ``c1 = c2 = 1.49`` for the improved PSO's runs, which would then
   be unused; the factor is read as modulating them: ``c1 k1 r1 (p - x) + c2 k2 r2 (g - x)``.
-  (Without ``c1``/``c2`` the pull never exceeds 1 and the swarm, its inertia annealed to 0,
-  stalls early: on the Section 5 case its median final fitness over 20 seeds is worse than the
-  standard PSO's, with them it is better; ``bench/`` reports both.)
+  (Without ``c1``/``c2`` the pull never exceeds 1 and, with the inertia annealed towards 0,
+  the swarm stalls early.)
 
 Both variants clip positions to the bounds (the joint limits) and stop a velocity component that
 runs into a bound.  Randomness comes only from the ``numpy.random.Generator`` passed in, so the

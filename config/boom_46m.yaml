@@ -37,13 +37,13 @@
     collision:
       default_clearance: 0.5          # m, surface to surface, for obstacles that set none
       influence_distance: 3.0         # m beyond the clearance at which f4 starts to count
-      self_clearance: 0.1             # m between non-adjacent arms that are not folded onto each other
+      self_clearance: 0.3             # m a goal pose keeps non-adjacent arms from crossing
       stack_angle_deg: 10.0           # arms closer than this to parallel lie stacked (pin offsets)
       power_line_rule: industry       # industry (20 ft / 50 ft) | osha (1926.1408 Table A)
     trajectory:
       sample_period: 0.1              # s between published trajectory points
       check_step: 0.05                # m: the most any arm point moves between two checked samples
-      max_via_points: 2
+      path_search_extensions: 600     # RRT-Connect budget when direct and staged legs collide
       max_velocity_deg: [6.0, 4.0, 5.0, 6.0, 8.0, 10.0]        # deg/s
       max_acceleration_deg: [3.0, 2.0, 3.0, 4.0, 5.0, 6.0]     # deg/s^2
     hydraulics:

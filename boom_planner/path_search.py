@@ -1,0 +1,91 @@
+"""Sampling-based search for via-points: bidirectional RRT (RRT-Connect) in joint space.
+
+Used when neither the direct leg nor the staged unfolding from start to goal configuration is
+collision-free.  Two trees grow from the start and the goal configuration towards random
+configurations (every other sample is the other tree's newest node, which pulls them together)
+until a straight leg joins them.  An edge is accepted when every configuration along it, at
+steps of at most :data:`EDGE_STEP` of boom motion, keeps the arms from crossing and every
+obstacle beyond its clearance plus :data:`EDGE_MARGIN` (the numpy layer of
+:class:`CollisionModel`; FCL verifies the final path at the fine ``check_step`` afterwards).
+The result is shortcut by the caller.  All randomness comes from the generator passed in.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .collision import CollisionModel
+from .config import BoomGeometry
+from .trajectory import joint_levers
+
+#: Largest boom motion (m) between two checked configurations of a candidate edge.
+EDGE_STEP = 0.25
+#: Extra clearance (m) an edge keeps, so FCL's fine check confirms it.
+EDGE_MARGIN = 0.1
+#: Largest boom motion (m) of one extension of a tree.
+EXTEND_STEP = 4.0
+
+
+class PathSearch:
+    """RRT-Connect for one boom in one scene."""
+
+    def __init__(self, boom: BoomGeometry, collision: CollisionModel) -> None:
+        self.boom = boom
+        self.collision = collision
+        self.levers = joint_levers(boom)
+
+    def edge_free(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """True when the straight leg a -> b passes the coarse check."""
+        travel = float(np.abs(b - a) @ self.levers)
+        count = max(2, int(np.ceil(travel / EDGE_STEP)) + 1)
+        samples = a + np.linspace(0.0, 1.0, count)[:, None] * (b - a)
+        if (self.collision.crossing_depth(samples) > 0).any():
+            return False
+        if not self.collision.has_obstacles:
+            return True
+        distances = self.collision.obstacle_distances(samples, horizon=EDGE_MARGIN)
+        return bool((distances >= self.collision.clearances + EDGE_MARGIN).all())
+
+    def _steer(self, tree: np.ndarray, target: np.ndarray) -> tuple[int, np.ndarray]:
+        """Nearest node of ``tree`` to ``target`` (boom-motion metric) and the step towards it."""
+        gaps = np.abs(tree - target) @ self.levers
+        nearest = int(np.argmin(gaps))
+        fraction = min(1.0, EXTEND_STEP / max(float(gaps[nearest]), 1e-12))
+        return nearest, tree[nearest] + fraction * (target - tree[nearest])
+
+    def search(self, start: np.ndarray, goal: np.ndarray, rng: np.random.Generator,
+               extensions: int) -> np.ndarray | None:
+        """Waypoints ``(m, n)`` from ``start`` to ``goal`` with free legs, or None after
+        ``extensions`` attempts to grow a tree."""
+        lower, upper = self.boom.joint_min, self.boom.joint_max
+        trees = [[start.copy()], [goal.copy()]]
+        parents: list[list[int]] = [[-1], [-1]]
+        for k in range(extensions):
+            grow, other = k % 2, 1 - k % 2
+            nodes = np.asarray(trees[grow])
+            target = (trees[other][-1] if rng.random() < 0.5 else
+                      lower + rng.random(lower.size) * (upper - lower))
+            nearest, new = self._steer(nodes, target)
+            if not self.edge_free(nodes[nearest], new):
+                continue
+            trees[grow].append(new)
+            parents[grow].append(nearest)
+            other_nodes = np.asarray(trees[other])
+            join, _ = self._steer(other_nodes, new)
+            gap = float(np.abs(other_nodes[join] - new) @ self.levers)
+            if gap <= EXTEND_STEP * 2 and self.edge_free(new, other_nodes[join]):
+                halves = [self._branch(trees[grow], parents[grow], len(trees[grow]) - 1),
+                          self._branch(trees[other], parents[other], join)]
+                from_start = halves[0] if grow == 0 else halves[1]
+                from_goal = halves[1] if grow == 0 else halves[0]
+                return np.vstack((from_start[::-1], from_goal))
+        return None
+
+    @staticmethod
+    def _branch(nodes: list[np.ndarray], parents: list[int], index: int) -> np.ndarray:
+        """Nodes from ``index`` back to the tree's root."""
+        branch = []
+        while index >= 0:
+            branch.append(nodes[index])
+            index = parents[index]
+        return np.vstack(branch)
