@@ -74,7 +74,8 @@ def paper_case(name: str, seeds: int) -> GoalSet:
         start = load_config(BOOM_46M).boom.transport_pose
         goal, text = np.array(SECTION6_GOAL), "Section 6: 46 m boom, transport pose"
     cases = [Case(name, config_path, None, start, goal, seed) for seed in range(seeds)]
-    return GoalSet(name, f"{text} -> goal {tuple(goal)}", config_path, None, cases)
+    where = ", ".join(f"{v:g}" for v in goal)
+    return GoalSet(name, f"{text} -> goal ({where}) m", config_path, None, cases)
 
 
 def _draw(planner: Planner, rng: np.random.Generator, count: int,

@@ -27,7 +27,7 @@ SOLVER_NAMES = {
 
 
 def machine() -> dict[str, Any]:
-    """CPU model, cores, versions, date and commit of the run."""
+    """CPU model, cores, versions, date and commit of the run (call it when the run starts)."""
     import fcl  # noqa: F401  (version via metadata)
     from importlib.metadata import version
     cpu = platform.processor() or "unknown"

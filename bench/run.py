@@ -3,14 +3,16 @@
 Runs our planner (improved PSO with both Eq. 5 readings, standard PSO) and the peers (pyswarms,
 SLSQP, ikpy) on every goal set of :mod:`goals`, draws the Fig. 8 convergence plots, profiles
 where a plan's time goes, and writes ``bench/results.json`` and ``bench/results.md`` (per-case
-records go to ``bench/out/records.json``).  Everything is seeded; runs are sequential so the
-times are not disturbed by the benchmark itself.
+records go to ``bench/out/records.json``).  Everything is seeded.  Goal sets run in ``--jobs``
+worker processes (default 2, one per core of the 2-core target machine; each set runs its plans
+one at a time), so a plan's time is one core's, shared with whatever else the machine runs.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import math
 import sys
 import time
@@ -33,9 +35,9 @@ from profile_plan import profile_plans  # noqa: E402
 HERE = Path(__file__).resolve().parent
 #: (paper seeds, random goals per boom, goals per scene, convergence seeds, profiled plans,
 #: scene goals for the two comparison variants).  A failing obstacle plan searches via-points for
-#: seconds, so the comparison variants (Eq. 5 as printed, standard PSO) get the first 20 goals of
+#: seconds, so the comparison variants (Eq. 5 as printed, standard PSO) get the first 15 goals of
 #: each scene to keep ``make bench`` near 20 minutes; the improved PSO and the peers get all.
-FULL = (20, 200, 50, 30, 40, 20)
+FULL = (20, 200, 50, 30, 40, 15)
 QUICK = (3, 12, 6, 5, 6, 3)
 #: Variants that run on the reduced share of the scene goals.
 SCENE_SUBSET_VARIANTS = ("improved_paper", "standard")
@@ -72,7 +74,7 @@ def run_set(goal_set: goals.GoalSet, variant_cases: int) -> dict[str, list[solve
             cases = cases[:variant_cases]
         records[name] = [solve(planner, case) for case in cases]
         ok = np.mean([r.success for r in records[name]])
-        log(f"  {goal_set.name:18s} {name:15s} {100 * ok:5.1f} % in "
+        log(f"  {goal_set.name:18s} {name:15s} {len(cases):4d} cases, {100 * ok:5.1f} % in "
             f"{time.perf_counter() - began:6.1f} s")
     return records
 
@@ -239,17 +241,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="small run for development")
     parser.add_argument("--out", type=Path, default=HERE / "results.json")
     parser.add_argument("--markdown", type=Path, default=HERE / "results.md")
+    parser.add_argument("--jobs", type=int, default=2, help="worker processes (goal sets)")
     args = parser.parse_args(argv)
     paper_seeds, random_goals, scene_goals, conv_seeds, profiled, variant_cases = (
         QUICK if args.quick else FULL)
     began = time.perf_counter()
+    host = report.machine()
     solvers.quiet_pyswarms()
     sets = goals.goal_sets(paper_seeds, random_goals, scene_goals)
     descriptions = {g.name: g.description for g in sets}
-    records: dict[str, dict[str, list[solvers.Record]]] = {}
-    for goal_set in sets:
-        log(f"{goal_set.name}: {len(goal_set.cases)} cases")
-        records[goal_set.name] = run_set(goal_set, variant_cases)
+    # Slowest sets first, so the workers finish together.
+    ordered = sorted(sets, key=lambda g: (g.scene_path is None, -len(g.cases)))
+    with multiprocessing.get_context("spawn").Pool(max(args.jobs, 1),
+                                                   initializer=solvers.quiet_pyswarms) as pool:
+        done = pool.starmap(run_set, [(g, variant_cases) for g in ordered], chunksize=1)
+    records = {g.name: r for g in sets for h, r in zip(ordered, done) if h.name == g.name}
     log("convergence (Fig. 8)")
     conv = convergence(conv_seeds)
     log("profile")
@@ -265,7 +271,7 @@ def main(argv: list[str] | None = None) -> int:
         profile[label] = merge_profiles(parts)
     all_failures = failures(records, sets, limit=0)
     result = {
-        "quick": args.quick, "machine": report.machine(),
+        "quick": args.quick, "machine": host,
         "sizes": {"paper_seeds": paper_seeds, "random_goals": random_goals,
                   "scene_goals": scene_goals, "convergence_seeds": conv_seeds,
                   "scene_goals_comparison_variants": variant_cases},
