@@ -4,9 +4,10 @@ Used when neither the direct leg nor the staged unfolding from start to goal con
 collision-free.  Two trees grow from the start and the goal configuration towards random
 configurations (every other sample is the other tree's newest node, which pulls them together)
 until a straight leg joins them.  An edge is accepted when every configuration along it, at
-steps of at most :data:`EDGE_STEP` of boom motion, keeps the arms from crossing and every
-obstacle beyond its clearance plus :data:`EDGE_MARGIN` (the numpy layer of
-:class:`CollisionModel`; FCL verifies the final path at the fine ``check_step`` afterwards).
+the same ``check_step`` of boom motion as the final verification (a coarser step misses the
+thin crossings two curled booms pass through), keeps the arms from crossing and every obstacle
+beyond its clearance plus :data:`EDGE_MARGIN` (the numpy layer of :class:`CollisionModel`; FCL
+then verifies the path).
 The result is shortcut by the caller.  All randomness comes from the generator passed in.
 """
 
@@ -16,10 +17,8 @@ import numpy as np
 
 from .collision import CollisionModel
 from .config import BoomGeometry
-from .trajectory import joint_levers
+from .trajectory import check_samples, joint_levers
 
-#: Largest boom motion (m) between two checked configurations of a candidate edge.
-EDGE_STEP = 0.25
 #: Extra clearance (m) an edge keeps, so FCL's fine check confirms it.
 EDGE_MARGIN = 0.1
 #: Largest boom motion (m) of one extension of a tree.
@@ -29,16 +28,15 @@ EXTEND_STEP = 4.0
 class PathSearch:
     """RRT-Connect for one boom in one scene."""
 
-    def __init__(self, boom: BoomGeometry, collision: CollisionModel) -> None:
+    def __init__(self, boom: BoomGeometry, collision: CollisionModel, check_step: float) -> None:
         self.boom = boom
         self.collision = collision
+        self.check_step = check_step
         self.levers = joint_levers(boom)
 
     def edge_free(self, a: np.ndarray, b: np.ndarray) -> bool:
         """True when the straight leg a -> b passes the coarse check."""
-        travel = float(np.abs(b - a) @ self.levers)
-        count = max(2, int(np.ceil(travel / EDGE_STEP)) + 1)
-        samples = a + np.linspace(0.0, 1.0, count)[:, None] * (b - a)
+        samples = check_samples(self.boom, a, b, self.check_step)
         if (self.collision.crossing_depth(samples) > 0).any():
             return False
         if not self.collision.has_obstacles:

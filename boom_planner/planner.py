@@ -342,8 +342,9 @@ class Planner:
                 return path, self.verify_path(path)
         if not search:
             return None, verification
-        found = PathSearch(self.boom, self.collision).search(
-            start, goal_q, rng, self.config.trajectory.path_search_extensions)
+        settings = self.config.trajectory
+        found = PathSearch(self.boom, self.collision, settings.check_step).search(
+            start, goal_q, rng, settings.path_search_extensions)
         if found is None:
             return None, verification
         path = self.shortcut(found)

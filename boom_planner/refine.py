@@ -24,8 +24,11 @@ import numpy as np
 from .config import BoomGeometry
 from .kinematics import outlet, outlet_jacobian
 
-#: Damping (m): large enough to keep steps sane near singular (stretched-out) poses.
+#: Damping (m) far from the goal: large enough to keep steps sane near singular (stretched-out)
+#: poses; it shrinks in proportion to the error below 1 m.
 DAMPING = 0.05
+#: The least damping (m), so a stretched-out (rank-deficient) Jacobian never makes a wild step.
+MIN_DAMPING = 1e-3
 MAX_ITERATIONS = 40
 
 
@@ -36,7 +39,6 @@ def refine_position(boom: BoomGeometry, q: np.ndarray, goal: np.ndarray,
     q = np.array(np.atleast_2d(q), dtype=float)
     goal = np.asarray(goal, dtype=float)
     lower, upper = boom.joint_min, boom.joint_max
-    eye = np.eye(3) * DAMPING ** 2
     for _ in range(iterations):
         error = goal - outlet(boom, q)
         norm = np.linalg.norm(error, axis=-1)
@@ -45,6 +47,9 @@ def refine_position(boom: BoomGeometry, q: np.ndarray, goal: np.ndarray,
             break
         jac = outlet_jacobian(boom, q[active])
         e = error[active]
+        # Damping fades with the error: robust far away, Gauss-Newton speed near the goal.
+        damping = np.clip(DAMPING * norm[active], MIN_DAMPING, DAMPING)
+        eye = np.eye(3) * damping[:, None, None] ** 2
         free = np.ones(jac.shape[::2], dtype=bool)          # (M, n)
         step = np.zeros_like(q[active])
         for _pass in range(q.shape[1]):

@@ -43,7 +43,7 @@
     trajectory:
       sample_period: 0.1              # s between published trajectory points
       check_step: 0.05                # m: the most any arm point moves between two checked samples
-      path_search_extensions: 600     # RRT-Connect budget when direct and staged legs collide
+      path_search_extensions: 2000    # RRT-Connect budget when direct and staged legs collide
       max_velocity_deg: [6.0, 4.0, 5.0, 6.0, 8.0, 10.0]        # deg/s
       max_acceleration_deg: [3.0, 2.0, 3.0, 4.0, 5.0, 6.0]     # deg/s^2
     hydraulics:
