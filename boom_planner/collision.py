@@ -10,10 +10,15 @@ Two layers, one authority:
   and two refinement grids (a few millimetres of error); a bounding-sphere lower bound skips the
   pairs too far away to matter.
 * **Authority (python-fcl).**  Whether a configuration or a trajectory sample keeps its clearances
-  is decided by FCL signed-distance queries between ``fcl.Capsule`` arms and the obstacles' FCL
-  shapes (boxes, spheres, cylinders, capsules for conductors, a large box for the ground, since
-  FCL's half-space distance crashes).  The numpy lower bound only skips FCL calls that cannot
-  change the verdict: a pair whose bound already exceeds its clearance.
+  is decided by FCL distance queries between ``fcl.Capsule`` arms and the obstacles' FCL shapes
+  (boxes, spheres, cylinders, capsules for conductors, a large box for the ground, since FCL's
+  half-space distance crashes).  The numpy lower bound only skips FCL calls that cannot change
+  the verdict: a pair whose bound already exceeds its clearance.  The queries are unsigned:
+  FCL's signed distance runs EPA on touching shapes, and EPA never returns for some degenerate
+  contacts (measured: a sphere centred on a capsule's end point, i.e. an obstacle at a joint pin,
+  spins forever -- a planner node would hang on that goal).  GJK decides contact and the
+  separation; for a pair FCL reports in contact, the penetration depth (which only orders
+  infeasible configurations) is the swarm layer's centre-line estimate, capped at zero.
 
 Self-collision (non-adjacent arms) is decided in the boom plane.  A planar centre-line model
 stacks folded arms exactly on top of each other, where real booms keep them apart with pin
@@ -125,7 +130,7 @@ class CollisionModel:
         self._fcl_obstacles = [fcl.CollisionObject(*_fcl_geometry(o)) for o in scene.obstacles]
         self._fcl_arms = [fcl.CollisionObject(fcl.Capsule(boom.link_radius, float(length)))
                           for length in boom.arm_lengths]
-        self._request = fcl.DistanceRequest(enable_signed_distance=True)
+        self._request = fcl.DistanceRequest(enable_signed_distance=False)  # see module doc
         n = boom.n_arms
         self._pairs = np.array([(i, j) for i in range(n) for j in range(i + 2, n)],
                                dtype=int).reshape(-1, 2)
@@ -228,10 +233,12 @@ class CollisionModel:
 
     # ---- authority ---------------------------------------------------------------------------
     def fcl_distances(self, q: np.ndarray, margin: float = 0.5) -> np.ndarray:
-        """FCL signed surface distances, boom to each obstacle, ``(N, n_obstacles)``.
+        """FCL surface distances, boom to each obstacle, ``(N, n_obstacles)``, negative in contact.
 
         Pairs whose numpy lower bound exceeds ``clearance + margin`` cannot break their clearance
-        and keep the bound; every other arm-obstacle pair is measured by FCL.
+        and keep the bound; every other arm-obstacle pair is measured by FCL.  Where FCL finds
+        contact, the (negative) depth is the centre-line estimate of ``segment_distance`` (see
+        the module docstring for why not FCL's signed distance).
         """
         q = np.atleast_2d(q)
         n, n_arms = q.shape[0], self.boom.n_arms
@@ -247,7 +254,12 @@ class CollisionModel:
             arm = self._fcl_arms[a]
             arm.setTransform(fcl.Transform(rotations[i, a], centres[i, a]))
             result = fcl.DistanceResult()
-            bounds[i, a, k] = fcl.distance(arm, self._fcl_obstacles[k], self._request, result)
+            distance = fcl.distance(arm, self._fcl_obstacles[k], self._request, result)
+            if distance <= 0.0:
+                obstacle = self.scene.obstacles[k]
+                depth = segment_distance(obstacle, start[i, a][None], end[i, a][None])[0]
+                distance = min(float(depth) - self.boom.link_radius, 0.0)
+            bounds[i, a, k] = distance
         return bounds.min(axis=1)
 
     def verify(self, q: np.ndarray) -> Verification:

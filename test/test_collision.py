@@ -1,6 +1,9 @@
 """Collision model: FCL distances against hand-computed values, the numpy layer against FCL,
 the self-collision rule, scene validation and power-line clearances."""
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -52,6 +55,32 @@ def test_fcl_reports_penetration_as_negative_distance():
     assert not verdict.collision_free and "wall" in verdict.reason
 
 
+DEGENERATE_CONTACT = """
+import numpy as np
+from boom_planner.collision import CollisionModel
+from boom_planner.config import load_config
+from boom_planner.kinematics import joint_points
+from boom_planner.scene import Obstacle, Scene
+config = load_config("config/boom_46m.yaml")
+q = np.deg2rad([0.0, 40.0, 120.0, 160.0, 170.0, 170.0])
+pin = joint_points(config.boom, q)[3]
+model = CollisionModel(config.boom, Scene((Obstacle("pin", "sphere", 1.0, position=pin,
+                                                    radius=0.6),)), config.collision)
+print(float(model.fcl_distances(q)[0, 0]), model.verify(q).collision_free)
+"""
+
+
+def test_obstacle_centred_on_a_joint_pin_is_answered_not_hung():
+    """FCL's signed distance (EPA) never returned for this contact; a node would hang."""
+    done = subprocess.run([sys.executable, "-c", DEGENERATE_CONTACT], capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    distance, free = done.stdout.split()
+    # The sphere's centre is on the arm centre line: depth = sphere radius + arm radius.
+    assert float(distance) == pytest.approx(-(0.6 + R), abs=5e-3)
+    assert free == "False"
+
+
 def test_numpy_layer_agrees_with_fcl_near_obstacles():
     collision = model(BOX_ABOVE, SPHERE_BESIDE, POLE,
                       {"name": "tilted", "type": "box", "size": [3, 1, 6], "position": [25, 0, 10],
@@ -62,7 +91,7 @@ def test_numpy_layer_agrees_with_fcl_near_obstacles():
     q[:, 0] = np.random.default_rng(6).uniform(-0.3, 0.3, 300)
     fast = collision.obstacle_distances(q, horizon=1e6)
     exact = collision.fcl_distances(q, margin=1e6)
-    outside = exact > 0                      # inside, FCL's EPA depth is only approximate
+    outside = exact > 0                      # in contact, both are the centre-line estimate
     np.testing.assert_allclose(fast[outside], exact[outside], atol=5e-3)
     assert (fast[~outside] <= 1e-3).all()
 
