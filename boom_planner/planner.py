@@ -45,6 +45,8 @@ LIMIT_TOLERANCE = 1e-6
 SEED_PROJECTION_STEPS = 4
 #: Candidates (best personal bests) refined after the swarm.
 REFINED_CANDIDATES = 6
+#: Random poses refined when no swarm candidate reaches the goal feasibly.
+RESTART_SEEDS = 256
 #: Candidates closer than this (rad, every joint) count as one.
 DUPLICATE_TOLERANCE = 1e-3
 #: Goal configurations for which the (costlier) sampling search is tried.
@@ -254,6 +256,9 @@ class Planner:
         errors = np.linalg.norm(outlet(self.boom, refined) - goal, axis=-1)
         evaluation = fitness.evaluate(refined)
         ok = (errors <= POSITION_TOLERANCE) & evaluation.feasible
+        if not ok.any():
+            refined, errors, evaluation = self._restart(start, goal, fitness, rng)
+            ok = (errors <= POSITION_TOLERANCE) & evaluation.feasible
         base = PlanResult(False, "", start, goal, iterations=swarm.nit,
                           history=swarm.history)
         base.evaluations = fitness.evaluations
@@ -305,6 +310,27 @@ class Planner:
         base.message = f"no collision-free path to the goal: {verification.reason}"
         base.min_clearance = verification.min_clearance
         return base
+
+    def _restart(self, start: np.ndarray, goal: np.ndarray, fitness: Fitness,
+                 rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, Evaluation]:
+        """When no swarm candidate reaches the goal feasibly: DLS from many random poses.
+
+        Goals that need an unusual pose (near the slewing axis, tightly folded) can lie outside
+        what a warm-started swarm explores; a broad batch of random configurations, aimed at the
+        goal and refined, finds them (vectorised, a few milliseconds), and the best few are slid
+        along the goal's redundancy set as the swarm's candidates are.
+        """
+        lower, upper = self.boom.joint_min, self.boom.joint_max
+        seeds = lower + rng.random((RESTART_SEEDS, self.boom.n_joints)) * (upper - lower)
+        seeds[:, 0] = self.goal_slew(start, goal)
+        refined, errors = refine_position(self.boom, seeds, goal,
+                                          tolerance=POSITION_TOLERANCE / 10.0)
+        evaluation = fitness.evaluate(refined)
+        best = np.argsort(evaluation.fitness)[:REFINED_CANDIDATES]
+        refined = descend_on_goal(self.boom, fitness, refined[best], goal,
+                                  tolerance=POSITION_TOLERANCE / 10.0)
+        errors = np.linalg.norm(outlet(self.boom, refined) - goal, axis=-1)
+        return refined, errors, fitness.evaluate(refined)
 
     def _describe(self, result: PlanResult, q: np.ndarray, evaluation: Evaluation, index: int,
                   error: float) -> None:
