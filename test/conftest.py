@@ -4,11 +4,17 @@ DDS isolation: each test session talks on its own random ROS domain (1..100, see
 time), localhost only, so parallel sessions (other engineers, CI jobs) on this machine never hear
 each other.  Set in ``os.environ`` at import, before any test imports rclpy, so that child
 processes (``boom-bag``, nodes) inherit it.
+
+The tests start the installed console scripts (``planner_node``, ``boom-bag``, ...) as a user
+would; the scripts directory of the interpreter running pytest (``.venv/bin``) goes first on
+``PATH`` so that ``python -m pytest`` finds them without an activated venv.
 """
 
 import os
 import random
+import sysconfig
 import time
 
 os.environ["ROS_DOMAIN_ID"] = str(random.Random(os.getpid() ^ time.time_ns()).randint(1, 100))
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+os.environ["PATH"] = sysconfig.get_path("scripts") + os.pathsep + os.environ.get("PATH", "")

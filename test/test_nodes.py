@@ -1,0 +1,526 @@
+"""The nodes over real rclpy and DDS: planner_node, boom_sim_node, remote_controller.
+
+The installed console scripts run as subprocesses, as a user starts them; the test talks to them
+from a probe node spun in a background thread.  ``conftest.py`` puts the session on its own
+random ROS domain (localhost only).  Two process groups are shared by the module:
+
+* ``stack``: planner_node + boom_sim_node (cylinder mode, time_scale 20, folded transport pose)
+  for the closed loop, obstacles and the stop;
+* ``iso``: a second planner_node in namespace ``/iso`` without a sim, whose joint states the
+  probe publishes, for the refusals, the goal flood and set_parameters.
+
+Every wait has a deadline; nothing sleeps blindly except to observe that nothing happens.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+
+from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
+from geometry_msgs.msg import PointStamped  # noqa: E402
+from rclpy.executors import MultiThreadedExecutor  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from std_msgs.msg import Empty  # noqa: E402
+from trajectory_msgs.msg import JointTrajectory  # noqa: E402
+from visualization_msgs.msg import Marker, MarkerArray  # noqa: E402
+
+from boom_planner.bag.topics import TOPICS  # noqa: E402
+from boom_planner.collision import CollisionModel  # noqa: E402
+from boom_planner.config import default_config_path, load_config  # noqa: E402
+from boom_planner.kinematics import joint_points, outlet  # noqa: E402
+from boom_planner.planner import Planner  # noqa: E402
+from boom_planner.scene import Obstacle, Scene  # noqa: E402
+
+CONFIG = load_config(default_config_path())
+NAMES = list(CONFIG.boom.joint_names)
+PAPER_GOAL = (45.5, 0.0, 1.5)
+TIME_SCALE = 20.0
+#: A deployed, in-limits pose for the isolated planner (deg).
+ISO_POSE = np.deg2rad([0.0, 40.0, 120.0, 160.0, 170.0, 170.0])
+
+
+def qos(name: str):
+    return TOPICS[name].qos
+
+
+LOGS: list = []
+
+
+def start(*cmd: str, log: bool = False) -> subprocess.Popen:
+    """A node process; long-lived ones log to a file (a full pipe would block them)."""
+    if log:
+        out = open(Path(os.environ.get("TMPDIR", "/tmp")) / f"test_nodes_{os.getpid()}_"
+                   f"{len(LOGS)}.log", "w+")
+        LOGS.append(out)
+        return subprocess.Popen(list(cmd), stdout=out, stderr=subprocess.STDOUT, text=True)
+    return subprocess.Popen(list(cmd), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+
+
+def terminate(processes: list[subprocess.Popen]) -> None:
+    for p in processes:
+        if p.poll() is None:
+            p.send_signal(2)
+    for p in processes:
+        try:
+            p.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+def rss_kib(pid: int) -> int:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1])
+    raise AssertionError("no VmRSS")
+
+
+def wait_for(condition, timeout: float, what: str) -> None:
+    end = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > end:
+            raise AssertionError(f"timeout after {timeout} s waiting for {what}")
+        time.sleep(0.01)
+
+
+class Probe(Node):
+    """Records what the nodes publish; publishes goals, stops, obstacles, fake joint states."""
+
+    def __init__(self) -> None:
+        super().__init__("test_probe")
+        self.lock = threading.Lock()
+        self.rx: dict[str, list] = {}
+        for ns in ("", "/iso"):
+            self._record(ns + "/boom/plan_status", DiagnosticStatus)
+            self._record(ns + "/boom/joint_trajectory", JointTrajectory)
+            self._record(ns + "/boom/cylinder_commands", JointTrajectory)
+            self._record(ns + "/boom/markers", MarkerArray)
+        self._record("/joint_states", JointState)
+        self._record("/boom/outlet", PointStamped)
+        self.pubs = {}
+        for ns in ("", "/iso"):
+            for name, kind in (("/boom/goal", PointStamped), ("/boom/stop", Empty),
+                               ("/boom/resume", Empty), ("/boom/obstacles", MarkerArray)):
+                self.pubs[ns + name] = self.create_publisher(kind, ns + name, qos(name))
+        self.pubs["/iso/joint_states"] = self.create_publisher(
+            JointState, "/iso/joint_states", qos("/joint_states"))
+        self.iso_state: JointState | None = None     # published at 50 Hz when set
+        self.create_timer(0.02, self._publish_iso_state)
+
+    def _record(self, name: str, kind) -> None:
+        spec = TOPICS[name.replace("/iso", "")]
+        self.rx[name] = []
+
+        def store(msg, name=name):
+            with self.lock:
+                self.rx[name].append((time.monotonic(), msg))
+        self.create_subscription(kind, name, store, spec.qos)
+
+    def _publish_iso_state(self) -> None:
+        if self.iso_state is not None:
+            self.iso_state.header.stamp = self.get_clock().now().to_msg()
+            self.pubs["/iso/joint_states"].publish(self.iso_state)
+
+    def count(self, name: str) -> int:
+        with self.lock:
+            return len(self.rx[name])
+
+    def since(self, name: str, index: int) -> list:
+        with self.lock:
+            return list(self.rx[name][index:])
+
+    def goal(self, xyz, ns: str = "", frame: str = "boom_base") -> str:
+        msg = PointStamped()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id = frame
+        msg.point.x, msg.point.y, msg.point.z = (float(v) for v in xyz)
+        self.pubs[ns + "/boom/goal"].publish(msg)
+        return f"{msg.header.stamp.sec}.{msg.header.stamp.nanosec:09d}"
+
+    def status(self, stamp: str, ns: str = "", timeout: float = 20.0) -> DiagnosticStatus:
+        def find():
+            with self.lock:
+                for _, s in reversed(self.rx[ns + "/boom/plan_status"]):
+                    if any(v.key == "goal_stamp" and v.value == stamp for v in s.values):
+                        return s
+            return None
+        wait_for(lambda: find() is not None, timeout, f"plan status of goal {stamp}")
+        return find()
+
+    def joint_state(self) -> np.ndarray:
+        wait_for(lambda: self.count("/joint_states") > 0, 10, "joint states")
+        with self.lock:
+            msg = self.rx["/joint_states"][-1][1]
+        return np.array([msg.position[list(msg.name).index(n)] for n in NAMES])
+
+
+def values(status: DiagnosticStatus) -> dict[str, str]:
+    return {v.key: v.value for v in status.values}
+
+
+def state_msg(q, names=None) -> JointState:
+    msg = JointState()
+    msg.name = list(names or NAMES)
+    msg.position = [float(v) for v in q]
+    return msg
+
+
+@pytest.fixture(scope="module")
+def probe():
+    rclpy.init()
+    node = Probe()
+    executor = MultiThreadedExecutor(num_threads=2)
+    executor.add_node(node)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    try:
+        yield node
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+        thread.join(timeout=2)
+
+
+@pytest.fixture(scope="module")
+def stack(probe):
+    procs = [start("planner_node", log=True),
+             start("boom_sim_node", "--ros-args", "-p", f"time_scale:={TIME_SCALE}", log=True)]
+    try:
+        wait_for(lambda: probe.pubs["/boom/goal"].get_subscription_count() > 0
+                 and probe.count("/joint_states") > 0
+                 and any(any(m.ns == "boom" for m in msg.markers)
+                         for _, msg in probe.since("/boom/markers", 0)),
+                 30, "planner and sim")
+        yield procs
+    finally:
+        terminate(procs)
+
+
+@pytest.fixture(scope="module")
+def iso(probe):
+    proc = start("planner_node", "--ros-args", "-r", "__ns:=/iso", "-p", "max_state_age:=0.3",
+                 log=True)
+    try:
+        wait_for(lambda: probe.pubs["/iso/boom/goal"].get_subscription_count() > 0, 30,
+                 "the /iso planner")
+        yield proc
+    finally:
+        probe.iso_state = None
+        terminate([proc])
+
+
+def remote(*args: str, timeout: float = 120.0) -> subprocess.CompletedProcess:
+    return subprocess.run(["remote_controller", *args], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def check_limits(states: list) -> None:
+    lo, hi = CONFIG.boom.joint_min - 1e-6, CONFIG.boom.joint_max + 1e-6
+    for _, msg in states:
+        q = np.array([msg.position[list(msg.name).index(n)] for n in NAMES])
+        assert np.all(q >= lo) and np.all(q <= hi), np.rad2deg(q)
+
+
+# ---- the closed loop ----------------------------------------------------------------------------
+def test_loop_from_transport_to_paper_goal(probe, stack):
+    states0, traj0, cyl0 = (probe.count("/joint_states"), probe.count("/boom/joint_trajectory"),
+                            probe.count("/boom/cylinder_commands"))
+    began = time.monotonic()
+    done = remote("--goal", *map(str, PAPER_GOAL), "--timeout", "60")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "reached" in done.stdout
+    trajectories = probe.since("/boom/joint_trajectory", traj0)
+    cylinders = probe.since("/boom/cylinder_commands", cyl0)
+    assert len(trajectories) == 1 and len(cylinders) == 1
+    traj, cyl = trajectories[0][1], cylinders[0][1]
+    assert list(traj.joint_names) == NAMES and len(traj.points) > 100
+    assert list(cyl.joint_names) == [f"cylinder_{i}" for i in range(1, 6)]
+    assert len(cyl.points[len(cyl.points) // 2].effort) == 5
+    tip = probe.since("/boom/outlet", 0)[-1][1].point
+    error = math.dist((tip.x, tip.y, tip.z), PAPER_GOAL)
+    assert error < 0.05
+    check_limits(probe.since("/joint_states", states0))
+    print(f"\ntransport -> {PAPER_GOAL}: outlet error {error * 1000:.1f} mm, "
+          f"{time.monotonic() - began:.1f} s wall; {done.stdout.strip()}")
+
+
+def test_loop_short_move(probe, stack):
+    states0 = probe.count("/joint_states")
+    goal = (40.0, 6.0, 5.0)
+    done = remote("--goal", *map(str, goal), "--timeout", "60")
+    assert done.returncode == 0, done.stdout + done.stderr
+    tip = probe.since("/boom/outlet", 0)[-1][1].point
+    assert math.dist((tip.x, tip.y, tip.z), goal) < 0.05
+    check_limits(probe.since("/joint_states", states0))
+
+
+def test_remote_refusal_and_bad_arguments(stack):
+    refused = remote("--goal", "100", "0", "0", "--timeout", "20")
+    assert refused.returncode == 1, refused.stdout + refused.stderr
+    assert "beyond" in refused.stderr and "reach" in refused.stderr
+    bad = remote("--goal", "1", "2")
+    assert bad.returncode == 2
+    assert len(bad.stderr.strip().splitlines()) == 1
+
+
+# ---- obstacles ----------------------------------------------------------------------------------
+def sphere_marker(mid: int, centre, radius: float, clearance: float) -> Marker:
+    m = Marker(ns="test", id=mid, type=Marker.SPHERE, action=Marker.ADD)
+    m.header.frame_id = "boom_base"
+    m.pose.position.x, m.pose.position.y, m.pose.position.z = (float(v) for v in centre)
+    m.pose.orientation.w = 1.0
+    m.scale.x = m.scale.y = m.scale.z = 2.0 * radius
+    m.text = f"clearance={clearance}"
+    return m
+
+
+def test_obstacle_marker_changes_next_plan(probe, stack):
+    q_now = probe.joint_state()
+    goal = np.array([30.0, -12.0, 8.0])
+    free = Planner(CONFIG).plan(q_now, goal, seed=0)
+    assert free.success
+    # An obstacle on the path the obstacle-free plan would take (an arm point halfway through),
+    # away from the start and the goal configurations.
+    mid = free.trajectory.q[len(free.trajectory.q) // 2]
+    centre = joint_points(CONFIG.boom, mid)[3]
+    radius, clearance = 0.6, 1.0
+    obstacle = Obstacle("marker/test/1", "sphere", clearance, position=centre, radius=radius)
+    model = CollisionModel(CONFIG.boom, Scene((obstacle,)), CONFIG.collision)
+    assert not model.verify(free.trajectory.q).collision_free
+    assert model.verify(q_now).collision_free and model.verify(free.joints).collision_free
+
+    markers0 = probe.count("/boom/markers")
+    probe.pubs["/boom/obstacles"].publish(MarkerArray(markers=[sphere_marker(1, centre, radius,
+                                                                             clearance)]))
+    wait_for(lambda: any(any(m.ns == "obstacles" for m in msg.markers)
+                         for _, msg in probe.since("/boom/markers", markers0)), 10,
+             "the obstacle in boom/markers")
+    traj0 = probe.count("/boom/joint_trajectory")
+    try:
+        status = probe.status(probe.goal(goal))
+        assert status.level == DiagnosticStatus.OK, status.message
+        wait_for(lambda: probe.count("/boom/joint_trajectory") > traj0, 5, "the trajectory")
+        msg = probe.since("/boom/joint_trajectory", traj0)[-1][1]
+        order = [list(msg.joint_names).index(n) for n in NAMES]
+        q = np.array([[p.positions[i] for i in order] for p in msg.points])
+        check = model.verify(q)
+        assert check.collision_free, check.reason
+        assert check.min_clearance >= clearance
+        assert np.linalg.norm(outlet(CONFIG.boom, q[-1]) - goal) < 0.01
+        print(f"\nobstacle: plan changed ({len(free.trajectory.q)} -> {len(q)} samples), "
+              f"min clearance {check.min_clearance:.2f} m >= {clearance} m; "
+              f"{status.message}")
+        wait_for(lambda: np.linalg.norm(
+            np.array([probe.since("/boom/outlet", 0)[-1][1].point.x,
+                      probe.since("/boom/outlet", 0)[-1][1].point.y,
+                      probe.since("/boom/outlet", 0)[-1][1].point.z]) - goal) < 0.05,
+            60, "the outlet at the goal")
+    finally:
+        probe.pubs["/boom/obstacles"].publish(MarkerArray(markers=[Marker(
+            action=Marker.DELETEALL)]))
+
+
+def test_refusals_on_the_live_stack_publish_no_motion(probe, stack):
+    clear = Obstacle("x", "sphere", 1.0, position=np.array([20.0, -20.0, 10.0]), radius=1.0)
+    probe.pubs["/boom/obstacles"].publish(MarkerArray(markers=[sphere_marker(
+        7, clear.position, 1.0, 1.0)]))
+    time.sleep(0.3)   # let the planner take the obstacle in (no reply topic for obstacles)
+    traj0 = probe.count("/boom/joint_trajectory")
+    cases = [
+        ((30.0, 0.0, 5.0), "map", "frame"),
+        ((math.nan, 0.0, 5.0), "boom_base", "non-finite"),
+        ((100.0, 0.0, 0.0), "boom_base", "reach"),
+        ((20.0, -20.0, 11.5), "boom_base", "clearance"),
+    ]
+    try:
+        for xyz, frame, words in cases:
+            status = probe.status(probe.goal(xyz, frame=frame))
+            assert status.level == DiagnosticStatus.ERROR
+            assert words in status.message, status.message
+    finally:
+        probe.pubs["/boom/obstacles"].publish(MarkerArray(markers=[Marker(
+            ns="test", id=7, action=Marker.DELETE)]))
+    time.sleep(0.3)   # a trajectory would have arrived by now
+    assert probe.count("/boom/joint_trajectory") == traj0
+
+
+# ---- the isolated planner: bad joint states, flood, parameters -----------------------------
+def test_joint_state_refusals_then_a_valid_plan(probe, iso):
+    traj0 = probe.count("/iso/boom/joint_trajectory")
+    goal = (35.0, 5.0, 6.0)
+
+    def refused(words: str) -> None:
+        status = probe.status(probe.goal(goal, ns="/iso"), ns="/iso")
+        assert status.level == DiagnosticStatus.ERROR and words in status.message, \
+            status.message
+
+    refused("no joint states")
+    probe.iso_state = state_msg(ISO_POSE)
+    time.sleep(0.1)
+    probe.iso_state = None
+    time.sleep(0.5)                      # max_state_age of this planner is 0.3 s
+    refused("stale")
+    bad = ISO_POSE.copy()
+    bad[2] = math.radians(200.0)         # arm_2 limit 180 deg
+    probe.iso_state = state_msg(bad)
+    time.sleep(0.1)
+    refused("outside")
+    short = state_msg(ISO_POSE)
+    short.position = short.position[:5]
+    probe.iso_state = short
+    time.sleep(0.1)
+    refused("names but")
+    probe.iso_state = state_msg(ISO_POSE[:5], NAMES[:5])
+    time.sleep(0.1)
+    refused("lacks arm_5_joint")
+    assert probe.count("/iso/boom/joint_trajectory") == traj0
+    # Extra names and another order are fine.
+    probe.iso_state = state_msg(list(ISO_POSE[::-1]) + [0.3], NAMES[::-1] + ["pump_joint"])
+    time.sleep(0.1)
+    status = probe.status(probe.goal(goal, ns="/iso"), ns="/iso")
+    assert status.level == DiagnosticStatus.OK, status.message
+    wait_for(lambda: probe.count("/iso/boom/joint_trajectory") == traj0 + 1, 5, "a trajectory")
+
+
+def test_flood_of_goals_latest_wins(probe, iso):
+    probe.iso_state = state_msg(ISO_POSE)
+    time.sleep(0.1)
+    warm = probe.status(probe.goal((30.0, 0.0, 5.0), ns="/iso"), ns="/iso")
+    assert warm.level == DiagnosticStatus.OK
+    rss_before = rss_kib(iso.pid)
+    traj0 = probe.count("/iso/boom/joint_trajectory")
+    began = time.monotonic()
+    stamps = []
+    for k in range(200):
+        angle = math.radians(-40.0 + 0.4 * k)
+        stamps.append(probe.goal((34.0 * math.cos(angle), 34.0 * math.sin(angle),
+                                  4.0 + 0.01 * k), ns="/iso"))
+        time.sleep(max(0.0, began + (k + 1) / 200.0 - time.monotonic()))
+    sent = time.monotonic() - began
+    last = probe.status(stamps[-1], ns="/iso", timeout=10)
+    answered = time.monotonic() - began - sent
+    assert last.level == DiagnosticStatus.OK, last.message
+    assert values(last)["goal_stamp"] == stamps[-1]
+    time.sleep(0.5)
+    ok = [s for _, s in probe.since("/iso/boom/plan_status", 0)
+          if s.level == DiagnosticStatus.OK and values(s)["goal_stamp"] in stamps]
+    assert values(ok[-1])["goal_stamp"] == stamps[-1]    # the last OK status is the last goal
+    published = probe.count("/iso/boom/joint_trajectory") - traj0
+    assert published <= 60                               # pre-empted, not queued
+    rss_after = rss_kib(iso.pid)
+    assert rss_after - rss_before < 60_000, (rss_before, rss_after)
+    # Still responsive.
+    status = probe.status(probe.goal((30.0, 5.0, 5.0), ns="/iso"), ns="/iso", timeout=5)
+    assert status.level == DiagnosticStatus.OK
+    print(f"\nflood: 200 goals in {sent:.2f} s, last answered {answered:.2f} s later, "
+          f"{published} trajectories published, RSS {rss_before} -> {rss_after} KiB")
+
+
+def test_set_parameters_refused_with_reason(probe, iso):
+    client = AsyncParameterClient(probe, "/iso/planner_node")
+    assert client.wait_for_services(timeout_sec=10)
+
+    def set_one(name, value):
+        future = client.set_parameters([Parameter(name, value=value)])
+        wait_for(future.done, 10, f"set {name}")
+        return future.result().results[0]
+
+    result = set_one("weights.energy", [1.0, 2.0])
+    assert not result.successful and "weights.energy" in result.reason
+    result = set_one("pso.particles", 1)
+    assert not result.successful and "pso.particles" in result.reason
+    result = set_one("boom.arm_lengths", [9.0, 9.0, 8.0, 10.0, 11.0])
+    assert not result.successful and "read-only" in result.reason
+    result = set_one("obstacles_file", "/nonexistent/scene.yaml")
+    assert not result.successful and "cannot read" in result.reason
+    future = client.get_parameters(["weights.energy", "pso.particles"])
+    wait_for(future.done, 10, "get")
+    got = future.result().values
+    assert list(got[0].double_array_value) == [0.5, 0.02, 0.002, 0.5]
+    assert got[1].integer_value == 40
+    assert set_one("pso.particles", 30).successful
+
+
+# ---- stop ---------------------------------------------------------------------------------------
+def test_stop_during_motion_and_resume(probe, stack):
+    sim_client = AsyncParameterClient(probe, "/boom_sim_node")
+    assert sim_client.wait_for_services(timeout_sec=10)
+    future = sim_client.set_parameters([Parameter("time_scale", value=2.0)])
+    wait_for(future.done, 10, "time_scale")
+    status = probe.status(probe.goal((25.0, 15.0, 12.0)))
+    assert status.level == DiagnosticStatus.OK, status.message
+    first = probe.joint_state()
+    wait_for(lambda: np.abs(probe.joint_state() - first).max() > math.radians(1.0), 20,
+             "the boom moving")
+    states0 = probe.count("/joint_states")
+    stop_sent = time.monotonic()
+    probe.pubs["/boom/stop"].publish(Empty())
+    time.sleep(0.5)
+    after = probe.since("/joint_states", states0)
+    held = np.array(after[-1][1].position)
+    moving = [t for t, m in after if np.abs(np.array(m.position) - held).max() > 1e-12]
+    latency = (max(moving) - stop_sent) if moving else 0.0
+    print(f"\nstop: last changing joint state received {latency * 1000:.0f} ms after the stop")
+    assert latency < 0.06      # one 10 ms control tick + one 20 ms joint-state period + DDS
+    refused = probe.status(probe.goal((30.0, 0.0, 5.0)))
+    assert refused.level == DiagnosticStatus.ERROR and "stopped" in refused.message
+    probe.pubs["/boom/resume"].publish(Empty())
+    time.sleep(0.5)
+    assert np.abs(probe.joint_state() - held).max() < 1e-12     # resume alone moves nothing
+    future = sim_client.set_parameters([Parameter("time_scale", value=TIME_SCALE)])
+    wait_for(future.done, 10, "time_scale")
+    status = probe.status(probe.goal((30.0, 0.0, 5.0)))
+    assert status.level == DiagnosticStatus.OK, status.message
+    wait_for(lambda: np.abs(probe.joint_state() - held).max() > math.radians(0.5), 20,
+             "motion after resume")
+
+
+# ---- parameter file errors ----------------------------------------------------------------------
+BAD_FILES = {
+    "pso.particles": "pso:\n      particles: 1\n",
+    "pso.w0": "pso:\n      w0: 1\n",
+    "weights.energy": "weights:\n      energy: [0.5, 0.02, 0.002]\n",
+    "collision.power_line_rule": "collision:\n      power_line_rule: nearest\n",
+    "max_state_age": "max_state_age: -1.0\n",
+}
+
+
+def test_parameter_file_errors_exit_non_zero_naming_the_parameter(tmp_path):
+    procs = {}
+    for name, body in BAD_FILES.items():
+        path = tmp_path / f"{name}.yaml"
+        path.write_text("/**:\n  ros__parameters:\n    " + body)
+        procs[name] = start("planner_node", "--ros-args", "--params-file", str(path))
+    bad_pose = tmp_path / "pose.yaml"
+    bad_pose.write_text("/**:\n  ros__parameters:\n    initial_pose_deg: [0.0, 0.0]\n")
+    procs["initial_pose_deg"] = start("boom_sim_node", "--ros-args", "--params-file",
+                                      str(bad_pose))
+    try:
+        for name, proc in procs.items():
+            out, _ = proc.communicate(timeout=30)
+            assert proc.returncode == 2, (name, out)
+            assert name in out and "Traceback" not in out, out
+    finally:
+        terminate(list(procs.values()))
+
+
+def test_launch_file_parses():
+    source = (Path(__file__).resolve().parents[1] / "launch" / "boom.launch.py").read_text()
+    code = compile(source, "boom.launch.py", "exec")
+    assert "generate_launch_description" in code.co_names
