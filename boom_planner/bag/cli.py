@@ -14,6 +14,7 @@ cleanly (exit 0); the bag is closed and readable.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from typing import Sequence
 
@@ -46,6 +47,11 @@ def _positive_int(text: str) -> int:
     if value <= 0:
         raise argparse.ArgumentTypeError(f"must be a positive integer, got {text}")
     return value
+
+
+_positive_float.__name__ = "positive number"  # argparse names the type in its error
+_nonneg_float.__name__ = "non-negative number"
+_positive_int.__name__ = "positive integer"
 
 
 def _topic(text: str) -> str:
@@ -101,6 +107,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
 
 
+def _init_ros(stop) -> None:
+    """``rclpy.init`` with SIGINT/SIGTERM handled here, in the main thread.
+
+    rclpy's own handlers shut the context down from another thread, which races with the
+    recorder's rcl calls (seen here: an RCLError traceback from a graph query, and a SIGSEGV on
+    exit).  Our handlers only ask the recorder/player to stop; it then leaves its loop, and the
+    ``finally`` closes the bag and shuts rclpy down.
+    """
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop())
+
+
 def _record(args: argparse.Namespace) -> int:
     import rclpy
     from rclpy.executors import ExternalShutdownException
@@ -113,7 +135,7 @@ def _record(args: argparse.Namespace) -> int:
         topics=args.topics,
         max_messages=args.max_messages,
     )  # validates before touching ROS
-    rclpy.init()
+    _init_ros(recorder.request_stop)
     try:
         recorder.start()
         print(f"recording to {recorder.output} ({args.storage}); Ctrl-C to stop", flush=True)
@@ -142,7 +164,7 @@ def _play(args: argparse.Namespace) -> int:
         qos_from_bag=args.qos_from_bag,
         wait_for_subscribers=args.wait_for_subscribers,
     )  # validates the bag before touching ROS
-    rclpy.init()
+    _init_ros(player.request_stop)
     try:
         player.play()
     except (KeyboardInterrupt, ExternalShutdownException):

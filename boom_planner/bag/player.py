@@ -54,6 +54,7 @@ class BagPlayer:
         self.wait_for_subscribers = wait_for_subscribers
         self.node_name = node_name
         self.published = 0
+        self._stop_requested = False
         with open_bag(self.path) as reader:  # validate now: path, topics, types
             connections = select_connections(reader, self.path, topics)
             self._classes = check_types(connections, self.path)
@@ -71,6 +72,13 @@ class BagPlayer:
         self.node: Node | None = None
         self._publishers: dict = {}
 
+    def request_stop(self) -> None:
+        """Make ``play()`` return within ~0.05 s; safe to call from a signal handler."""
+        self._stop_requested = True
+
+    def _running(self) -> bool:
+        return not self._stop_requested and rclpy.ok()
+
     def qos_for(self, topic: str) -> QoSProfile:
         return self._plan[topic][1]
 
@@ -84,7 +92,7 @@ class BagPlayer:
                 )
             if self.wait_for_subscribers > 0:
                 self._wait_for_subscribers(self.wait_for_subscribers)
-            while rclpy.ok():
+            while self._running():
                 self._play_once()
                 if not self.loop:
                     break
@@ -105,19 +113,19 @@ class BagPlayer:
             if t0_wall is None:
                 t0_wall, t0_bag = time.monotonic(), stamp
             target = t0_wall + (stamp - t0_bag) / 1e9 / self.rate
-            while rclpy.ok():
+            while self._running():
                 remaining = target - time.monotonic()
                 if remaining <= 0:
                     break
                 time.sleep(min(remaining, 0.05))
-            if not rclpy.ok():
+            if not self._running():
                 return
             self._publishers[conn.topic].publish(data)
             self.published += 1
 
     def _wait_for_subscribers(self, timeout: float) -> None:
         deadline = time.monotonic() + timeout
-        while rclpy.ok() and time.monotonic() < deadline:
+        while self._running() and time.monotonic() < deadline:
             if all(p.get_subscription_count() > 0 for p in self._publishers.values()):
                 return
             time.sleep(0.02)
@@ -129,9 +137,13 @@ class BagPlayer:
 
     def _wait_for_acks(self, timeout: float) -> None:
         """Let reliable messages reach their readers before the publishers go away."""
+        deadline = time.monotonic() + timeout
         for topic, pub in self._publishers.items():
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                return
             if self._plan[topic][1].reliability == ReliabilityPolicy.RELIABLE:
                 try:
-                    pub.wait_for_all_acked(Duration(seconds=timeout))
+                    pub.wait_for_all_acked(Duration(nanoseconds=int(remaining * 1e9)))
                 except Exception:
                     pass

@@ -26,8 +26,10 @@ from rosbags.interfaces import (
     QosTime,
 )
 
-#: Keep-last depth of the recorder's subscriptions (a buffer, not a publisher property).
-RECORD_DEPTH = 100
+#: Keep-last depth of the recorder's subscriptions: a burst buffer, not a publisher property.
+#: A keep_last reader drops its oldest sample when full, even on a reliable topic (measured:
+#: ~5k small msg/s sustained on 2 busy cores; bursts up to this depth are kept).
+RECORD_DEPTH = 1000
 
 
 def _qos_time(duration: Duration) -> QosTime:

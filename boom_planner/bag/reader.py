@@ -46,7 +46,10 @@ def open_bag(bag_path: str | Path) -> Iterator[Reader]:
         reader = Reader(path)
         reader.open()
     except Exception as exc:  # rosbags raises ReaderError, sqlite3/OSError/struct errors...
-        raise BagError(path, f"cannot open bag: {_one_line(exc)}") from None
+        text = _one_line(exc)
+        if "magic" in text.lower() or "malformed" in text.lower():
+            text += " (storage file truncated or corrupt)"
+        raise BagError(path, f"cannot open bag: {text}") from None
     try:
         yield reader
     finally:

@@ -92,6 +92,7 @@ class BagRecorder:
         self._subscriptions: dict[str, object] = {}
         self._sub_qos: dict = {}
         self._warned: set[tuple[str, str]] = set()
+        self._stop_requested = False
 
     # -- lifecycle -------------------------------------------------------------------------
     def start(self) -> None:
@@ -131,7 +132,13 @@ class BagRecorder:
 
     @property
     def done(self) -> bool:
-        return self.max_messages is not None and self.message_count >= self.max_messages
+        return self._stop_requested or (
+            self.max_messages is not None and self.message_count >= self.max_messages
+        )
+
+    def request_stop(self) -> None:
+        """Make ``spin()`` return within ~0.1 s; safe to call from a signal handler."""
+        self._stop_requested = True
 
     def spin(self, duration: float | None = None) -> None:
         """Spin the node until ``duration`` s passed, ``max_messages`` written, or shutdown."""
@@ -179,7 +186,12 @@ class BagRecorder:
         """Subscribe to requested topics whose publishers have appeared."""
         assert self.node is not None
         for name in self.topics:
-            infos = self.node.get_publishers_info_by_topic(name)
+            try:
+                infos = self.node.get_publishers_info_by_topic(name)
+            except Exception:  # RCLError if the context was shut down under us (signal)
+                if self.node.context.ok():
+                    raise
+                return
             if not infos:
                 continue
             if name in self._subscriptions:

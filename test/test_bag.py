@@ -1,0 +1,425 @@
+"""boom-bag: record / play / info against real rclpy + Fast DDS, on an isolated ROS domain.
+
+The ROS domain and localhost-only discovery come from ``conftest.py``.  The recorder and player
+run as the installed ``boom-bag`` console script, in subprocesses, as a user would start them.
+Discovery is awaited with ``get_subscription_count()`` deadlines, never blind sleeps.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import pytest
+import rclpy
+import yaml
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PointStamped
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+from rclpy.serialization import serialize_message
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Empty
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from visualization_msgs.msg import Marker, MarkerArray
+
+from boom_planner.bag import TOPICS, BagError, BagPlayer, BagRecorder, bag_info, read_messages
+from boom_planner.bag.qos import to_bag_qos
+
+BOOM_BAG = shutil.which("boom-bag") or str(Path(os.sys.executable).parent / "boom-bag")
+JAZZY = get_typestore(Stores.ROS2_JAZZY)
+DEADLINE = 15.0
+
+
+# --------------------------------------------------------------------------------- helpers
+@pytest.fixture(scope="module")
+def node():
+    rclpy.init()
+    n = rclpy.create_node("test_bag")
+    try:
+        yield n
+    finally:
+        n.destroy_node()
+        rclpy.try_shutdown()
+
+
+def spin_for(node, seconds: float) -> None:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.02)
+
+
+def wait_matched(pubs, timeout: float = DEADLINE) -> None:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if all(p.get_subscription_count() > 0 for p in pubs):
+            return
+        time.sleep(0.02)
+    lonely = [p.topic_name for p in pubs if p.get_subscription_count() == 0]
+    raise AssertionError(f"recorder never subscribed to {lonely}")
+
+
+def publishers(node, names):
+    from boom_planner.bag.reader import message_class
+
+    return {
+        n: node.create_publisher(message_class(TOPICS[n].msgtype), n, TOPICS[n].qos)
+        for n in names
+    }
+
+
+def start_recorder(bag: Path, *args: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [BOOM_BAG, "record", "-o", str(bag), *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+def run(*args: str, timeout: float = 30) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [BOOM_BAG, *args], capture_output=True, text=True, timeout=timeout
+    )
+
+
+def goal(i: int) -> PointStamped:
+    m = PointStamped()
+    m.header.frame_id = "world"
+    m.header.stamp.sec = 100 + i
+    m.point.x, m.point.y, m.point.z = float(i), 2.0 * i, 10.0 + i
+    return m
+
+
+def joint_state(i: int) -> JointState:
+    return JointState(
+        name=[f"j{k}" for k in range(6)], position=[0.1 * i + k for k in range(6)]
+    )
+
+
+def markers() -> MarkerArray:
+    return MarkerArray(markers=[Marker(ns="obstacles", id=k, type=Marker.CUBE) for k in range(3)])
+
+
+def trajectory() -> JointTrajectory:
+    t = JointTrajectory(joint_names=["slew", "arm1"])
+    t.points = [JointTrajectoryPoint(positions=[0.0, 0.5 * k]) for k in range(4)]
+    return t
+
+
+def status(i: int) -> DiagnosticStatus:
+    return DiagnosticStatus(
+        level=DiagnosticStatus.OK, name="planner", message=f"step {i}",
+        values=[KeyValue(key="iter", value=str(i))],
+    )
+
+
+def write_bag(path: Path, entries, storage=StoragePlugin.MCAP, extra_types=()):
+    """A bag written directly with rosbags: entries = [(topic, msgtype, t_ns, msg_or_bytes)]."""
+    with Writer(path, version=9, storage_plugin=storage) as w:
+        conns = {}
+        for topic, msgtype, _, _ in entries:
+            if topic in conns:
+                continue
+            spec = TOPICS.get(topic)
+            offered = [to_bag_qos(spec.qos)] if spec else []
+            if msgtype in extra_types:
+                conns[topic] = w.add_connection(
+                    topic, msgtype, msgdef="int32 x\n", rihs01="RIHS01_" + "0" * 64,
+                    offered_qos_profiles=offered,
+                )
+            else:
+                conns[topic] = w.add_connection(
+                    topic, msgtype, typestore=JAZZY, offered_qos_profiles=offered
+                )
+        for topic, _, stamp, msg in entries:
+            data = msg if isinstance(msg, bytes) else serialize_message(msg)
+            w.write(conns[topic], stamp, data)
+
+
+# ---------------------------------------------------------------------------------- record
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_record_session_metadata_and_contents(node, tmp_path, storage):
+    names = ["/boom/goal", "/joint_states", "/boom/markers", "/boom/joint_trajectory",
+             "/boom/plan_status"]
+    pubs = publishers(node, names)
+    pubs["/boom/markers"].publish(markers())  # latched: published before the recorder exists
+    n_goal, n_js, n_status = 3, 4, 2
+    total = 1 + n_goal + n_js + 1 + n_status
+    bag = tmp_path / "session"
+    proc = start_recorder(bag, "--storage", storage, "--topics", *names,
+                          "--max-messages", str(total), "--duration", "30")
+    try:
+        wait_matched(pubs.values())
+        t0 = time.monotonic()
+        for i in range(max(n_goal, n_js)):
+            if i < n_goal:
+                pubs["/boom/goal"].publish(goal(i))
+            if i < n_js:
+                pubs["/joint_states"].publish(joint_state(i))
+            time.sleep(0.02)
+        pubs["/boom/joint_trajectory"].publish(trajectory())
+        for i in range(n_status):
+            pubs["/boom/plan_status"].publish(status(i))
+        out, err = proc.communicate(timeout=DEADLINE)
+        elapsed = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 0, err
+    assert f"wrote {total} messages" in out, (out, err)
+    print(f"\n[{storage}] recorded {total} msgs in {elapsed:.2f}s")
+
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["version"] == 9  # Jazzy's rosbag2 (0.26) metadata version
+    assert meta["storage_identifier"] == storage
+    assert meta["message_count"] == total
+    assert meta["relative_file_paths"] == [f"session.{'mcap' if storage == 'mcap' else 'db3'}"]
+    assert (bag / meta["relative_file_paths"][0]).is_file()
+    assert meta["duration"]["nanoseconds"] > 0
+    assert meta["starting_time"]["nanoseconds_since_epoch"] > 1_600_000_000 * 10**9
+    topics = {t["topic_metadata"]["name"]: t for t in meta["topics_with_message_count"]}
+    assert set(topics) == set(names)
+    for name, entry in topics.items():
+        tm = entry["topic_metadata"]
+        assert tm["type"] == TOPICS[name].msgtype
+        assert tm["serialization_format"] == "cdr"
+        assert tm["type_description_hash"] == JAZZY.hash_rihs01(tm["type"])
+        # ... and equal to the hash the real Jazzy typesupport advertises on the graph
+        (info,) = node.get_publishers_info_by_topic(name)
+        assert tm["type_description_hash"] == str(info.topic_type_hash)
+        (qos,) = tm["offered_qos_profiles"]  # v9: a YAML list of dicts, names not numbers
+        assert qos["history"] == "unknown" and qos["depth"] == 0  # as Jazzy records it
+        assert qos["deadline"] == {"sec": 9223372036, "nsec": 854775807}
+        assert qos["liveliness"] == "automatic"
+        want_rel = TOPICS[name].qos.reliability.name.lower()
+        want_dur = TOPICS[name].qos.durability.name.lower()
+        assert (qos["reliability"], qos["durability"]) == (want_rel, want_dur)
+    assert topics["/joint_states"]["topic_metadata"]["offered_qos_profiles"][0][
+        "reliability"] == "best_effort"
+    assert topics["/boom/markers"]["topic_metadata"]["offered_qos_profiles"][0][
+        "durability"] == "transient_local"
+    counts = {n: topics[n]["message_count"] for n in names}
+    assert counts == {"/boom/goal": n_goal, "/joint_states": n_js, "/boom/markers": 1,
+                      "/boom/joint_trajectory": 1, "/boom/plan_status": n_status}
+
+    got = list(read_messages(bag))
+    stamps = [s for _, _, s, _ in got]
+    assert stamps == sorted(stamps)
+    by_topic = {}
+    for topic, msgtype, _, msg in got:
+        assert msgtype == TOPICS[topic].msgtype
+        by_topic.setdefault(topic, []).append(msg)
+    assert by_topic["/boom/goal"] == [goal(i) for i in range(n_goal)]
+    assert by_topic["/joint_states"] == [joint_state(i) for i in range(n_js)]
+    assert by_topic["/boom/markers"] == [markers()]
+    assert by_topic["/boom/joint_trajectory"] == [trajectory()]
+    assert by_topic["/boom/plan_status"] == [status(i) for i in range(n_status)]
+
+    info = run("info", str(bag))
+    assert info.returncode == 0, info.stderr
+    assert f"Storage id:        {storage}" in info.stdout
+    assert f"Messages:          {total}" in info.stdout
+    assert ("Topic: /boom/markers | Type: visualization_msgs/msg/MarkerArray | Count: 1 | "
+            "Serialization Format: cdr | QoS: reliable/transient_local/unknown") in info.stdout
+    for p in pubs.values():
+        node.destroy_publisher(p)
+
+
+@pytest.mark.parametrize("sig, storage", [(signal.SIGINT, "mcap"), (signal.SIGTERM, "sqlite3")])
+def test_signal_leaves_readable_bag(node, tmp_path, sig, storage):
+    pubs = publishers(node, ["/boom/goal", "/boom/stop"])
+    bag = tmp_path / "interrupted"
+    proc = start_recorder(bag, "--storage", storage, "--topics", "/boom/goal", "/boom/stop")
+    try:
+        wait_matched(pubs.values())
+        for i in range(5):
+            pubs["/boom/goal"].publish(goal(i))
+        pubs["/boom/stop"].publish(Empty())
+        for p in pubs.values():  # reliable: the recorder's reader has them all (Fast DDS acks
+            p.wait_for_all_acked(rclpy.duration.Duration(seconds=5))  # within a heartbeat, 3 s)
+        time.sleep(0.5)  # ...and its callback has had time to write them
+        proc.send_signal(sig)
+        out, err = proc.communicate(timeout=DEADLINE)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 0, err
+    assert "Traceback" not in err
+    assert "wrote 6 messages" in out
+    got = [(t, m) for t, _, _, m in read_messages(bag)]
+    assert [m for t, m in got if t == "/boom/goal"] == [goal(i) for i in range(5)]
+    assert [t for t, _ in got].count("/boom/stop") == 1
+    assert bag_info(bag).message_count == 6
+    for p in pubs.values():
+        node.destroy_publisher(p)
+
+
+def test_recorder_api_in_process(node, tmp_path):
+    """BagRecorder used from code: spun in a thread while this process publishes."""
+    pub = publishers(node, ["/boom/outlet"])["/boom/outlet"]
+    rec = BagRecorder(tmp_path / "api", topics=["/boom/outlet"], max_messages=3)
+    rec.start()
+    thread = threading.Thread(target=rec.spin, kwargs={"duration": DEADLINE}, daemon=True)
+    thread.start()
+    try:
+        wait_matched([pub])
+        for i in range(3):
+            pub.publish(goal(i))
+            time.sleep(0.02)
+        thread.join(DEADLINE)
+    finally:
+        rec.stop()
+    assert rec.message_count == 3
+    assert [m for _, _, _, m in read_messages(tmp_path / "api")] == [goal(i) for i in range(3)]
+    node.destroy_publisher(pub)
+
+
+# ------------------------------------------------------------------------------------ play
+def test_play_timing_order_and_latched_qos(node, tmp_path):
+    t0 = 1_700_000_000 * 10**9
+    step = 200_000_000  # 0.2 s apart in the bag
+    entries = [("/boom/obstacles", "visualization_msgs/msg/MarkerArray", t0, markers())]
+    entries += [("/boom/goal", "geometry_msgs/msg/PointStamped", t0 + (i + 1) * step, goal(i))
+                for i in range(5)]
+    bag = tmp_path / "timed"
+    write_bag(bag, entries)
+
+    received = []
+    subs = [
+        node.create_subscription(PointStamped, "/boom/goal",
+                                 lambda m: received.append((time.monotonic(), "goal", m)),
+                                 TOPICS["/boom/goal"].qos),
+        node.create_subscription(MarkerArray, "/boom/obstacles",
+                                 lambda m: received.append((time.monotonic(), "obs", m)),
+                                 TOPICS["/boom/obstacles"].qos),
+    ]
+    rate = 2.0
+    proc = subprocess.Popen([BOOM_BAG, "play", str(bag), "--rate", str(rate),
+                             "--wait-for-subscribers", "10"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        end = time.monotonic() + DEADLINE
+        while time.monotonic() < end and len(received) < 6:
+            rclpy.spin_once(node, timeout_sec=0.02)
+        out, err = proc.communicate(timeout=DEADLINE)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        for s in subs:
+            node.destroy_subscription(s)
+    assert proc.returncode == 0, err
+    assert "published 6 messages" in out
+    assert [k for _, k, _ in received] == ["obs"] + ["goal"] * 5
+    assert [m for _, k, m in received if k == "goal"] == [goal(i) for i in range(5)]
+    times = [t for t, _, _ in received]
+    span = times[-1] - times[0]  # recorded 1.0 s -> 0.5 s at rate 2
+    assert 0.3 < span < 1.5, span
+    gaps = [b - a for a, b in zip(times, times[1:])]
+    assert all(0.02 < g < 0.6 for g in gaps), gaps  # recorded 0.1 s each at rate 2
+
+
+def test_player_api_offset_topics_and_qos(node, tmp_path):
+    t0 = 1_700_000_000 * 10**9
+    entries = [("/boom/goal", "geometry_msgs/msg/PointStamped", t0 + i * 100_000_000, goal(i))
+               for i in range(6)]
+    entries.append(("/boom/markers", "visualization_msgs/msg/MarkerArray", t0, markers()))
+    entries.sort(key=lambda e: e[2])
+    bag = tmp_path / "offset"
+    write_bag(bag, entries, storage=StoragePlugin.SQLITE3)
+
+    player = BagPlayer(bag, topics=["/boom/goal"], start_offset=0.25, rate=4.0,
+                       wait_for_subscribers=10)
+    assert player.topics == ["/boom/goal"]
+    assert player.qos_for("/boom/goal").reliability == ReliabilityPolicy.RELIABLE
+    latched = BagPlayer(bag, qos_from_bag=True)
+    assert latched.qos_for("/boom/markers").durability == DurabilityPolicy.TRANSIENT_LOCAL
+
+    received = []
+    sub = node.create_subscription(PointStamped, "/boom/goal", received.append,
+                                   TOPICS["/boom/goal"].qos)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    def spin_until_three():
+        end = time.monotonic() + DEADLINE
+        while len(received) < 3 and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.02)
+
+    spinner = threading.Thread(target=spin_until_three, daemon=True)
+    spinner.start()
+    try:
+        assert player.play() == 3  # t = 0.3, 0.4, 0.5 s are >= the 0.25 s offset
+        spinner.join(DEADLINE)
+    finally:
+        executor.remove_node(node)
+        node.destroy_subscription(sub)
+    assert received == [goal(i) for i in (3, 4, 5)]
+
+
+# ------------------------------------------------------------------------------- bad input
+def test_missing_path_and_bad_args(tmp_path):
+    missing = tmp_path / "nope"
+    for args in (["info", str(missing)], ["play", str(missing)]):
+        r = run(*args)
+        assert r.returncode == 2
+        assert r.stderr.count("\n") == 1 and str(missing) in r.stderr, r.stderr
+        assert "Traceback" not in r.stderr
+    for args in (["play", "x", "--rate", "0"], ["record", "--max-messages", "-3"],
+                 ["record", "--storage", "zip"], ["frobnicate"]):
+        r = run(*args)
+        assert r.returncode == 2, args
+        assert r.stderr.startswith("boom-bag: error:") and r.stderr.count("\n") == 1, r.stderr
+    (tmp_path / "exists").mkdir()
+    r = run("record", "-o", str(tmp_path / "exists"))
+    assert r.returncode == 2 and "already exists" in r.stderr, r.stderr
+    with pytest.raises(BagError, match="no such bag"):
+        list(read_messages(missing))
+
+
+@pytest.mark.parametrize("storage", [StoragePlugin.MCAP, StoragePlugin.SQLITE3])
+def test_truncated_bag(tmp_path, storage):
+    bag = tmp_path / "cut"
+    write_bag(bag, [("/boom/goal", "geometry_msgs/msg/PointStamped", 10**18 + i * 10**7, goal(i))
+                    for i in range(200)], storage=storage)
+    (data,) = [p for p in bag.iterdir() if p.name != "metadata.yaml"]
+    with data.open("r+b") as f:
+        f.truncate(data.stat().st_size // 2)
+    for cmd in ("info", "play"):
+        r = run(cmd, str(bag))
+        assert r.returncode == 2, (cmd, r.stdout, r.stderr)
+        assert r.stderr.count("\n") == 1 and str(bag) in r.stderr, r.stderr
+        assert "Traceback" not in r.stderr
+    with pytest.raises(BagError, match=str(bag)):
+        list(read_messages(bag))
+
+
+def test_unknown_type_and_missing_topic(tmp_path):
+    bag = tmp_path / "odd"
+    write_bag(bag, [("/boom/goal", "geometry_msgs/msg/PointStamped", 10**18, goal(0)),
+                    ("/weird", "boom_test_msgs/msg/Nope", 10**18 + 1, b"\x00\x01\x00\x00\x07\0\0\0")],
+              extra_types={"boom_test_msgs/msg/Nope"})
+    r = run("play", str(bag))
+    assert r.returncode == 2
+    assert str(bag) in r.stderr and "boom_test_msgs/msg/Nope" in r.stderr, r.stderr
+    assert r.stderr.count("\n") == 1
+    r = run("info", str(bag))  # info still describes it
+    assert r.returncode == 0 and "boom_test_msgs/msg/Nope" in r.stdout
+    r = run("play", str(bag), "--topics", "/boom/nothing_here")
+    assert r.returncode == 2
+    assert str(bag) in r.stderr and "/boom/nothing_here" in r.stderr, r.stderr
+    # only the known topic: fine
+    assert [t for t, *_ in read_messages(bag, ["/boom/goal"])] == ["/boom/goal"]
+    with pytest.raises(BagError, match="not installed"):
+        list(read_messages(bag))
+    with pytest.raises(BagError, match="not in bag"):
+        BagPlayer(bag, topics=["/nope"])
