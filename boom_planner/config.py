@@ -89,6 +89,8 @@ PARAMETERS: tuple[Parameter, ...] = (
        low=0.0, high=180.0),
     _p("pso.stall_iterations", "int", "Stop after this many iterations without improvement "
        "(0: run all Tmax)", low=0, high=100000),
+    _p("pso.stall_tolerance", "float", "Relative improvement of the best fitness below which "
+       "an iteration counts as no improvement", low=0.0, high=1.0),
     _p("weights.profile", "str", "Weight profile of Eq. 14", choices=("energy", "tilt",
                                                                       "balanced")),
     _p("weights.energy", "float[]", "alpha [f1, f2, f3, f4] of the energy profile (Fig. 4)",
@@ -177,7 +179,8 @@ class PSOSettings:
     inertia_schedule: str = "half_cosine"
     warm_start_fraction: float = 0.5
     warm_start_spread_deg: float = 10.0
-    stall_iterations: int = 40
+    stall_iterations: int = 15
+    stall_tolerance: float = 1e-3
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,9 @@ Improved PSO:
   (Without ``c1``/``c2`` the pull never exceeds 1 and, with the inertia annealed towards 0,
   the swarm stalls early.)
 
+Beyond the paper, a run stops early after ``stall_iterations`` iterations whose relative gain of
+the best fitness stays below ``stall_tolerance`` (the planner's refinement finishes the job).
+
 Both variants clip positions to the bounds (the joint limits) and stop a velocity component that
 runs into a bound.  Randomness comes only from the ``numpy.random.Generator`` passed in, so the
 same seed gives the same result bit for bit.
@@ -38,10 +41,6 @@ from typing import Callable
 import numpy as np
 
 from .config import PSOSettings
-
-#: Improvement below which an iteration counts as a stall.
-STALL_TOLERANCE = 1e-9
-
 
 @dataclass
 class PSOResult:
@@ -131,8 +130,8 @@ def minimise(fun: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: 
         best = int(np.argmin(fp))
         history.append(float(fp[best]))
         nit = t + 1
-        stall = stall + 1 if previous - history[-1] <= STALL_TOLERANCE * max(1.0, abs(previous)) \
-            else 0
+        gain = previous - history[-1]
+        stall = stall + 1 if gain <= settings.stall_tolerance * max(1.0, abs(previous)) else 0
         if settings.stall_iterations and stall >= settings.stall_iterations:
             message = f"no improvement in {stall} iterations"
             break

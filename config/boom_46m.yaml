@@ -26,7 +26,12 @@
       inertia_schedule: half_cosine   # half_cosine: w0 (1 + cos(pi t/Tmax))/2 | paper: w0 (1 + cos(t/Tmax))/2
       warm_start_fraction: 0.5        # share of the swarm seeded around the current configuration
       warm_start_spread_deg: 10.0
-      stall_iterations: 40            # stop early after this many iterations without improvement
+      # Stop early after stall_iterations without a relative gain of stall_tolerance: the DLS
+      # refinement brings the position to 1 mm, so the swarm only has to find the basin. Measured
+      # on 60 random 46 m goals: 40 it. at 1e-9 -> 15 it. at 1e-3 cut the median plan 35 -> 23 ms
+      # with the same success and median f1 (2.347 -> 2.334).
+      stall_iterations: 15
+      stall_tolerance: 1.0e-3
     weights:
       profile: balanced               # energy | tilt | balanced (Figs. 4-6)
       # alpha for [f1 energy, f2 flexibility, f3 tilt, f4 obstacle] (Eq. 14)
