@@ -128,6 +128,34 @@ def marker_obstacle(marker: Marker, default_clearance: float) -> Obstacle:
     raise ValueError(f"{name}: marker type {marker.type} is not CUBE, SPHERE or CYLINDER")
 
 
+def update_marker_obstacles(obstacles: dict[tuple[str, int], Obstacle], msg: MarkerArray,
+                            frame_id: str, default_clearance: float
+                            ) -> tuple[dict[tuple[str, int], Obstacle], bool, list[str]]:
+    """The marker obstacles after ``msg`` (see the module docstring): a new ``{(ns, id):
+    Obstacle}``, whether it changed, and a warning per marker ignored (wrong frame, bad shape)."""
+    obstacles = dict(obstacles)
+    changed = False
+    warnings: list[str] = []
+    for marker in msg.markers:
+        key = (marker.ns, marker.id)
+        if marker.action == Marker.DELETEALL:
+            changed |= bool(obstacles)
+            obstacles.clear()
+        elif marker.action == Marker.DELETE:
+            changed |= obstacles.pop(key, None) is not None
+        elif marker.action == Marker.ADD:
+            if marker.header.frame_id not in ("", frame_id):
+                warnings.append(f"obstacle marker/{marker.ns}/{marker.id} ignored: frame "
+                                f"'{marker.header.frame_id}' is not '{frame_id}'")
+                continue
+            try:
+                obstacles[key] = marker_obstacle(marker, default_clearance)
+                changed = True
+            except ValueError as exc:
+                warnings.append(f"obstacle ignored: {exc}")
+    return obstacles, changed, warnings
+
+
 def trajectory_message(config: PlannerConfig, traj: Trajectory, stamp: Any,
                        frame_id: str) -> JointTrajectory:
     msg = JointTrajectory()
@@ -286,27 +314,10 @@ class PlannerNode(Node):
             self._state = sample
 
     def _on_obstacles(self, msg: MarkerArray) -> None:
-        default = self._config.collision.default_clearance
-        changed = False
-        obstacles = dict(self._marker_obstacles)
-        for marker in msg.markers:
-            key = (marker.ns, marker.id)
-            if marker.action == Marker.DELETEALL:
-                changed |= bool(obstacles)
-                obstacles.clear()
-            elif marker.action == Marker.DELETE:
-                changed |= obstacles.pop(key, None) is not None
-            elif marker.action == Marker.ADD:
-                if marker.header.frame_id not in ("", self.frame_id):
-                    self.get_logger().warning(
-                        f"obstacle marker/{marker.ns}/{marker.id} ignored: frame "
-                        f"'{marker.header.frame_id}' is not '{self.frame_id}'")
-                    continue
-                try:
-                    obstacles[key] = marker_obstacle(marker, default)
-                    changed = True
-                except ValueError as exc:
-                    self.get_logger().warning(f"obstacle ignored: {exc}")
+        obstacles, changed, warnings = update_marker_obstacles(
+            self._marker_obstacles, msg, self.frame_id, self._config.collision.default_clearance)
+        for warning in warnings:
+            self.get_logger().warning(warning)
         if changed:
             with self._lock:
                 self._marker_obstacles = obstacles
