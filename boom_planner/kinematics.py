@@ -76,10 +76,16 @@ def outlet(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:
 
 
 def outlet_jacobian(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:
-    """d(outlet)/dq, shape ``(..., 3, n_joints)``, analytic.
+    """d(outlet)/dq, shape ``(..., 3, n_joints)``, analytic (see :func:`outlet_and_jacobian`)."""
+    return outlet_and_jacobian(boom, q)[1]
+
+
+def outlet_and_jacobian(boom: BoomGeometry, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The outlet ``(..., 3)`` and d(outlet)/dq ``(..., 3, n_joints)`` from one pass.
 
     Joint ``theta_{m}`` (m >= 2) turns every arm from arm m-1 on, so its column is the planar
-    lever ``(-dz, dR)`` of the outlet about that joint, rotated by the slew.
+    lever ``(-dz, dR)`` of the outlet about that joint, rotated by the slew; the lever about the
+    arm-1 pivot is the outlet itself (Eq. 3), which the refinement needs at every step too.
     """
     q = np.asarray(q, dtype=float)
     phi = arm_elevations(q)
@@ -91,6 +97,7 @@ def outlet_jacobian(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:
     slew = q[..., 0]
     c, s = np.cos(slew), np.sin(slew)
     radius = lever_r[..., 0]
+    tip = np.stack((radius * c, radius * s, boom.base_height + lever_z[..., 0]), axis=-1)
     jac = np.zeros(q.shape[:-1] + (3, q.shape[-1]))
     jac[..., 0, 0] = -radius * s
     jac[..., 1, 0] = radius * c
@@ -98,7 +105,7 @@ def outlet_jacobian(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:
     jac[..., 0, 1:] = -lever_z * c[..., None]
     jac[..., 1, 1:] = -lever_z * s[..., None]
     jac[..., 2, 1:] = lever_r
-    return jac
+    return tip, jac
 
 
 def centre_of_gravity_radius(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:

@@ -22,7 +22,7 @@ from typing import Callable
 import numpy as np
 
 from .config import BoomGeometry
-from .kinematics import outlet, outlet_jacobian
+from .kinematics import outlet, outlet_and_jacobian, outlet_jacobian
 
 #: Damping (m) far from the goal: large enough to keep steps sane near singular (stretched-out)
 #: poses; it shrinks in proportion to the error below 1 m.
@@ -40,12 +40,13 @@ def refine_position(boom: BoomGeometry, q: np.ndarray, goal: np.ndarray,
     goal = np.asarray(goal, dtype=float)
     lower, upper = boom.joint_min, boom.joint_max
     for _ in range(iterations):
-        error = goal - outlet(boom, q)
+        tip, jac = outlet_and_jacobian(boom, q)
+        error = goal - tip
         norm = np.linalg.norm(error, axis=-1)
         active = norm > tolerance
         if not active.any():
             break
-        jac = outlet_jacobian(boom, q[active])
+        jac = jac[active]
         e = error[active]
         # Damping fades with the error: robust far away, Gauss-Newton speed near the goal.
         damping = np.clip(DAMPING * norm[active], MIN_DAMPING, DAMPING)
