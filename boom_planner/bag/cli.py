@@ -1,10 +1,21 @@
 """``boom-bag``: record, play and inspect rosbag2 bags of the boom topics.
 
-    boom-bag record [-o DIR] [--storage mcap|sqlite3] [--topics T ...] [--duration S]
-                    [--max-messages N]
+    boom-bag record [-o DIR] [--storage mcap|sqlite3] [--compression none|zstd]
+                    [--topics T ...] [--duration S] [--max-messages N]
     boom-bag play BAG [--rate F] [--topics T ...] [--loop] [--start-offset S]
                   [--qos-from-bag] [--wait-for-subscribers S]
     boom-bag info BAG
+    boom-bag replay BAG [--params-file F] [--seed N] [--running [--namespace NS]]
+                    [--check-invariants] [--recorded] [--value-tolerance X]
+                    [--time-tolerance S] [--start-tolerance RAD] [--goal-tolerance M]
+                    [--plan-timeout S]
+
+``replay`` (see :mod:`.replay`) feeds the bag's planner inputs to a planner_node it starts (or
+to a ``--running`` one) and compares the outputs with the recorded ones; ``--check-invariants``
+also checks every replayed trajectory (limits, collisions, final outlet), ``--recorded`` checks
+the recorded trajectories instead, with no planner.  Each difference or broken invariant is one
+line on stdout, then a summary; exit 0 when all agree, 1 when something differs or the planner
+stopped answering.
 
 Bad input (missing/truncated bag, unknown type, topic not in bag, bad argument) prints one line
 ``boom-bag: error: ...`` to stderr and exits 2.  Ctrl-C / SIGTERM end recording and playback
@@ -67,6 +78,8 @@ def build_parser() -> argparse.ArgumentParser:
     rec = sub.add_parser("record", help="record boom topics into a new bag")
     rec.add_argument("-o", "--output", help="bag directory to create (default rosbag2_<time>)")
     rec.add_argument("-s", "--storage", choices=("mcap", "sqlite3"), default="mcap")
+    rec.add_argument("--compression", choices=("none", "zstd"), default="none",
+                     help="zstd: compress the MCAP chunks (mcap storage only)")
     rec.add_argument("--topics", nargs="+", type=_topic, metavar="T",
                      help="topics to record (default: all boom topics)")
     rec.add_argument("--duration", type=_positive_float, metavar="S", help="stop after S seconds")
@@ -88,6 +101,29 @@ def build_parser() -> argparse.ArgumentParser:
 
     info = sub.add_parser("info", help="print what a bag holds")
     info.add_argument("bag")
+
+    rep = sub.add_parser("replay", help="replay a bag into planner_node and compare its outputs")
+    rep.add_argument("bag")
+    rep.add_argument("--params-file", metavar="F",
+                     help="planner parameter file (default BAG/params.yaml, else the shipped one)")
+    rep.add_argument("--seed", type=int, metavar="N", help="planner seed (default the file's)")
+    rep.add_argument("--running", action="store_true",
+                     help="use the planner_node already running instead of starting one")
+    rep.add_argument("--namespace", metavar="NS", help="namespace of the --running planner")
+    rep.add_argument("--check-invariants", action="store_true",
+                     help="also check limits, collisions and final outlet of every trajectory")
+    rep.add_argument("--recorded", action="store_true",
+                     help="check the invariants of the recorded outputs; start no planner")
+    rep.add_argument("--value-tolerance", type=_nonneg_float, default=1e-9, metavar="X",
+                     help="trajectory numbers, relative above 1 (default 1e-9)")
+    rep.add_argument("--time-tolerance", type=_nonneg_float, default=1e-6, metavar="S",
+                     help="time_from_start (s, default 1e-6)")
+    rep.add_argument("--start-tolerance", type=_nonneg_float, default=1e-3, metavar="RAD",
+                     help="recorded joint state vs recorded plan start (rad, default 1e-3)")
+    rep.add_argument("--goal-tolerance", type=_positive_float, default=0.01, metavar="M",
+                     help="final outlet vs goal for --check-invariants (m, default 0.01)")
+    rep.add_argument("--plan-timeout", type=_positive_float, default=120.0, metavar="S",
+                     help="wait per goal for its plan status (s, default 120)")
     return parser
 
 
@@ -101,6 +137,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 0
         if args.command == "record":
             return _record(args)
+        if args.command == "replay":
+            return _replay(args)
         return _play(args)
     except BagError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
@@ -132,6 +170,7 @@ def _record(args: argparse.Namespace) -> int:
     recorder = BagRecorder(
         args.output or default_bag_name(),
         storage=args.storage,
+        compression=args.compression,
         topics=args.topics,
         max_messages=args.max_messages,
     )  # validates before touching ROS
@@ -173,6 +212,53 @@ def _play(args: argparse.Namespace) -> int:
         rclpy.try_shutdown()
     print(f"published {player.published} messages from {args.bag}", flush=True)
     return 0
+
+
+def _interrupt(*_: object) -> None:
+    raise KeyboardInterrupt
+
+
+def _replay(args: argparse.Namespace) -> int:
+    from .compare import Tolerances
+    from .replay import ReplayError, check_recorded, replay_bag
+
+    if args.running and args.seed is not None:
+        raise BagError(args.bag, "--seed needs a planner started by the replay (not --running)")
+    if args.namespace is not None and not args.running:
+        raise BagError(args.bag, "--namespace is for a --running planner")
+    if args.recorded:
+        violations = check_recorded(args.bag, params_file=args.params_file,
+                                    goal_tolerance=args.goal_tolerance)
+        for violation in violations:
+            print(f"invariant: {violation}")
+        verdict = f"{len(violations)} broken invariant(s)" if violations else "invariants hold"
+        print(f"{args.bag}: recorded outputs: {verdict}")
+        return 1 if violations else 0
+    signal.signal(signal.SIGTERM, _interrupt)   # as Ctrl-C: the finally blocks stop the planner
+    try:
+        result = replay_bag(
+            args.bag, params_file=args.params_file, seed=args.seed, start_planner=not args.running,
+            namespace=args.namespace, check=args.check_invariants,
+            tolerances=Tolerances(args.value_tolerance, args.time_tolerance, args.start_tolerance),
+            goal_tolerance=args.goal_tolerance, plan_timeout=args.plan_timeout)
+    except ReplayError as exc:
+        print(f"{PROG}: replay failed: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"{PROG}: replay interrupted", file=sys.stderr)
+        return 1
+    for line in result.findings:
+        print(line)
+    parts = []
+    if result.compared:
+        parts.append(f"{len(result.differences)} difference(s) from the recording"
+                     if result.differences else "outputs agree with the recording")
+    if result.checked:
+        parts.append(f"{len(result.violations)} broken invariant(s)" if result.violations
+                     else "invariants hold")
+    print(f"{args.bag}: replayed {result.goals} goal(s) in {result.seconds:.1f} s: "
+          f"{'; '.join(parts)}")
+    return 0 if result.ok else 1
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ from typing import Sequence
 import rclpy
 import rclpy.executors
 from rclpy.node import Node
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from .errors import BagError
@@ -32,6 +32,9 @@ from .reader import message_class
 from .topics import TOPICS
 
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
+#: ``zstd``: MCAP chunks compressed inside the file (rosbag2's ``mcap`` storage reads them; the
+#: bag stays one uncompressed-looking ``.mcap``, unlike rosbag2's file/message compression).
+COMPRESSIONS = ("none", "zstd")
 #: rosbag2 metadata version written by Jazzy (rosbag2 0.26: QoS profiles as a YAML list).
 BAG_VERSION = 9
 
@@ -61,6 +64,7 @@ class BagRecorder:
         output: str | Path,
         *,
         storage: str = "mcap",
+        compression: str = "none",
         topics: Sequence[str] | None = None,
         max_messages: int | None = None,
         flush_interval: float = 1.0,
@@ -69,10 +73,15 @@ class BagRecorder:
     ) -> None:
         if storage not in STORAGES:
             raise BagError(output, f"unknown storage {storage!r} (use one of {', '.join(STORAGES)})")
+        if compression not in COMPRESSIONS:
+            raise BagError(output, f"unknown compression {compression!r} (use none or zstd)")
+        if compression != "none" and storage != "mcap":
+            raise BagError(output, f"{compression} compression needs the mcap storage")
         self.output = Path(output)
         if self.output.exists():
             raise BagError(self.output, "already exists; not overwriting")
         self.storage = storage
+        self.compression = compression
         self.topics = list(topics) if topics else list(TOPICS)
         self.max_messages = max_messages
         self.flush_interval = flush_interval
@@ -98,6 +107,8 @@ class BagRecorder:
     def start(self) -> None:
         """Open the bag and create the node (rclpy must be initialised)."""
         writer = Writer(self.output, version=BAG_VERSION, storage_plugin=STORAGES[self.storage])
+        if self.compression == "zstd":
+            writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
         try:
             writer.open()
         except Exception as exc:

@@ -1,0 +1,458 @@
+"""Replaying a recorded session into a live planner_node, as a regression test.
+
+::
+
+    from boom_planner.bag.replay import replay_bag
+    result = replay_bag("test/data/section6", check=True)
+    for line in result.findings:
+        print(line)
+
+By default the replay starts its own ``planner_node`` (the installed console script) in a private
+namespace (``/boom_replay_<pid>``, so a sim or remote on the same ROS domain cannot interfere)
+with the bag's parameter file (``BAG/params.yaml``), a given one, or the shipped default, and
+``-p seed:=N`` if a seed is given; ``start_planner=False`` talks to a planner that is already
+running (in ``namespace``, default the root).  The planner's own parameters (read back through
+its parameter services) give the boom, the scene file and ``frame_id`` used for the checks.
+
+Feeding is made deterministic instead of timed:
+
+* inputs go out in recorded order; after each goal the replay waits for that goal's
+  ``plan_status`` before it feeds anything else;
+* the joint state a goal is planned from is held (republished at 20 Hz, so it never goes stale
+  and never drifts while the swarm runs).  It is the recorded joint state nearest to the first
+  point of the recorded trajectory for that goal (the state the recorded planner actually planned
+  from, up to ``Tolerances.start``), or without one the last joint state recorded before the
+  goal; none is held when the recording had none fresher than ``max_state_age`` at the goal
+  (a stale-state refusal is replayed as one);
+* before each goal, and after each obstacle, stop or resume message, the replay waits until the
+  planner's ``boom/markers`` (published on change and every 0.5 s, stamped) show that it has the
+  held joint state (the boom line strip, or none) and the obstacles fed so far: the planner has
+  then taken every input before the goal.
+
+What cannot be replayed this way shows up as a difference: a goal superseded by the next one, or
+a stop that arrived while a plan was running (inputs recorded during a plan are fed after its
+status).
+"""
+
+from __future__ import annotations
+
+import array
+import os
+import subprocess
+import tempfile
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticStatus
+from rclpy.context import Context
+from rclpy.duration import Duration
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import parameter_value_to_python
+from rclpy.parameter_client import AsyncParameterClient
+from rclpy.signals import SignalHandlerOptions
+from visualization_msgs.msg import Marker, MarkerArray
+
+from boom_planner.config import ConfigError, PlannerConfig, config_from_params, read_parameter_file
+from boom_planner.kinematics import joint_points
+from boom_planner.nodes.common import (core_names, default_params_file, joint_vector,
+                                       load_optional_core, stamp_text)
+from boom_planner.nodes.demo import node_command, stop_process
+from boom_planner.nodes.planner_node import NODE_NAME, update_marker_obstacles
+from boom_planner.scene import Scene, load_scene
+
+from .compare import Difference, Tolerances, compare_outputs, status_values
+from .errors import BagError
+from .invariants import GOAL_TOLERANCE, check_invariants
+from .reader import message_class
+from .session import INPUTS, OUTPUTS, Event, Session, bag_params_file, load_session
+from .topics import TOPICS
+
+#: Parameters of planner_node itself (beside the core schema) that the replay needs.
+NODE_PARAMETERS = ("frame_id", "obstacles_file", "max_state_age", "seed")
+#: planner_node's defaults for them, for checking recorded outputs without a planner.
+NODE_DEFAULTS = {"frame_id": "boom_base", "obstacles_file": "", "max_state_age": 0.5}
+#: Rate (Hz) at which the held joint state is republished.
+HOLD_RATE = 20.0
+#: Marker namespaces of the planner's boom line strip and its obstacles.
+BOOM_NS, OBSTACLES_NS = "boom", "obstacles"
+
+
+class ReplayError(Exception):
+    """The planner did not respond as a replay needs (no status, no markers): one line, exit 1."""
+
+
+@dataclass
+class ReplayResult:
+    """What a replay found; ``findings`` are the lines to print (empty: all agree)."""
+
+    bag: Path
+    goals: int
+    seconds: float
+    outputs: dict[str, list[Any]]
+    compared: bool
+    checked: bool
+    differences: list[Difference] = field(default_factory=list)
+    violations: list[Difference] = field(default_factory=list)
+
+    @property
+    def findings(self) -> list[str]:
+        return [str(d) for d in self.differences] + \
+            [f"invariant: {v}" for v in self.violations]
+
+    @property
+    def ok(self) -> bool:
+        return not self.differences and not self.violations
+
+
+@dataclass(frozen=True)
+class PlannerSetup:
+    """The planner's configuration as the checks need it."""
+
+    config: PlannerConfig
+    frame_id: str
+    file_scene: Scene
+    max_state_age: float
+
+
+# ---------------------------------------------------------------------------------- setup
+def _plain(value: Any) -> Any:
+    return list(value) if isinstance(value, (array.array, tuple)) else value
+
+
+def planner_setup(params: dict[str, Any], where: str | Path) -> PlannerSetup:
+    """Config, frame and scene from planner_node parameters; BagError naming ``where``."""
+    load_optional_core()
+    try:
+        config = config_from_params(params)
+        scene_file = params.get("obstacles_file") or ""
+        scene = load_scene(scene_file, config.collision.default_clearance,
+                           config.collision.power_line_rule) if scene_file else Scene()
+    except ConfigError as exc:
+        raise BagError(where, f"planner parameters: {exc}") from None
+    return PlannerSetup(config, str(params["frame_id"]), scene, float(params["max_state_age"]))
+
+
+def file_parameters(params_file: str | Path | None) -> tuple[dict[str, Any], Path]:
+    """The parameters planner_node would run with from ``params_file`` (shipped defaults under
+    it), without starting it; and the file's path."""
+    path = Path(params_file) if params_file else default_params_file()
+    try:
+        params = {**read_parameter_file(default_params_file()), **read_parameter_file(path)}
+    except ConfigError as exc:
+        raise BagError(path, str(exc)) from None
+    return {**NODE_DEFAULTS, **params}, path
+
+
+# ------------------------------------------------------------------------------- the node
+class _ReplayNode(Node):
+    """Publishes the inputs, holds a joint state, collects outputs and markers."""
+
+    def __init__(self, namespace: str, context: Context) -> None:
+        super().__init__("boom_bag_replay", context=context)
+        self.namespace = namespace.rstrip("/")
+        self.cond = threading.Condition()
+        self.outputs: dict[str, list[Any]] = {t: [] for t in OUTPUTS}
+        self.markers: list[tuple[int, MarkerArray]] = []     # (received ns, msg)
+        self.held: bytes | None = None
+        self.publishers_ = {
+            name: self.create_publisher(message_class(TOPICS[name].msgtype), self.name_of(name),
+                                        TOPICS[name].qos) for name in INPUTS}
+        self.subscriptions_ = [
+            self.create_subscription(message_class(TOPICS[name].msgtype), self.name_of(name),
+                                     lambda msg, name=name: self._keep(name, msg),
+                                     TOPICS[name].qos) for name in OUTPUTS]
+        self.subscriptions_.append(self.create_subscription(
+            MarkerArray, self.name_of("/boom/markers"), self._on_markers,
+            TOPICS["/boom/markers"].qos))
+        self.create_timer(1.0 / HOLD_RATE, self._hold)
+
+    def name_of(self, topic: str) -> str:
+        return self.namespace + topic
+
+    def _keep(self, topic: str, msg: Any) -> None:
+        with self.cond:
+            self.outputs[topic].append(msg)
+            self.cond.notify_all()
+
+    def _on_markers(self, msg: MarkerArray) -> None:
+        with self.cond:
+            self.markers.append((time.time_ns(), msg))
+            del self.markers[:-20]
+            self.cond.notify_all()
+
+    def _hold(self) -> None:
+        held = self.held
+        if held is not None:
+            self.publishers_["/joint_states"].publish(held)
+
+    def hold(self, data: bytes | None) -> None:
+        """Republish ``data`` (a serialised JointState) from now on; None: publish none."""
+        self.held = data
+        if data is not None:
+            self.publishers_["/joint_states"].publish(data)
+
+    def wait(self, condition: Callable[[], bool], timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        with self.cond:
+            while not condition():
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    return False
+                self.cond.wait(min(remaining, 0.1))
+        return True
+
+    def connected(self) -> bool:
+        return all(p.get_subscription_count() > 0 for p in self.publishers_.values()) and \
+            all(s.get_publisher_count() > 0 for s in self.subscriptions_)
+
+
+# ---------------------------------------------------------------------------- the replay
+class _Replayer:
+    """One replay of a session into a connected planner (see the module docstring)."""
+
+    def __init__(self, node: _ReplayNode, session: Session, setup: PlannerSetup,
+                 tolerances: Tolerances, plan_timeout: float, sync_timeout: float) -> None:
+        self.node = node
+        self.session = session
+        self.setup = setup
+        self.tolerances = tolerances
+        self.plan_timeout = plan_timeout
+        self.sync_timeout = sync_timeout
+        self.obstacles: dict = {}
+        self.expected_q: np.ndarray | None = None
+        recorded = session.outputs.get("/boom/plan_status", [])
+        self._recorded_status = [(e.stamp, e.msg) for e in recorded]
+        self._recorded_trajectories = [e.msg for e in
+                                       session.outputs.get("/boom/joint_trajectory", [])]
+        self._ok_seen = 0
+
+    def run(self) -> None:
+        previous_goal = -1
+        for event in self.session.inputs:
+            if event.topic == "/joint_states":
+                continue        # the state each goal is planned from is chosen at the goal
+            if event.topic == "/boom/goal":
+                self._goal(event, previous_goal)
+                previous_goal = event.stamp
+                continue
+            publisher = self.node.publishers_[event.topic]
+            publisher.publish(event.data)
+            if event.topic == "/boom/obstacles":     # its effect shows in the markers
+                self.obstacles, _, _ = update_marker_obstacles(
+                    self.obstacles, event.msg, self.setup.frame_id,
+                    self.setup.config.collision.default_clearance)
+            else:       # a stop's or resume's does not: the planner's reader has it once acked
+                publisher.wait_for_all_acked(Duration(seconds=self.sync_timeout))
+            self._sync(f"the {event.topic} message at {event.stamp}")
+
+    # ---- one goal --------------------------------------------------------------------------
+    def _goal(self, goal: Event, previous_goal: int) -> None:
+        stamp = stamp_text(goal.msg.header.stamp)
+        status_time, trajectory = self._recorded_plan(stamp)
+        state = self._start_state(goal, previous_goal, status_time, trajectory)
+        self.node.hold(None if state is None else state.data)
+        self.expected_q = None if state is None else self._usable(state)
+        self._sync(f"goal {stamp}")
+        self.node.publishers_["/boom/goal"].publish(goal.data)
+        statuses = self.node.outputs["/boom/plan_status"]
+        if not self.node.wait(lambda: any(status_values(s).get("goal_stamp") == stamp
+                                          for s in statuses), self.plan_timeout):
+            raise ReplayError(f"no plan status for goal {stamp} within {self.plan_timeout:g} s")
+
+    def _recorded_plan(self, stamp: str) -> tuple[int | None, Any]:
+        """Bag time of the recorded status of the goal and its trajectory (if it planned)."""
+        for k, (t, status) in enumerate(self._recorded_status):
+            if status_values(status).get("goal_stamp") == stamp:
+                del self._recorded_status[k]
+                if status.level != DiagnosticStatus.OK:
+                    return t, None
+                index, self._ok_seen = self._ok_seen, self._ok_seen + 1
+                trajectories = self._recorded_trajectories
+                return t, trajectories[index] if index < len(trajectories) else None
+        return None, None
+
+    def _usable(self, state: Event) -> np.ndarray | None:
+        try:
+            return joint_vector(state.msg.name, state.msg.position,
+                                self.setup.config.boom.joint_names)
+        except ValueError:
+            return None
+
+    def _start_state(self, goal: Event, previous_goal: int, status_time: int | None,
+                     trajectory: Any) -> Event | None:
+        """The joint state to hold for a goal (see the module docstring), None for stale."""
+        states = [e for e in self.session.inputs if e.topic == "/joint_states"]
+        before = [e for e in states if e.stamp <= goal.stamp]
+        if trajectory is not None and trajectory.points:
+            start = np.asarray(trajectory.points[0].positions, dtype=float)
+            window = [e for e in states if previous_goal < e.stamp <= status_time]
+            best, distance = None, np.inf
+            for event in window:
+                q = self._usable(event)
+                if q is not None and q.shape == start.shape:
+                    d = float(np.max(np.abs(q - start)))
+                    if d < distance:
+                        best, distance = event, d
+            if best is not None and distance <= self.tolerances.start:
+                return best
+        if not before or (goal.stamp - before[-1].stamp) / 1e9 > self.setup.max_state_age:
+            return None
+        return before[-1]
+
+    # ---- synchronisation -------------------------------------------------------------------
+    def _sync(self, what: str) -> None:
+        """Wait until a markers message newer than now shows the held state and obstacles."""
+        since = time.time_ns()
+        scene = self.setup.file_scene.merged(list(self.obstacles.values()))
+        boom = self.setup.config.boom
+        want_boom = None if self.expected_q is None else joint_points(boom, self.expected_q)
+        want_obstacles = sorted(tuple(np.round(o.position, 6)) for o in scene.obstacles
+                                if o.kind in ("box", "sphere", "cylinder"))
+
+        def shows(received: int, msg: MarkerArray) -> bool:
+            stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in msg.markers]
+            if received < since or max(stamps, default=0) and max(stamps) < since:
+                return False
+            strips = [m for m in msg.markers if m.ns == BOOM_NS and m.action == Marker.ADD]
+            if (want_boom is None) != (not strips):
+                return False
+            if want_boom is not None:
+                points = np.array([[p.x, p.y, p.z] for p in strips[0].points])
+                if points.shape != want_boom.shape or not np.allclose(points, want_boom,
+                                                                      atol=1e-6):
+                    return False
+            drawn = [m for m in msg.markers if m.ns == OBSTACLES_NS and m.action == Marker.ADD]
+            solids = sorted((round(m.pose.position.x, 6), round(m.pose.position.y, 6),
+                             round(m.pose.position.z, 6)) for m in drawn
+                            if m.type in (Marker.CUBE, Marker.SPHERE, Marker.CYLINDER))
+            return len(drawn) == len(scene) and solids == want_obstacles
+
+        if not self.node.wait(lambda: any(shows(t, m) for t, m in self.node.markers),
+                              self.sync_timeout):
+            raise ReplayError(f"the planner's boom/markers did not show the replayed joint state "
+                              f"and obstacles within {self.sync_timeout:g} s (before {what}); "
+                              f"is something else publishing to it?")
+
+
+# ---------------------------------------------------------------------------------- API
+def replay_bag(bag: str | Path, *, params_file: str | Path | None = None,
+               seed: int | None = None, start_planner: bool = True,
+               namespace: str | None = None, check: bool = False,
+               tolerances: Tolerances = Tolerances(), goal_tolerance: float = GOAL_TOLERANCE,
+               plan_timeout: float = 120.0, startup_timeout: float = 60.0,
+               sync_timeout: float = 15.0) -> ReplayResult:
+    """Replay ``bag`` into a planner, compare with its recorded outputs (if it has any) and,
+    with ``check``, check the invariants of the replayed outputs.
+
+    Raises BagError (bad bag, parameters, or a planner that will not start: exit 2) or
+    ReplayError (the planner stopped answering: exit 1).
+    """
+    began = time.monotonic()
+    session = load_session(bag)
+    if not session.has_outputs and not check:
+        raise BagError(bag, "no recorded outputs (/boom/plan_status) to compare with; "
+                            "use --check-invariants")
+    if not start_planner and seed is not None:
+        raise ValueError("a seed needs a planner started by the replay")
+    params_file = params_file or bag_params_file(bag)
+    _, params_path = file_parameters(params_file)    # a bad file fails here, in one line
+    ns = namespace if namespace is not None else (f"/boom_replay_{os.getpid()}"
+                                                  if start_planner else "")
+    context = Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    log = tempfile.TemporaryFile("w+")
+    process = None
+    try:
+        if start_planner:
+            extra = ["-r", f"__ns:={ns}"] if ns else []
+            if seed is not None:
+                extra += ["-p", f"seed:={int(seed)}"]
+            process = _start_planner(params_path, extra, log)
+        node = _ReplayNode(ns, context)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        spinner = threading.Thread(target=executor.spin, daemon=True)
+        spinner.start()
+        try:
+            setup = _live_setup(node, ns, params_path, process, log, startup_timeout)
+            if not node.wait(node.connected, startup_timeout):
+                raise ReplayError(f"planner_node in namespace '{ns or '/'}' did not connect "
+                                  f"to the replay within {startup_timeout:g} s")
+            _Replayer(node, session, setup, tolerances, plan_timeout, sync_timeout).run()
+            _wait_for_trajectories(node, sync_timeout)
+            outputs = {t: list(node.outputs[t]) for t in OUTPUTS}
+        finally:
+            executor.shutdown(timeout_sec=1.0)
+            node.destroy_node()
+    finally:
+        if process is not None:
+            stop_process(process)
+        log.close()
+        rclpy.try_shutdown(context=context)
+    recorded = {t: [e.msg for e in session.outputs.get(t, [])] for t in OUTPUTS}
+    differences = compare_outputs(recorded, outputs, tolerances) if session.has_outputs else []
+    violations = check_invariants(session.inputs, outputs, setup.config, setup.file_scene,
+                                  setup.frame_id, goal_tolerance) if check else []
+    return ReplayResult(Path(bag), len(session.goals), time.monotonic() - began, outputs,
+                        session.has_outputs, check, differences, violations)
+
+
+def check_recorded(bag: str | Path, *, params_file: str | Path | None = None,
+                   goal_tolerance: float = GOAL_TOLERANCE) -> list[Difference]:
+    """The invariants checked on a bag's recorded outputs, with no planner running."""
+    session = load_session(bag)
+    if not session.outputs.get("/boom/joint_trajectory") and not session.has_outputs:
+        raise BagError(bag, "no recorded outputs (/boom/plan_status, /boom/joint_trajectory) "
+                            "to check")
+    params, path = file_parameters(params_file or bag_params_file(bag))
+    setup = planner_setup(params, path)
+    outputs = {t: [e.msg for e in session.outputs.get(t, [])] for t in OUTPUTS}
+    return check_invariants(session.inputs, outputs, setup.config, setup.file_scene,
+                            setup.frame_id, goal_tolerance)
+
+
+# ------------------------------------------------------------------------------ helpers
+def _start_planner(params_path: Path, extra: Sequence[str], log: Any) -> subprocess.Popen:
+    return subprocess.Popen(node_command(NODE_NAME, params_path, *extra), stdout=log,
+                            stderr=subprocess.STDOUT, text=True)
+
+
+def _live_setup(node: _ReplayNode, ns: str, params_path: Path, process: Any, log: Any,
+                timeout: float) -> PlannerSetup:
+    """The running planner's parameters (its parameter services also say it is up)."""
+    client = AsyncParameterClient(node, f"{ns}/{NODE_NAME}")
+    deadline = time.monotonic() + timeout
+    while not client.wait_for_services(timeout_sec=0.2):
+        if process is not None and process.poll() is not None:
+            log.seek(0)
+            lines = [line for line in log.read().splitlines() if line.strip()]
+            raise BagError(params_path, f"planner_node exited with {process.returncode}: "
+                                        f"{lines[-1] if lines else 'no output'}")
+        if time.monotonic() > deadline:
+            raise ReplayError(f"no planner_node in namespace '{ns or '/'}' after {timeout:g} s")
+    names = core_names() + list(NODE_PARAMETERS)
+    future = client.get_parameters(names)
+    if not node.wait(future.done, timeout) or future.result() is None:
+        raise ReplayError(f"planner_node in namespace '{ns or '/'}' did not report its "
+                          f"parameters within {timeout:g} s")
+    params = {name: _plain(parameter_value_to_python(value))
+              for name, value in zip(names, future.result().values)}
+    return planner_setup(params, params_path)
+
+
+def _wait_for_trajectories(node: _ReplayNode, timeout: float) -> None:
+    """Trajectories and cylinder commands go out just before their status, on other topics."""
+    def complete() -> bool:
+        planned = [s for s in node.outputs["/boom/plan_status"]
+                   if s.level == DiagnosticStatus.OK]
+        cylinders = [s for s in planned if status_values(s).get("cylinder_commands") == "yes"]
+        return len(node.outputs["/boom/joint_trajectory"]) >= len(planned) and \
+            len(node.outputs["/boom/cylinder_commands"]) >= len(cylinders)
+
+    node.wait(complete, timeout)
