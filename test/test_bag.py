@@ -8,6 +8,7 @@ Discovery is awaited with ``get_subscription_count()`` deadlines, never blind sl
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -22,8 +23,8 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
-from rclpy.serialization import serialize_message
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rclpy.serialization import deserialize_message, serialize_message
+from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Empty
@@ -31,6 +32,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
 
 from boom_planner.bag import TOPICS, BagError, BagPlayer, BagRecorder, bag_info, read_messages
+from boom_planner.bag.reader import message_class
 from boom_planner.bag.qos import to_bag_qos
 
 BOOM_BAG = shutil.which("boom-bag") or str(Path(os.sys.executable).parent / "boom-bag")
@@ -67,8 +69,6 @@ def wait_matched(pubs, timeout: float = DEADLINE) -> None:
 
 
 def publishers(node, names):
-    from boom_planner.bag.reader import message_class
-
     return {
         n: node.create_publisher(message_class(TOPICS[n].msgtype), n, TOPICS[n].qos)
         for n in names
@@ -423,3 +423,239 @@ def test_unknown_type_and_missing_topic(tmp_path):
         list(read_messages(bag))
     with pytest.raises(BagError, match="not in bag"):
         BagPlayer(bag, topics=["/nope"])
+
+
+# ---------------------------------------------------------------------------------- replay
+DATA = Path(__file__).resolve().parent / "data"
+SESSIONS = ("section6", "obstacles", "bad_inputs")
+
+
+def _record_sessions_module():
+    """test/data/record_sessions.py, the generator of the shipped bags, as a module."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("record_sessions", DATA / "record_sessions.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def copy_bag(src: Path, dst: Path, edit=None, topics=None) -> None:
+    """Rewrite a bag with rosbags (same connections and stamps, only ``topics`` if given);
+    ``edit(topic, i, msg)`` may change the i-th message of a topic (returning the message)."""
+    counts: dict[str, int] = {}
+    with Reader(src) as reader, Writer(dst, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        conns = {c.id: w.add_connection(c.topic, c.msgtype, typestore=JAZZY,
+                                        offered_qos_profiles=c.ext.offered_qos_profiles)
+                 for c in reader.connections if topics is None or c.topic in topics}
+        for conn, stamp, data in reader.messages():
+            if conn.id not in conns:
+                continue
+            i = counts.get(conn.topic, 0)
+            counts[conn.topic] = i + 1
+            if edit is not None:
+                msg = deserialize_message(bytes(data), message_class(conn.msgtype))
+                edited = edit(conn.topic, i, msg)
+                if edited is not None:
+                    data = serialize_message(edited)
+            w.write(conns[conn.id], stamp, bytes(data))
+    shutil.copy(src / "params.yaml", dst / "params.yaml")
+
+
+@pytest.mark.parametrize("session", SESSIONS)
+def test_shipped_session_replays_equal_and_holds_invariants(session):
+    bag = DATA / session
+    assert bag_info(bag).size_bytes < 150 * 1024
+    t0 = time.monotonic()
+    r = run("replay", str(bag), "--check-invariants", timeout=240)
+    elapsed = time.monotonic() - t0
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "outputs agree with the recording; invariants hold" in r.stdout, r.stdout
+    assert r.stdout.count("\n") == 1, r.stdout
+    recorded = run("replay", str(bag), "--recorded")
+    assert recorded.returncode == 0 and "invariants hold" in recorded.stdout, recorded.stdout
+    print(f"\n[{session}] replay + invariants in {elapsed:.1f} s")
+
+
+def test_shipped_sessions_cover_the_issue():
+    """Section 6 goal from the transport pose; two obstacles; bad inputs, stale state, stop."""
+    from boom_planner.bag.session import load_session
+
+    def statuses(name):
+        return [e.msg.message for e in load_session(DATA / name).outputs["/boom/plan_status"]]
+
+    s6 = load_session(DATA / "section6")
+    (goal,) = s6.goals
+    assert (goal.msg.point.x, goal.msg.point.y, goal.msg.point.z) == (45.5, 0.0, 1.5)
+    first_state = next(e.msg for e in s6.inputs if e.topic == "/joint_states")
+    assert max(abs(v) for v in first_state.position) < 1e-6   # folded transport pose
+    obstacles = load_session(DATA / "obstacles")
+    (markers,) = [e.msg for e in obstacles.inputs if e.topic == "/boom/obstacles"]
+    assert len(markers.markers) == 2 and len(obstacles.goals) == 3
+    assert any("via-point" in m for m in statuses("obstacles"))
+    bad = statuses("bad_inputs")
+    for expected in ("non-finite", "frame 'world'", "beyond the", "stale", "stopped"):
+        assert any(expected in m for m in bad), (expected, bad)
+    assert bad[-1].startswith("reached")
+    topics = [e.topic for e in load_session(DATA / "bad_inputs").inputs]
+    assert topics.index("/boom/stop") < topics.index("/boom/resume")
+
+
+def test_fresh_session_recorded_and_replayed(node, tmp_path):
+    """The generator's Session (nodes + boom-bag record + remote) on a new scenario."""
+    from boom_planner.bag.replay import replay_bag
+
+    rs = _record_sessions_module()
+    params = tmp_path / "params.yaml"
+    rs.write_params(params)
+    bag = tmp_path / "fresh"
+    session = rs.Session(bag, params, rs.DEPLOYED)
+    try:
+        session.start()
+        session.obstacles([rs.obstacle("t", 1, Marker.CYLINDER, (30.0, 6.0, -10.0),
+                                       (3.0, 3.0, 10.0))])
+        session.go((34.0, 0.0, -16.0))
+        session.go((36.0, 4.0, -12.0))
+    finally:
+        session.close()
+    assert (bag / "params.yaml").is_file()
+    result = replay_bag(bag, check=True)
+    assert result.ok, result.findings
+    assert result.compared and result.goals == 2
+    assert len(result.outputs["/boom/joint_trajectory"]) == 2
+    print(f"\n[fresh] replay + invariants in {result.seconds:.1f} s")
+
+
+def test_tampered_bag_names_topic_and_message(tmp_path):
+    bag = tmp_path / "tampered"
+
+    def edit(topic, i, msg):
+        if topic == "/boom/joint_trajectory" and i == 1:
+            msg.points[5].positions[2] += 0.01
+            return msg
+        return None
+
+    copy_bag(DATA / "obstacles", bag, edit)
+    r = run("replay", str(bag), timeout=240)
+    assert r.returncode == 1, r.stdout + r.stderr
+    lines = r.stdout.splitlines()
+    assert lines[0].startswith("/boom/joint_trajectory[1]: point 5 positions[2] "), lines
+    assert "vs recorded" in lines[0] and "diff 0.01" in lines[0], lines
+    assert len(lines) == 2 and "1 difference(s) from the recording" in lines[1], lines
+
+
+def test_compare_reports_each_kind_of_difference():
+    from boom_planner.bag.compare import Tolerances, compare_outputs
+
+    def status_msg(goal_id, stamp, message, level=DiagnosticStatus.OK, **values):
+        values = {"goal_id": str(goal_id), "goal_stamp": f"{stamp}.000000000",
+                  "plan_time_s": "0.1", **values}
+        return DiagnosticStatus(level=level, name=f"planner_node: goal {goal_id}",
+                                message=message,
+                                values=[KeyValue(key=k, value=v) for k, v in values.items()])
+
+    old = {"/boom/plan_status": [status_msg(1, 100, "reached"), status_msg(
+               2, 101, "joint states are stale: last one 0.72 s old", DiagnosticStatus.ERROR)],
+           "/boom/joint_trajectory": [trajectory()], "/boom/cylinder_commands": [trajectory()]}
+    # Same plans from a planner that had seen 4 goals before, with other timings: no difference.
+    same = {"/boom/plan_status": [status_msg(5, 100, "reached", plan_time_s="9.9"),
+                                  status_msg(6, 101, "joint states are stale: last one 3.10 s old", DiagnosticStatus.ERROR)],
+            "/boom/joint_trajectory": [trajectory()], "/boom/cylinder_commands": [trajectory()]}
+    assert compare_outputs(old, same, Tolerances()) == []
+    other = trajectory()
+    other.points[2].positions[1] += 1e-6
+    new = {"/boom/plan_status": [status_msg(1, 100, "reached", position_error_m="0.5")],
+           "/boom/joint_trajectory": [other], "/boom/cylinder_commands": [trajectory()]}
+    lines = [str(d) for d in compare_outputs(old, new, Tolerances())]
+    assert lines == [
+        "/boom/joint_trajectory[0]: point 2 positions[1] 1.000001 vs recorded 1 (diff 1e-06)",
+        "/boom/plan_status: 1 message(s) replayed, 2 recorded",
+        "/boom/plan_status[0]: value position_error_m '0.5' vs recorded None",
+    ]
+    assert compare_outputs(old, {**old, "/boom/joint_trajectory": [other]},
+                           Tolerances(value=1e-5)) == []
+
+
+def test_invariants_catch_limits_collisions_and_goal_misses(tmp_path):
+    from boom_planner.bag.replay import check_recorded
+
+    def edited(name, change):
+        bag = tmp_path / name
+        copy_bag(DATA / "obstacles", bag, change)
+        return [str(v) for v in check_recorded(bag)]
+
+    def over_limit(topic, i, msg):
+        if topic == "/boom/joint_trajectory" and i == 0:
+            msg.points[3].positions[1] = 2.0   # arm_1 beyond 90 deg
+            return msg
+        return None
+
+    def obstacle_on_path(topic, i, msg):
+        if topic == "/boom/obstacles":
+            msg.markers[0].pose.position.z = 30.0   # the box moved into the second path
+            msg.markers[0].scale.x = msg.markers[0].scale.y = msg.markers[0].scale.z = 60.0
+            return msg
+        return None
+
+    def miss(topic, i, msg):
+        if topic == "/boom/goal" and i == 2:
+            msg.point.x += 0.05
+            return msg
+        return None
+
+    (line,) = edited("limit", over_limit)
+    assert line.startswith("/boom/joint_trajectory[0]: goal (36, 12, 6): point 3 arm_1_joint at "
+                           "114.592 deg is outside its limits [0, 90]"), line
+    lines = edited("collide", obstacle_on_path)
+    assert lines and all("not collision-free" in l and "marker/site/1" in l for l in lines), lines
+    (line,) = edited("miss", miss)
+    assert line.startswith("/boom/joint_trajectory[2]: ") and "final outlet 0.05" in line, line
+    r = run("replay", str(tmp_path / "miss"), "--recorded")
+    assert r.returncode == 1 and r.stdout.startswith("invariant: /boom/joint_trajectory[2]")
+
+
+def test_replay_bad_bags_and_arguments(tmp_path):
+    def one_line_error(*args, code=2, naming=None):
+        r = run("replay", *args)
+        assert r.returncode == code, (args, r.stdout, r.stderr)
+        assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr, r.stderr
+        if naming is not None:
+            assert str(naming) in r.stderr, r.stderr
+        return r.stderr
+
+    cut = tmp_path / "cut"
+    copy_bag(DATA / "section6", cut)
+    (data,) = cut.glob("*.mcap")
+    with data.open("r+b") as f:
+        f.truncate(data.stat().st_size // 2)
+    assert "truncated" in one_line_error(str(cut), naming=cut)
+    odd = tmp_path / "odd"
+    write_bag(odd, [("/boom/goal", "boom_test_msgs/msg/Nope", 10**18, b"\0\1\0\0\7\0\0\0")],
+              extra_types={"boom_test_msgs/msg/Nope"})
+    assert "boom_test_msgs/msg/Nope" in one_line_error(str(odd), naming=odd)
+    no_goals = tmp_path / "no_goals"
+    write_bag(no_goals, [("/joint_states", "sensor_msgs/msg/JointState", 10**18, joint_state(0))])
+    assert "/boom/goal missing" in one_line_error(str(no_goals), "--check-invariants",
+                                                  naming=no_goals)
+    inputs_only = tmp_path / "inputs_only"
+    write_bag(inputs_only, [("/boom/goal", "geometry_msgs/msg/PointStamped", 10**18, goal(0))])
+    assert "no recorded outputs" in one_line_error(str(inputs_only), naming=inputs_only)
+    assert "no recorded outputs" in one_line_error(str(inputs_only), "--recorded")
+    bad_params = tmp_path / "bad.yaml"
+    bad_params.write_text("planner_node:\n  ros__parameters: [1, 2]\n")
+    one_line_error(str(DATA / "section6"), "--params-file", str(bad_params), naming=bad_params)
+    one_line_error(str(DATA / "section6"), "--running", "--seed", "3")
+    one_line_error(str(DATA / "section6"), "--plan-timeout", "0")
+
+
+def test_replay_without_recorded_outputs_checks_invariants(tmp_path):
+    """A bag of inputs only (as a remote + sim give): replayed, only the invariants checked."""
+    from boom_planner.bag.session import INPUTS
+
+    bag = tmp_path / "inputs_only"
+    copy_bag(DATA / "obstacles", bag, topics=INPUTS)
+    r = run("replay", str(bag), "--check-invariants", "--params-file",
+            str(DATA / "obstacles" / "params.yaml"), timeout=240)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert re.fullmatch(rf"{bag}: replayed 3 goal\(s\) in [0-9.]+ s: invariants hold\n",
+                        r.stdout), r.stdout
