@@ -1,13 +1,20 @@
 """Sampling-based search for via-points: bidirectional RRT (RRT-Connect) in joint space.
 
 Used when neither the direct leg nor the staged unfolding from start to goal configuration is
-collision-free.  Two trees grow from the start and the goal configuration towards random
-configurations (every other sample is the other tree's newest node, which pulls them together)
-until a straight leg joins them.  An edge is accepted when every configuration along it, at
+collision-free.  Two trees grow from the start and the goal configuration: one takes a step
+towards a random configuration (every other sample is the other tree's newest node, which pulls
+them together), then the other tree *connects*: it steps greedily towards the new node until it
+reaches it (a path) or an edge is blocked (Kuffner & LaValle's RRT-Connect).  A single join
+attempt per extension, tried first, needed far more than the budget on a 46 m boom, whose
+slewing half a turn is ~70 steps of boom motion.  An edge is accepted when every configuration along it, at
 the same ``check_step`` of boom motion as the final verification (a coarser step misses the
 thin crossings two curled booms pass through), keeps the arms from crossing and every obstacle
-beyond its clearance plus :data:`EDGE_MARGIN` (the numpy layer of :class:`CollisionModel`; FCL
-then verifies the path).
+beyond its clearance.  The numpy layer of :class:`CollisionModel` accepts an edge that keeps
+:data:`EDGE_MARGIN` beyond the clearances (more than its grid error) and rejects one that breaks
+them; an edge in between is decided by FCL.  Without that band a start or goal configuration
+within the margin of an obstacle (a boom parked 0.55 m above the ground with a 0.5 m clearance)
+could never grow its tree, and the search failed after its whole budget.  FCL then verifies the
+path.
 The result is shortcut by the caller.  All randomness comes from the generator passed in.
 """
 
@@ -41,8 +48,13 @@ class PathSearch:
             return False
         if not self.collision.has_obstacles:
             return True
+        clearances = self.collision.clearances
         distances = self.collision.obstacle_distances(samples, horizon=EDGE_MARGIN)
-        return bool((distances >= self.collision.clearances + EDGE_MARGIN).all())
+        if (distances >= clearances + EDGE_MARGIN).all():
+            return True
+        if (distances < clearances).any():
+            return False
+        return self.collision.verify(samples).collision_free
 
     def _steer(self, tree: np.ndarray, target: np.ndarray) -> tuple[int, np.ndarray]:
         """Nearest node of ``tree`` to ``target`` (boom-motion metric) and the step towards it."""
@@ -68,16 +80,29 @@ class PathSearch:
                 continue
             trees[grow].append(new)
             parents[grow].append(nearest)
-            other_nodes = np.asarray(trees[other])
-            join, _ = self._steer(other_nodes, new)
-            gap = float(np.abs(other_nodes[join] - new) @ self.levers)
-            if gap <= EXTEND_STEP * 2 and self.edge_free(new, other_nodes[join]):
+            join = self._connect(trees[other], parents[other], new)
+            if join is not None:
                 halves = [self._branch(trees[grow], parents[grow], len(trees[grow]) - 1),
                           self._branch(trees[other], parents[other], join)]
                 from_start = halves[0] if grow == 0 else halves[1]
                 from_goal = halves[1] if grow == 0 else halves[0]
                 return np.vstack((from_start[::-1], from_goal))
         return None
+
+    def _connect(self, nodes: list[np.ndarray], parents: list[int],
+                 target: np.ndarray) -> int | None:
+        """Grow ``nodes`` towards ``target`` step by step; the index of the node that reached
+        it (``target`` itself is not added), or None when an edge is blocked first."""
+        nearest, new = self._steer(np.asarray(nodes), target)
+        while True:
+            if not self.edge_free(nodes[nearest], new):
+                return None
+            if np.array_equal(new, target):
+                return nearest
+            nodes.append(new)
+            parents.append(nearest)
+            nearest = len(nodes) - 1
+            _, new = self._steer(np.asarray(nodes[nearest:]), target)
 
     @staticmethod
     def _branch(nodes: list[np.ndarray], parents: list[int], index: int) -> np.ndarray:
