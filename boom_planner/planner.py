@@ -20,10 +20,11 @@ Section 4's procedure (Fig. 3) with what a real boom needs around it:
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 import numpy as np
 
@@ -49,6 +50,10 @@ REFINED_CANDIDATES = 6
 RESTART_SEEDS = 256
 #: Candidates closer than this (rad, every joint) count as one.
 DUPLICATE_TOLERANCE = 1e-3
+#: Elevations of arm 1 (deg) of the stretched boom when the goal's own elevation does not do.
+HUB_ELEVATIONS = (45.0, 70.0)
+#: Elevations of arm 1 (share of its range) tried for the lift-over path.
+LIFT_ELEVATIONS = (0.6, 0.8, 1.0)
 #: Goal configurations for which the (costlier) sampling search is tried.
 VIA_CANDIDATES = 2
 
@@ -353,18 +358,21 @@ class Planner:
         """Waypoints from ``start`` to ``goal_q`` whose legs are collision-free, or None.
 
         Tried in order: the direct leg; the staged motions an operator uses to unfold (slew and
-        arm 1 first, then one joint after the other, outwards or inwards), with every waypoint
-        that is not needed cut out again; then (when ``search``) via-points found by a sampling
-        search (:mod:`.path_search`), shortcut the same way.
+        arm 1 first, then one joint after the other, outwards or inwards), the same through the
+        stretched boom (:meth:`hub_paths`), and the lift over (arm 1 raised, then the slew and
+        the other joints, then arm 1 lowered), with every waypoint that is not needed cut out
+        again; then (when ``search``) via-points found by a
+        sampling search (:mod:`.path_search`), shortcut the same way.
         """
         direct = np.vstack((start, goal_q))
         verification = self.verify_path(direct)
         if verification.collision_free:
             return direct, verification
-        for outwards in (True, False):
-            staged = self.staged_path(start, goal_q, outwards)
-            if self.verify_path(staged).collision_free:
-                path = self.shortcut(staged)
+        staged = [self.staged_path(start, goal_q, outwards) for outwards in (True, False)]
+        for candidate in itertools.chain(staged, self.hub_paths(start, goal_q),
+                                         self.lift_paths(start, goal_q)):
+            if self.verify_path(candidate).collision_free:
+                path = self.shortcut(candidate)
                 return path, self.verify_path(path)
         if not search:
             return None, verification
@@ -390,6 +398,45 @@ class Planner:
             if not np.allclose(q, waypoints[-1]):
                 waypoints.append(q)
         return np.vstack(waypoints)
+
+    def hub_paths(self, start: np.ndarray, goal_q: np.ndarray) -> Iterator[np.ndarray]:
+        """Unfold to the stretched boom (interior angles 180 deg), then fold into the goal.
+
+        Unfolding the transport stack joint by joint straight into a curled goal swings a long
+        folded arm's tail across an arm behind it (a 10 m arm 4 folded on the 8 m arm 3 reaches
+        past joint 3); from the stretched boom every arm folds into place without meeting
+        another.  Measured from the transport pose, 5 goals x 4 seeds: 5 -> 20 of 20 planned.
+        The stretched boom points the slew at the goal with arm 1 at the goal's elevation, else at
+        :data:`HUB_ELEVATIONS`; staged outwards and inwards on each side.  Generated lazily: the
+        first collision-free one ends the search.
+        """
+        for elevation in (goal_q[1],) + tuple(np.deg2rad(HUB_ELEVATIONS)):
+            hub = np.full(self.boom.n_joints, math.pi)
+            hub[0], hub[1] = goal_q[0], elevation
+            hub = np.clip(hub, self.boom.joint_min, self.boom.joint_max)
+            for out_first in (True, False):
+                for out_second in (True, False):
+                    yield np.vstack((self.staged_path(start, hub, out_first),
+                                     self.staged_path(hub, goal_q, out_second)[1:]))
+
+    def lift_paths(self, start: np.ndarray, goal_q: np.ndarray) -> list[np.ndarray]:
+        """Raise arm 1, move the other joints (the slew among them) up there, lower arm 1.
+
+        What an operator does to swing a boom low over the ground or a building to the other
+        side; a joint-space line between two low poses passes through whatever lies between.
+        Lifted to each of :data:`LIFT_ELEVATIONS` of arm 1's range above the higher of the two.
+        """
+        low, high = self.boom.joint_min[1], self.boom.joint_max[1]
+        floor = max(start[1], goal_q[1])
+        paths = []
+        for share in LIFT_ELEVATIONS:
+            lift = low + share * (high - low)
+            if lift <= floor + 1e-6:
+                continue
+            up, over = start.copy(), goal_q.copy()
+            up[1] = over[1] = lift
+            paths.append(np.vstack((start, up, over, goal_q)))
+        return paths
 
     def shortcut(self, path: np.ndarray) -> np.ndarray:
         """Drop every via-point whose neighbours can be joined by one collision-free leg."""

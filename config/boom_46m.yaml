@@ -28,10 +28,10 @@
       warm_start_spread_deg: 10.0
       # Stop early after stall_iterations without a relative gain of stall_tolerance: the DLS
       # refinement brings the position to 1 mm, so the swarm only has to find the basin. Measured
-      # on 60 random 46 m goals: 40 it. at 1e-9 -> 15 it. at 1e-3 cut the median plan 35 -> 23 ms
-      # with the same success and median f1 (2.347 -> 2.334).
-      stall_iterations: 15
-      stall_tolerance: 1.0e-3
+      # on 60 random 46 m goals: 1e-9/40 -> 1e-4/20 cut the median plan 35 -> 25 ms, same success
+      # and median f1; 1e-3/15 (23 ms) lost the improved PSO's lead among Fig. 7's obstacles.
+      stall_iterations: 20
+      stall_tolerance: 1.0e-4
     weights:
       profile: balanced               # energy | tilt | balanced (Figs. 4-6)
       # alpha for [f1 energy, f2 flexibility, f3 tilt, f4 obstacle] (Eq. 14)
@@ -48,7 +48,7 @@
     trajectory:
       sample_period: 0.1              # s between published trajectory points
       check_step: 0.05                # m: the most any arm point moves between two checked samples
-      path_search_extensions: 2000    # RRT-Connect budget when direct and staged legs collide
+      path_search_extensions: 600     # RRT-Connect budget when direct, staged, hub and lift legs collide
       max_velocity_deg: [6.0, 4.0, 5.0, 6.0, 8.0, 10.0]        # deg/s
       max_acceleration_deg: [3.0, 2.0, 3.0, 4.0, 5.0, 6.0]     # deg/s^2
     hydraulics:
