@@ -3,23 +3,23 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 8404422287
+    nanoseconds: 9103193747
   files:
   - duration:
-      nanoseconds: 8404422287
-    message_count: 89
+      nanoseconds: 9103193747
+    message_count: 96
     path: section6.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797137395305515266
-  message_count: 89
+      nanoseconds_since_epoch: 1797138477120286916
+  message_count: 96
   relative_file_paths:
   - section6.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797137395305515266
+    nanoseconds_since_epoch: 1797138477120286916
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 85
+  - message_count: 92
     topic_metadata:
       name: /joint_states
       offered_qos_profiles:
