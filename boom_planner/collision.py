@@ -263,6 +263,15 @@ class CollisionModel:
             bounds[i, a, k] = np.minimum(depth - self.boom.link_radius, 0.0)
         return bounds.min(axis=1)
 
+    def surely_violated(self, q: np.ndarray) -> bool:
+        """True when the numpy layer alone shows a crossing or a broken clearance somewhere in
+        ``q`` (grid distances are never below the true ones, so it is never a false alarm)."""
+        q = np.atleast_2d(q)
+        if self.self_collisions(q).any():
+            return True
+        return self.has_obstacles and bool(
+            (self.obstacle_distances(q, horizon=0.0) < self.clearances).any())
+
     def verify(self, q: np.ndarray) -> Verification:
         """Check configurations in order: limits are the caller's; clearances and self-collision
         are decided here, obstacle distances by FCL.

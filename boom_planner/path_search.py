@@ -20,6 +20,8 @@ The result is shortcut by the caller.  All randomness comes from the generator p
 
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 
 from .collision import CollisionModel
@@ -64,13 +66,16 @@ class PathSearch:
         return nearest, tree[nearest] + fraction * (target - tree[nearest])
 
     def search(self, start: np.ndarray, goal: np.ndarray, rng: np.random.Generator,
-               extensions: int) -> np.ndarray | None:
+               extensions: int, cancelled: Callable[[], bool] | None = None
+               ) -> np.ndarray | None:
         """Waypoints ``(m, n)`` from ``start`` to ``goal`` with free legs, or None after
-        ``extensions`` attempts to grow a tree."""
+        ``extensions`` attempts to grow a tree (or as soon as ``cancelled()`` is true)."""
         lower, upper = self.boom.joint_min, self.boom.joint_max
         trees = [[start.copy()], [goal.copy()]]
         parents: list[list[int]] = [[-1], [-1]]
         for k in range(extensions):
+            if cancelled is not None and cancelled():
+                return None
             grow, other = k % 2, 1 - k % 2
             nodes = np.asarray(trees[grow])
             target = (trees[other][-1] if rng.random() < 0.5 else
@@ -93,16 +98,19 @@ class PathSearch:
                  target: np.ndarray) -> int | None:
         """Grow ``nodes`` towards ``target`` step by step; the index of the node that reached
         it (``target`` itself is not added), or None when an edge is blocked first."""
-        nearest, new = self._steer(np.asarray(nodes), target)
+        nearest, _ = self._steer(np.asarray(nodes), target)
         while True:
-            if not self.edge_free(nodes[nearest], new):
+            node = nodes[nearest]
+            gap = float(np.abs(target - node) @ self.levers)
+            reaches = gap <= EXTEND_STEP
+            step = target if reaches else node + (EXTEND_STEP / gap) * (target - node)
+            if not self.edge_free(node, step):
                 return None
-            if np.array_equal(new, target):
+            if reaches:
                 return nearest
-            nodes.append(new)
+            nodes.append(step)
             parents.append(nearest)
             nearest = len(nodes) - 1
-            _, new = self._steer(np.asarray(nodes[nearest:]), target)
 
     @staticmethod
     def _branch(nodes: list[np.ndarray], parents: list[int], index: int) -> np.ndarray:

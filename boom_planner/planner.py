@@ -54,12 +54,18 @@ DUPLICATE_TOLERANCE = 1e-3
 HUB_ELEVATIONS = (45.0, 70.0)
 #: Elevations of arm 1 (share of its range) tried for the lift-over path.
 LIFT_ELEVATIONS = (0.6, 0.8, 1.0)
+#: Path checks first sample this many times coarser than ``check_step`` to refuse cheaply.
+COARSE_CHECK_FACTOR = 20
 #: Goal configurations for which the (costlier) sampling search is tried.
 VIA_CANDIDATES = 2
 
 
 class GoalRejected(ValueError):
     """A goal that geometry alone rules out; the message says why."""
+
+
+class PlanCancelled(Exception):
+    """The caller's ``cancelled()`` said stop (a newer goal, an emergency stop)."""
 
 
 @dataclass
@@ -174,8 +180,9 @@ class Planner:
              cancelled: Callable[[], bool] | None = None) -> PlanResult:
         """Plan from ``start`` (rad, ``(n_joints,)``) to the outlet ``goal`` (m, boom_base).
 
-        ``cancelled`` (polled every swarm iteration) lets a caller pre-empt the plan, e.g. when a
-        newer goal arrives; the result then says ``cancelled`` and carries no trajectory.
+        ``cancelled`` (polled every swarm iteration, before every candidate path and every
+        extension of the via-point search) lets a caller pre-empt the plan, e.g. when a newer
+        goal arrives; the result then says ``cancelled`` and carries no trajectory.
         """
         began = time.perf_counter()
         start = self.check_start(start)
@@ -189,10 +196,13 @@ class Planner:
         fitness = self.fitness(start, goal)
         swarm = minimise(fitness, self.boom.joint_min, self.boom.joint_max, self.config.pso, rng,
                          initial=self.initial_swarm(start, goal, rng), cancelled=cancelled)
-        if swarm.message == "cancelled":
+        try:
+            if swarm.message == "cancelled":
+                raise PlanCancelled
+            result = self._finish(start, goal, fitness, swarm, rng, cancelled)
+        except PlanCancelled:
             return PlanResult(False, "cancelled", start, goal, iterations=swarm.nit,
                               plan_time=time.perf_counter() - began)
-        result = self._finish(start, goal, fitness, swarm, rng)
         result.plan_time = time.perf_counter() - began
         return result
 
@@ -251,7 +261,8 @@ class Planner:
         return np.clip(q, self.boom.joint_min, self.boom.joint_max)
 
     def _finish(self, start: np.ndarray, goal: np.ndarray, fitness: Fitness, swarm: PSOResult,
-                rng: np.random.Generator) -> PlanResult:
+                rng: np.random.Generator,
+                cancelled: Callable[[], bool] | None = None) -> PlanResult:
         order = np.argsort(swarm.personal_best_fitness)[:REFINED_CANDIDATES]
         candidates = np.vstack((swarm.x[None, :], swarm.personal_best[order]))
         refined, errors = refine_position(self.boom, candidates, goal,
@@ -297,7 +308,8 @@ class Planner:
         verification = None
         for search in (False, True):
             for index in goals[:VIA_CANDIDATES] if search else goals:
-                path, verification = self.find_path(start, refined[index], rng, search)
+                path, verification = self.find_path(start, refined[index], rng, search,
+                                                    cancelled)
                 if path is None:
                     continue
                 self._describe(base, refined[index], evaluation, index, errors[index])
@@ -348,22 +360,35 @@ class Planner:
 
     # ---- path --------------------------------------------------------------------------------
     def verify_path(self, waypoints: np.ndarray) -> Verification:
-        """FCL check of the straight legs through ``waypoints``, finely sampled."""
-        samples = np.vstack([check_samples(self.boom, a, b, self.config.trajectory.check_step)
-                             for a, b in zip(waypoints[:-1], waypoints[1:])])
-        return self.collision.verify(samples)
+        """FCL check of the straight legs through ``waypoints``, finely sampled.
+
+        Most candidate paths (staged, hub, lift) are refused, many of them over long sweeps of
+        thousands of samples; a pass at :data:`COARSE_CHECK_FACTOR` times the step refuses those
+        first (a violation at a coarse sample is a violation of the path).
+        """
+        step = self.config.trajectory.check_step
+        legs = list(zip(waypoints[:-1], waypoints[1:]))
+        coarse = np.vstack([check_samples(self.boom, a, b, step * COARSE_CHECK_FACTOR)
+                            for a, b in legs])
+        if self.collision.surely_violated(coarse):
+            return self.collision.verify(coarse)
+        return self.collision.verify(np.vstack([check_samples(self.boom, a, b, step)
+                                                for a, b in legs]))
 
     def find_path(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
-                  search: bool = True) -> tuple[np.ndarray | None, Verification]:
+                  search: bool = True, cancelled: Callable[[], bool] | None = None
+                  ) -> tuple[np.ndarray | None, Verification]:
         """Waypoints from ``start`` to ``goal_q`` whose legs are collision-free, or None.
 
         Tried in order: the direct leg; the staged motions an operator uses to unfold (slew and
         arm 1 first, then one joint after the other, outwards or inwards), the same through the
         stretched boom (:meth:`hub_paths`), and the lift over (arm 1 raised, then the slew and
         the other joints, then arm 1 lowered), with every waypoint that is not needed cut out
-        again; then (when ``search``) via-points found by a
-        sampling search (:mod:`.path_search`), shortcut the same way.
+        again; then (when ``search``) via-points found by a sampling search
+        (:mod:`.path_search`), shortcut the same way.  Raises :class:`PlanCancelled` as soon
+        as ``cancelled()`` is true.
         """
+        stop = cancelled or (lambda: False)
         direct = np.vstack((start, goal_q))
         verification = self.verify_path(direct)
         if verification.collision_free:
@@ -371,6 +396,8 @@ class Planner:
         staged = [self.staged_path(start, goal_q, outwards) for outwards in (True, False)]
         for candidate in itertools.chain(staged, self.hub_paths(start, goal_q),
                                          self.lift_paths(start, goal_q)):
+            if stop():
+                raise PlanCancelled
             if self.verify_path(candidate).collision_free:
                 path = self.shortcut(candidate)
                 return path, self.verify_path(path)
@@ -378,7 +405,9 @@ class Planner:
             return None, verification
         settings = self.config.trajectory
         found = PathSearch(self.boom, self.collision, settings.check_step).search(
-            start, goal_q, rng, settings.path_search_extensions)
+            start, goal_q, rng, settings.path_search_extensions, stop)
+        if stop():
+            raise PlanCancelled
         if found is None:
             return None, verification
         path = self.shortcut(found)
@@ -400,24 +429,31 @@ class Planner:
         return np.vstack(waypoints)
 
     def hub_paths(self, start: np.ndarray, goal_q: np.ndarray) -> Iterator[np.ndarray]:
-        """Unfold to the stretched boom (interior angles 180 deg), then fold into the goal.
+        """Unfold to the stretched boom (interior angles 180 deg), slew it, fold into the goal.
 
         Unfolding the transport stack joint by joint straight into a curled goal swings a long
         folded arm's tail across an arm behind it (a 10 m arm 4 folded on the 8 m arm 3 reaches
-        past joint 3); from the stretched boom every arm folds into place without meeting
-        another.  Measured from the transport pose, 5 goals x 4 seeds: 5 -> 20 of 20 planned.
-        The stretched boom points the slew at the goal with arm 1 at the goal's elevation, else at
-        :data:`HUB_ELEVATIONS`; staged outwards and inwards on each side.  Generated lazily: the
-        first collision-free one ends the search.
+        back over arm 2); from the stretched boom every arm folds into place without meeting
+        another, and a stretched boom slews above what a curled one sweeps through.  Measured
+        from the transport pose, 5 goals x 4 seeds: 5 -> 20 of 20 planned.  Arm 1 of the
+        stretched boom at the goal's elevation, the start's, then :data:`HUB_ELEVATIONS`; the
+        boom stretched at the start's slew and turned there, or turned first; staged outwards and
+        inwards on each side.  Generated lazily: the first collision-free one ends the search.
         """
-        for elevation in (goal_q[1],) + tuple(np.deg2rad(HUB_ELEVATIONS)):
+        for elevation in (goal_q[1], start[1]) + tuple(np.deg2rad(HUB_ELEVATIONS)):
             hub = np.full(self.boom.n_joints, math.pi)
-            hub[0], hub[1] = goal_q[0], elevation
-            hub = np.clip(hub, self.boom.joint_min, self.boom.joint_max)
-            for out_first in (True, False):
-                for out_second in (True, False):
-                    yield np.vstack((self.staged_path(start, hub, out_first),
-                                     self.staged_path(hub, goal_q, out_second)[1:]))
+            hub[1] = elevation
+            at_goal, at_start = hub.copy(), hub.copy()
+            at_goal[0], at_start[0] = goal_q[0], start[0]
+            at_goal = np.clip(at_goal, self.boom.joint_min, self.boom.joint_max)
+            at_start = np.clip(at_start, self.boom.joint_min, self.boom.joint_max)
+            turn = [] if np.allclose(at_start, at_goal) else [at_goal]
+            for out_first, out_second in itertools.product((True, False), repeat=2):
+                folding = self.staged_path(at_goal, goal_q, out_second)[1:]
+                if turn:
+                    yield np.vstack([self.staged_path(start, at_start, out_first), *turn,
+                                     folding])
+                yield np.vstack((self.staged_path(start, at_goal, out_first), folding))
 
     def lift_paths(self, start: np.ndarray, goal_q: np.ndarray) -> list[np.ndarray]:
         """Raise arm 1, move the other joints (the slew among them) up there, lower arm 1.

@@ -39,6 +39,18 @@ def test_section6_from_the_folded_truck_within_a_millimetre(seed):
     assert_valid_plan(planner, result, SECTION6_GOAL)
 
 
+@pytest.mark.parametrize("goal", [(30.0, -12.0, 8.0), (20.0, 10.0, 15.0), (10.0, 10.0, 20.0),
+                                  (25.0, -25.0, 5.0)])
+def test_unfolds_from_transport_to_curled_goals(goal):
+    """Goals whose configurations are curled: unfolding the stack straight into them swings a
+    folded arm through another, so the plan must go another way (through the stretched boom)."""
+    planner = Planner(CONFIG46)
+    goal = np.array(goal)
+    for seed in (0, 1):
+        result = planner.plan(CONFIG46.boom.transport_pose, goal, seed=seed)
+        assert_valid_plan(planner, result, goal)
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_section5_within_a_millimetre(seed):
     planner = Planner(CONFIG5)
@@ -117,6 +129,31 @@ def test_via_points_when_the_direct_leg_collides():
     np.testing.assert_allclose(path[[0, -1]], np.vstack((q_a, q_b)))
     samples = np.vstack([check_samples(planner.boom, a, b, 0.02) for a, b in zip(path, path[1:])])
     assert planner.collision.fcl_distances(samples).min() >= 0.5
+
+
+def test_a_plan_is_pre_empted_in_its_path_stage():
+    """A newer goal must not wait for a via-point search: ``cancelled`` is polled there too."""
+    q_a = np.deg2rad([0, 60, 150, 150, 162, 150])
+    q_b = np.deg2rad([0, 75, 160, 160, 150, 120])
+    middle = joint_points(CONFIG5.boom, (q_a + q_b) / 2)
+    ball = {"name": "ball", "type": "sphere", "radius": 0.8,
+            "position": ((middle[3] + middle[4]) / 2).tolist(), "clearance": 0.5}
+    planner = Planner(CONFIG5, scene_from_mapping({"obstacles": [ball]}, 0.5, "industry"))
+    goal = outlet(CONFIG5.boom, q_b)
+    in_path_stage = []
+    find_path = planner.find_path
+
+    def watched(*args, **kwargs):
+        in_path_stage.append(True)
+        return find_path(*args, **kwargs)
+
+    planner.find_path = watched
+    assert planner.plan(q_a, goal, seed=0).success         # it does reach the path stage
+    assert in_path_stage
+    in_path_stage.clear()
+    result = planner.plan(q_a, goal, seed=0, cancelled=lambda: bool(in_path_stage))
+    assert in_path_stage and result.message == "cancelled"
+    assert not result.success and result.trajectory is None
 
 
 def test_trajectory_respects_limits_and_joints_arrive_together():
