@@ -3,23 +3,23 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 10101658962
+    nanoseconds: 9691626490
   files:
   - duration:
-      nanoseconds: 10101658962
-    message_count: 108
+      nanoseconds: 9691626490
+    message_count: 107
     path: bad_inputs.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797138495294837466
-  message_count: 108
+      nanoseconds_since_epoch: 1797140014401284720
+  message_count: 107
   relative_file_paths:
   - bad_inputs.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797138495294837466
+    nanoseconds_since_epoch: 1797140014401284720
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 92
+  - message_count: 91
     topic_metadata:
       name: /joint_states
       offered_qos_profiles:

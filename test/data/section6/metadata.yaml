@@ -3,23 +3,23 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 9103193747
+    nanoseconds: 9403093358
   files:
   - duration:
-      nanoseconds: 9103193747
-    message_count: 96
+      nanoseconds: 9403093358
+    message_count: 99
     path: section6.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797138477120286916
-  message_count: 96
+      nanoseconds_since_epoch: 1797139995683689542
+  message_count: 99
   relative_file_paths:
   - section6.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797138477120286916
+    nanoseconds_since_epoch: 1797139995683689542
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 92
+  - message_count: 95
     topic_metadata:
       name: /joint_states
       offered_qos_profiles:
