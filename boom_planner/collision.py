@@ -45,9 +45,14 @@ import numpy as np
 from .config import BoomGeometry, CollisionSettings
 from .kinematics import joint_points, planar_points
 from .scene import Obstacle, Scene
+from .trajectory import check_samples, joint_levers
 
 #: Half extent of the FCL box that stands in for the ground half-space (m).
 GROUND_HALF_EXTENT = 1000.0
+#: The refusing pass of :meth:`CollisionModel.verify_legs` samples this much coarser.
+COARSE_STEP_FACTOR = 20
+#: Samples a leg starts with before conservative advancement refines it.
+ADVANCE_START_SAMPLES = 9
 #: An arm end closer than this (m) to another arm's centre line touches it, it does not cross.
 CROSSING_TOLERANCE = 1e-6
 #: Grid sizes of the three-level minimisation along an arm (first grid, then two zooms).
@@ -263,14 +268,76 @@ class CollisionModel:
             bounds[i, a, k] = np.minimum(depth - self.boom.link_radius, 0.0)
         return bounds.min(axis=1)
 
-    def surely_violated(self, q: np.ndarray) -> bool:
-        """True when the numpy layer alone shows a crossing or a broken clearance somewhere in
-        ``q`` (grid distances are never below the true ones, so it is never a false alarm)."""
-        q = np.atleast_2d(q)
-        if self.self_collisions(q).any():
-            return True
-        return self.has_obstacles and bool(
-            (self.obstacle_distances(q, horizon=0.0) < self.clearances).any())
+    def verify_legs(self, waypoints: np.ndarray, check_step: float) -> Verification:
+        """Check the straight joint-space legs through ``waypoints`` as a whole path.
+
+        Most candidate paths (staged, hub, lift) are refused, many over long sweeps; a numpy
+        pass at :data:`COARSE_STEP_FACTOR` times the step refuses those first (a violation at a
+        coarse sample is one of the path; ``first_violation`` then indexes the coarse samples).
+        Arm crossings are checked at samples no more than ``check_step`` of boom motion apart.
+        Obstacles by conservative advancement on FCL distances: no arm point moves further than
+        the leg's boom-motion metric (:func:`.trajectory.joint_levers`), so a sample whose
+        smallest slack (distance less clearance) is ``s`` keeps every configuration within ``s``
+        of motion clear; a stretch between two samples is proven clear when their slacks cover
+        it, or when it is no longer than ``check_step``; other stretches are halved until one of
+        the two holds.  Far from obstacles a leg needs a handful of FCL-checked samples where
+        fixed steps needed thousands (a 46 m boom slewing half a turn moves ~150 m); close to
+        one the samples are as dense as before.  ``first_violation`` indexes the samples of
+        :func:`.trajectory.check_samples` at ``check_step``.
+        """
+        legs = list(zip(waypoints[:-1], waypoints[1:]))
+        coarse = np.vstack([check_samples(self.boom, a, b, check_step * COARSE_STEP_FACTOR)
+                            for a, b in legs])
+        if self.self_collisions(coarse).any() or (
+                self.has_obstacles and
+                (self.obstacle_distances(coarse, horizon=0.0) < self.clearances).any()):
+            return self.verify(coarse)       # refused on numpy evidence alone (see verify)
+        fine = np.vstack([check_samples(self.boom, a, b, check_step) for a, b in legs])
+        crossing = self.self_collisions(fine)
+        if crossing.any():
+            return Verification(False, None, int(np.argmax(crossing)),
+                                "two arms cross each other")
+        if not self.has_obstacles:
+            return Verification(True, None, None, "")
+        levers = joint_levers(self.boom)
+        min_clearance, offset = np.inf, 0
+        for a, b in legs:
+            travel = float(np.abs(b - a) @ levers)
+            fractions, distances = self._advance(a, b, travel, check_step)
+            slack = (distances - self.clearances).min(axis=1)
+            min_clearance = min(min_clearance, float(distances.min()))
+            count = max(2, int(np.ceil(travel / check_step)) + 1)
+            if (slack < 0.0).any():
+                first = int(np.argmax(slack < 0.0))
+                k = int(np.argmin(distances[first] - self.clearances))
+                obstacle = self.scene.obstacles[k]
+                index = offset + int(round(fractions[first] * (count - 1)))
+                return Verification(False, min_clearance, index,
+                                    f"{obstacle.name} at {distances[first, k]:.2f} m, inside "
+                                    f"its {obstacle.clearance:.2f} m clearance")
+            offset += count
+        return Verification(True, min_clearance, None, "")
+
+    def _advance(self, a: np.ndarray, b: np.ndarray, travel: float,
+                 check_step: float) -> tuple[np.ndarray, np.ndarray]:
+        """Fractions along ``a -> b`` and FCL distances there, refined until every stretch is
+        covered by its ends' slacks or short (see :meth:`verify_legs`); stops at a violation."""
+        fractions = np.linspace(0.0, 1.0, max(2, min(ADVANCE_START_SAMPLES,
+                                                     int(np.ceil(travel / check_step)) + 1)))
+        distances = self.fcl_distances(a + fractions[:, None] * (b - a))
+        while True:
+            slack = (distances - self.clearances).min(axis=1)
+            if (slack < 0.0).any():
+                return fractions, distances
+            length = np.diff(fractions) * travel
+            open_ = (slack[:-1] + slack[1:] < length) & (length > check_step)
+            if not open_.any():
+                return fractions, distances
+            middle = (fractions[:-1][open_] + fractions[1:][open_]) / 2.0
+            new = self.fcl_distances(a + middle[:, None] * (b - a))
+            order = np.argsort(np.concatenate((fractions, middle)), kind="stable")
+            fractions = np.concatenate((fractions, middle))[order]
+            distances = np.concatenate((distances, new))[order]
 
     def verify(self, q: np.ndarray) -> Verification:
         """Check configurations in order: limits are the caller's; clearances and self-collision

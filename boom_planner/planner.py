@@ -54,8 +54,6 @@ DUPLICATE_TOLERANCE = 1e-3
 HUB_ELEVATIONS = (45.0, 70.0)
 #: Elevations of arm 1 (share of its range) tried for the lift-over path.
 LIFT_ELEVATIONS = (0.6, 0.8, 1.0)
-#: Path checks first sample this many times coarser than ``check_step`` to refuse cheaply.
-COARSE_CHECK_FACTOR = 20
 #: Goal configurations for which the (costlier) sampling search is tried.
 VIA_CANDIDATES = 2
 
@@ -360,20 +358,10 @@ class Planner:
 
     # ---- path --------------------------------------------------------------------------------
     def verify_path(self, waypoints: np.ndarray) -> Verification:
-        """FCL check of the straight legs through ``waypoints``, finely sampled.
-
-        Most candidate paths (staged, hub, lift) are refused, many of them over long sweeps of
-        thousands of samples; a pass at :data:`COARSE_CHECK_FACTOR` times the step refuses those
-        first (a violation at a coarse sample is a violation of the path).
-        """
-        step = self.config.trajectory.check_step
-        legs = list(zip(waypoints[:-1], waypoints[1:]))
-        coarse = np.vstack([check_samples(self.boom, a, b, step * COARSE_CHECK_FACTOR)
-                            for a, b in legs])
-        if self.collision.surely_violated(coarse):
-            return self.collision.verify(coarse)
-        return self.collision.verify(np.vstack([check_samples(self.boom, a, b, step)
-                                                for a, b in legs]))
+        """The straight legs through ``waypoints`` checked as one path
+        (:meth:`.CollisionModel.verify_legs`: crossings at ``check_step``, obstacles by FCL with
+        conservative advancement)."""
+        return self.collision.verify_legs(waypoints, self.config.trajectory.check_step)
 
     def find_path(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
                   search: bool = True, cancelled: Callable[[], bool] | None = None
