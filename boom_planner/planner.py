@@ -54,6 +54,8 @@ DUPLICATE_TOLERANCE = 1e-3
 HUB_ELEVATIONS = (45.0, 70.0)
 #: Elevations of arm 1 (share of its range) tried for the lift-over path.
 LIFT_ELEVATIONS = (0.6, 0.8, 1.0)
+#: Other goal configurations tried with cheap paths when no candidate has one.
+ALTERNATIVE_CANDIDATES = 12
 #: Goal configurations for which the (costlier) sampling search is tried.
 VIA_CANDIDATES = 2
 
@@ -302,15 +304,18 @@ class Planner:
                            errors[ranked[0]])
             base.message = f"no configuration passed the FCL check ({reason})"
             return base
-        # Cheap paths (direct, staged) to every candidate first, then via-point searches.
+        # Cheap paths (direct, staged, hub, lift) to every candidate first, then to other
+        # configurations on the goal (a candidate can sit where no motion gets out, e.g. an arm
+        # just above the ground), then via-point searches to the best candidates.
         verification = None
-        for search in (False, True):
-            for index in goals[:VIA_CANDIDATES] if search else goals:
-                path, verification = self.find_path(start, refined[index], rng, search,
+        for configurations, distances, scores, choices, search in self._path_attempts(
+                start, goal, fitness, rng, refined, errors, evaluation, goals):
+            for index in choices:
+                path, verification = self.find_path(start, configurations[index], rng, search,
                                                     cancelled)
                 if path is None:
                     continue
-                self._describe(base, refined[index], evaluation, index, errors[index])
+                self._describe(base, configurations[index], scores, index, distances[index])
                 base.evaluations = fitness.evaluations
                 base.trajectory = time_parameterise(path, self.config.trajectory,
                                                     self.hydraulics)
@@ -326,6 +331,17 @@ class Planner:
         base.min_clearance = verification.min_clearance
         return base
 
+    def _random_goal_poses(self, start: np.ndarray, goal: np.ndarray, fitness: Fitness,
+                           rng: np.random.Generator
+                           ) -> tuple[np.ndarray, np.ndarray, Evaluation]:
+        """:data:`RESTART_SEEDS` random poses (slew at the goal) taken onto the goal by DLS."""
+        lower, upper = self.boom.joint_min, self.boom.joint_max
+        seeds = lower + rng.random((RESTART_SEEDS, self.boom.n_joints)) * (upper - lower)
+        seeds[:, 0] = self.goal_slew(start, goal)
+        refined, errors = refine_position(self.boom, seeds, goal,
+                                          tolerance=POSITION_TOLERANCE / 10.0)
+        return refined, errors, fitness.evaluate(refined)
+
     def _restart(self, start: np.ndarray, goal: np.ndarray, fitness: Fitness,
                  rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, Evaluation]:
         """When no swarm candidate reaches the goal feasibly: DLS from many random poses.
@@ -335,17 +351,34 @@ class Planner:
         goal and refined, finds them (vectorised, a few milliseconds), and the best few are slid
         along the goal's redundancy set as the swarm's candidates are.
         """
-        lower, upper = self.boom.joint_min, self.boom.joint_max
-        seeds = lower + rng.random((RESTART_SEEDS, self.boom.n_joints)) * (upper - lower)
-        seeds[:, 0] = self.goal_slew(start, goal)
-        refined, errors = refine_position(self.boom, seeds, goal,
-                                          tolerance=POSITION_TOLERANCE / 10.0)
-        evaluation = fitness.evaluate(refined)
+        refined, _, evaluation = self._random_goal_poses(start, goal, fitness, rng)
         best = np.argsort(evaluation.fitness)[:REFINED_CANDIDATES]
         refined = descend_on_goal(self.boom, fitness, refined[best], goal,
                                   tolerance=POSITION_TOLERANCE / 10.0)
         errors = np.linalg.norm(outlet(self.boom, refined) - goal, axis=-1)
         return refined, errors, fitness.evaluate(refined)
+
+    def _path_attempts(self, start: np.ndarray, goal: np.ndarray, fitness: Fitness,
+                       rng: np.random.Generator, refined: np.ndarray, errors: np.ndarray,
+                       evaluation: Evaluation, goals: list[int]
+                       ) -> Iterator[tuple[np.ndarray, np.ndarray, Evaluation, Iterator[int],
+                                           bool]]:
+        """(configurations, errors, evaluation, indices to try, via-point search?) in order.
+
+        The refined candidates with cheap paths; then up to :data:`ALTERNATIVE_CANDIDATES`
+        other poses on the goal (random poses refined onto it, feasible and FCL-clear, best
+        Eq. 14 first; drawn only when reached, so plans that need none cost nothing more) with
+        cheap paths; then the best :data:`VIA_CANDIDATES` candidates with the via-point search.
+        Measured on the 13 of 50 two-box goals that failed: 5 of the first 8 found this way.
+        """
+        yield refined, errors, evaluation, iter(goals), False
+        poses, distances, scores = self._random_goal_poses(start, goal, fitness, rng)
+        usable = np.flatnonzero((distances <= POSITION_TOLERANCE) & scores.feasible)
+        ranked = usable[np.argsort(scores.fitness[usable])]
+        yield poses, distances, scores, (
+            int(i) for i in ranked[:ALTERNATIVE_CANDIDATES]
+            if self.collision.verify(poses[i][None, :]).collision_free), False
+        yield refined, errors, evaluation, iter(goals[:VIA_CANDIDATES]), True
 
     def _describe(self, result: PlanResult, q: np.ndarray, evaluation: Evaluation, index: int,
                   error: float) -> None:

@@ -51,6 +51,15 @@ def test_unfolds_from_transport_to_curled_goals(goal):
         assert_valid_plan(planner, result, goal)
 
 
+def test_another_goal_pose_when_the_best_one_has_no_way_out():
+    """A benchmark goal near the slewing axis whose refined candidates had no collision-free
+    path (the plan failed before other configurations on the goal were tried)."""
+    planner = Planner(CONFIG5, load_scene("config/scenes/two_boxes.yaml", 0.5, "industry"))
+    start = np.deg2rad([94.612, 73.969, 116.886, 49.084, 147.278, 100.508])
+    goal = np.array([-2.5619, -0.7486, 7.3255])
+    assert_valid_plan(planner, planner.plan(start, goal, seed=6), goal)
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_section5_within_a_millimetre(seed):
     planner = Planner(CONFIG5)
