@@ -462,12 +462,12 @@ class Planner:
         inwards on each side.  Generated lazily: the first collision-free one ends the search.
         """
         for elevation in (goal_q[1], start[1]) + tuple(np.deg2rad(HUB_ELEVATIONS)):
-            hub = np.full(self.boom.n_joints, math.pi)
-            hub[1] = elevation
-            at_goal, at_start = hub.copy(), hub.copy()
-            at_goal[0], at_start[0] = goal_q[0], start[0]
-            at_goal = np.clip(at_goal, self.boom.joint_min, self.boom.joint_max)
-            at_start = np.clip(at_start, self.boom.joint_min, self.boom.joint_max)
+            at_start = np.clip(np.full(self.boom.n_joints, math.pi), self.boom.joint_min,
+                               self.boom.joint_max)
+            at_start[0] = start[0]
+            at_start[1] = np.clip(elevation, self.boom.joint_min[1], self.boom.joint_max[1])
+            at_goal = at_start.copy()
+            at_goal[0] = goal_q[0]
             turn = [] if np.allclose(at_start, at_goal) else [at_goal]
             for out_first, out_second in itertools.product((True, False), repeat=2):
                 folding = self.staged_path(at_goal, goal_q, out_second)[1:]
