@@ -49,6 +49,11 @@ CONFIG = load_config(default_config_path())
 NAMES = list(CONFIG.boom.joint_names)
 PAPER_GOAL = (45.5, 0.0, 1.5)
 TIME_SCALE = 20.0
+#: The sim's max_command_age here (default 1 s).  Fast DDS repairs a lost fragment of a reliable
+#: message at the writer's next heartbeat (3 s by default), so on a loaded 2-core machine a
+#: trajectory of a thousand points now and then reaches the sim 1-2.5 s after its stamp (seen:
+#: 1.14, 1.42, 2.44 s) and the sim rightly refuses it; the tests are about the loop, not that.
+COMMAND_AGE = 5.0
 #: A deployed, in-limits pose for the isolated planner (deg).
 ISO_POSE = np.deg2rad([0.0, 40.0, 120.0, 160.0, 170.0, 170.0])
 
@@ -200,7 +205,8 @@ def probe():
 @pytest.fixture(scope="module")
 def stack(probe):
     procs = [start("planner_node", log=True),
-             start("boom_sim_node", "--ros-args", "-p", f"time_scale:={TIME_SCALE}", log=True)]
+             start("boom_sim_node", "--ros-args", "-p", f"time_scale:={TIME_SCALE}",
+                   "-p", f"max_command_age:={COMMAND_AGE}", log=True)]
     try:
         wait_for(lambda: probe.pubs["/boom/goal"].get_subscription_count() > 0
                  and probe.count("/joint_states") > 0
@@ -471,7 +477,9 @@ def test_stop_during_motion_and_resume(probe, stack):
     states0 = probe.count("/joint_states")
     stop_sent = time.monotonic()
     probe.pubs["/boom/stop"].publish(Empty())
-    time.sleep(0.5)
+    time.sleep(0.5)                       # watch the sim for a while after the stop ...
+    wait_for(lambda: probe.count("/joint_states") >= states0 + 10, 10,
+             "joint states after the stop")   # ... over at least 10 of its (best-effort) states
     after = probe.since("/joint_states", states0)
     held = np.array(after[-1][1].position)
     moving = [t for t, m in after if np.abs(np.array(m.position) - held).max() > 1e-12]
