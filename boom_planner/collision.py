@@ -30,7 +30,11 @@ lengths, which is what swinging an arm through another means -- unless the two l
 between them.  Such an arm was folded back onto its neighbour and lies in a layer of the folded
 stack, where the model's centre lines coincide but the machine's pin offsets keep the layers
 apart (it may overlap arms further along the stack, e.g. a 10 m arm 4 folded onto an 8 m arm 3
-reaches back over arm 2).  A small-angle crossing without a fold in between is a real crossing.
+reaches back over arm 2).  So that the rule has no sliver at the stack angle, a crossing shallower
+than ``STACK_LAYER_DEPTH`` with a folded joint between counts as layered too (found: arm 4
+unfolding from arm 3 while arm 3 stood 10.1 deg off straight crossed arm 2 by 16 mm for the first
+0.1 deg, between two path samples, and not before or after).  A small-angle crossing without a
+fold in between is a real crossing.
 Arms touching end to end do not cross.  ``test_collision`` checks both halves: unfolding from
 transport is free, an arm swung through another is caught.
 """
@@ -55,6 +59,9 @@ COARSE_STEP_FACTOR = 20
 ADVANCE_START_SAMPLES = 9
 #: An arm end closer than this (m) to another arm's centre line touches it, it does not cross.
 CROSSING_TOLERANCE = 1e-6
+#: A crossing this shallow (m) between arms with a folded joint between them stays within the
+#: stack's layer offset (pin offsets of a few decimetres), whatever the angle between them.
+STACK_LAYER_DEPTH = 0.1
 #: Grid sizes of the three-level minimisation along an arm (first grid, then two zooms).
 GRID = (17, 9, 9)
 
@@ -228,7 +235,8 @@ class CollisionModel:
             folded = q[:, None, :] < self._stack_angle                    # (N, 1, n_joints)
             fold_between = np.any(folded & self._between[None], axis=-1)  # (N, pairs)
             parallel = np.abs(_cross(u, v)) < self._stack_sine * len_u * len_v
-            depth = np.where(parallel & fold_between, 0.0, depth)
+            layered = parallel | (depth < STACK_LAYER_DEPTH)
+            depth = np.where(layered & fold_between, 0.0, depth)
         return np.maximum(depth, 0.0).sum(axis=1)
 
     def point_distances(self, point: np.ndarray) -> np.ndarray:

@@ -111,6 +111,16 @@ def test_transport_pose_and_unfolding_are_free_of_self_collision():
     assert not collision.self_collisions(samples).any()
 
 
+def test_unfolding_an_arm_from_the_stack_next_to_the_stack_angle_is_free():
+    """Arm 4 (with arm 5 on it) unfolds from arm 3 while arm 3 stands 10.1 deg off straight from
+    arm 2, just beyond the stack angle: a plan's leg that once crossed arm 2 by 16 mm during the
+    first 0.1 deg only (no crossing before or after), between two 0.05 m samples."""
+    collision = model()
+    a = np.deg2rad([45, 90, 160.6, 169.9, 0, 0])
+    b = np.deg2rad([45, 90, 160.6, 169.9, 152.8, 0])
+    assert not collision.self_collisions(check_samples(BOOM, a, b, 0.002)).any()
+
+
 def test_an_arm_swung_through_another_is_caught():
     collision = model()
     # Arm 1 horizontal, arm 2 folded back and down, arm 3 pointing straight up through arm 1
