@@ -20,6 +20,7 @@ SOLVER_NAMES = {
     "improved": "ours, improved PSO (Eq. 5 half-cosine)",
     "improved_paper": "ours, improved PSO (Eq. 5 as printed)",
     "standard": "ours, standard PSO (Eq. 4)",
+    "improved_energy": "ours, improved PSO, energy profile (Fig. 4)",
     "pyswarms": "pyswarms GlobalBestPSO",
     "slsqp": "scipy SLSQP",
     "ikpy": "ikpy",

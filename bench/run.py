@@ -40,11 +40,14 @@ HERE = Path(__file__).resolve().parent
 FULL = (20, 200, 50, 30, 40, 15)
 QUICK = (3, 12, 6, 5, 6, 3)
 #: Variants that run on the reduced share of the scene goals.
-SCENE_SUBSET_VARIANTS = ("improved_paper", "standard")
-#: Our variants: name -> (algorithm, Eq. 5 reading).
-VARIANTS = {"improved": ("improved", "half_cosine"),
-            "improved_paper": ("improved", "paper"),
-            "standard": ("standard", "half_cosine")}
+SCENE_SUBSET_VARIANTS = ("improved_paper", "standard", "improved_energy")
+#: Our variants: name -> (algorithm, Eq. 5 reading, weight profile).  ``improved`` is the shipped
+#: configuration (balanced profile); ``improved_energy`` weighs Eq. 8 most (Fig. 4), what SLSQP
+#: minimises alone, for the energy comparison.
+VARIANTS = {"improved": ("improved", "half_cosine", "balanced"),
+            "improved_paper": ("improved", "paper", "balanced"),
+            "standard": ("standard", "half_cosine", "balanced"),
+            "improved_energy": ("improved", "half_cosine", "energy")}
 NO_OBSTACLE_SETS = ("paper_s5", "paper_s6", "random_paper_sim", "random_46m")
 RANDOM_SETS = ("random_paper_sim", "random_46m")
 SCENE_SETS = ("scene_two_boxes", "scene_power_line", "scene_building")
@@ -59,8 +62,8 @@ def run_set(goal_set: goals.GoalSet, variant_cases: int) -> dict[str, list[solve
     scene's)."""
     config, scene = goals.load(goal_set.config_path, goal_set.scene_path)
     runners: dict[str, tuple[Planner, Callable[[Planner, goals.Case], solvers.Record]]] = {}
-    for name, (algorithm, schedule) in VARIANTS.items():
-        runners[name] = (Planner(solvers.variant(config, algorithm, schedule), scene),
+    for name, (algorithm, schedule, profile) in VARIANTS.items():
+        runners[name] = (Planner(solvers.variant(config, algorithm, schedule, profile), scene),
                          solvers.ours(name))
     peer_planner = runners["improved"][0]
     runners["pyswarms"] = (peer_planner, solvers.pyswarms_solve)
@@ -116,12 +119,14 @@ def targets(records: dict[str, dict[str, list[solvers.Record]]],
         add(f"plan time {label}: median <= {median_goal:g} ms, p95 <= {p95_goal:g} ms",
             f"median {med:.1f} ms, p95 {p95:.1f} ms", med <= median_goal and p95 <= p95_goal)
     all_sets = tuple(records)
-    energy = report.paired_energy(pooled(records, all_sets, "improved"),
-                                  pooled(records, all_sets, "slsqp"))
-    add("median energy (Eq. 8) <= SLSQP's on goals both solve",
-        f"{energy['energy'][0]:.3f} vs {energy['energy'][1]:.3f} rad on {energy['goals']} goals "
-        f"(ours lower or equal on {100 * energy['share_lower_or_equal']:.0f} %)",
-        energy["energy"][0] <= energy["energy"][1])
+    slsqp = pooled(records, all_sets, "slsqp")
+    for solver, label in (("improved_energy", "energy profile (Fig. 4)"),
+                          ("improved", "shipped balanced profile (Fig. 6)")):
+        energy = report.paired_energy(pooled(records, all_sets, solver), slsqp)
+        add(f"median energy (Eq. 8) <= SLSQP's on goals both solve, ours with the {label}",
+            f"{energy['energy'][0]:.3f} vs {energy['energy'][1]:.3f} rad on {energy['goals']} "
+            f"goals (ours lower or equal on {100 * energy['share_lower_or_equal']:.0f} %)",
+            energy["energy"][0] <= energy["energy"][1])
     for case, c in convergence.items():
         add(f"improved vs standard PSO, swarm alone on {case} (Fig. 8)",
             f"median final fitness {c['final_median']['improved']:.4g} vs "
@@ -198,13 +203,16 @@ def markdown(result: dict[str, Any], descriptions: dict[str, str]) -> str:
     lines += ["", "## Results per goal set"]
     lines += report.results_table(result["summary"], descriptions)
     lines += ["", "## Energy against SLSQP (goals both solve)", "",
-              "| set | goals | Eq. 8 ours / SLSQP (rad) | oil ours / SLSQP (L) | ours ≤ SLSQP |",
-              "|---|---|---|---|---|"]
-    for set_name, e in result["energy_vs_slsqp"].items():
-        lines.append(f"| {set_name} | {e['goals']} | {report._f(e['energy'][0], 3)} / "
-                     f"{report._f(e['energy'][1], 3)} | {report._f(e['oil_litres'][0])} / "
-                     f"{report._f(e['oil_litres'][1])} | "
-                     f"{report._f(100 * e['share_lower_or_equal'], 0)} % |")
+              "SLSQP minimises Eq. 8 alone; ours minimises Eq. 14, with the shipped balanced "
+              "profile (which also weighs flexibility and tilt) and with the energy profile.", "",
+              "| set | ours | goals | Eq. 8 ours / SLSQP (rad) | oil ours / SLSQP (L) | "
+              "ours ≤ SLSQP |", "|---|---|---|---|---|---|"]
+    for set_name, by_solver in result["energy_vs_slsqp"].items():
+        for solver, e in by_solver.items():
+            lines.append(f"| {set_name} | {solver} | {e['goals']} | "
+                         f"{report._f(e['energy'][0], 3)} / {report._f(e['energy'][1], 3)} | "
+                         f"{report._f(e['oil_litres'][0])} / {report._f(e['oil_litres'][1])} | "
+                         f"{report._f(100 * e['share_lower_or_equal'], 0)} % |")
     lines += ["", "## Improved against standard PSO (Fig. 8)", "",
               "Swarm alone (no early stop, no refinement), Section 5 start and goal, median best "
               "Eq. 14 fitness with the inter-quartile band: `bench/convergence_section5.png`, "
@@ -277,7 +285,8 @@ def main(argv: list[str] | None = None) -> int:
                   "scene_goals_comparison_variants": variant_cases},
         "summary": {s: {k: report.summarise(v) for k, v in by.items()}
                     for s, by in records.items()},
-        "energy_vs_slsqp": {s: report.paired_energy(by["improved"], by["slsqp"])
+        "energy_vs_slsqp": {s: {solver: report.paired_energy(by[solver], by["slsqp"])
+                                for solver in ("improved", "improved_energy")}
                             for s, by in records.items()},
         "convergence": conv, "profile": profile,
         "targets": targets(records, conv),

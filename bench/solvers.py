@@ -92,9 +92,11 @@ def _straight_path(solver: str, planner: Planner, case: Case, q: np.ndarray, ela
 
 
 # ---- ours ----------------------------------------------------------------------------------------
-def variant(config: PlannerConfig, algorithm: str, schedule: str = "half_cosine") -> PlannerConfig:
-    """``config`` with the PSO ``algorithm`` and (for the improved one) Eq. 5 reading."""
-    cfg = config.with_algorithm(algorithm)
+def variant(config: PlannerConfig, algorithm: str, schedule: str = "half_cosine",
+            profile: str = "balanced") -> PlannerConfig:
+    """``config`` with the PSO ``algorithm``, (for the improved one) Eq. 5 reading and weight
+    ``profile``."""
+    cfg = config.with_profile(profile).with_algorithm(algorithm)
     return replace(cfg, pso=replace(cfg.pso, inertia_schedule=schedule))
 
 

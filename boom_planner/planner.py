@@ -9,8 +9,9 @@ Section 4's procedure (Fig. 3) with what a real boom needs around it:
    is warm-started around the current configuration with the slew already turned towards the goal
    (the nearer way round within the slew range), so a small jog of the remote controller gives a
    small motion instead of a far-away solution.
-3. Damped least squares (:mod:`.refine`) takes the best few candidates to the goal (<= 1 mm) and
-   slides them along the goal's redundancy set to lower Eq. 14's sub-objectives; the best
+3. Damped least squares (:mod:`.refine`) takes the best few candidates to the goal (<= 1 mm),
+   slides them along the goal's redundancy set to lower Eq. 14's sub-objectives and tries
+   leaving the joints that barely move where they are (Eq. 8 is an L1 norm); the best
    feasible one wins, and FCL confirms its clearances.
 4. :mod:`.trajectory` times the motion; the whole path is checked with FCL at steps of at most
    ``check_step`` of boom motion.  Where the direct path collides, the staged unfolding an
@@ -34,7 +35,7 @@ from .kinematics import outlet, potential_energy
 from .objectives import Evaluation, Fitness, energy_eq8
 from .path_search import PathSearch
 from .pso import PSOResult, minimise
-from .refine import descend_on_goal, refine_position
+from .refine import descend_on_goal, hold_small_changes, refine_position
 from .scene import Scene
 from .trajectory import Trajectory, check_samples, time_parameterise
 
@@ -44,6 +45,13 @@ POSITION_TOLERANCE = 1e-3
 LIMIT_TOLERANCE = 1e-6
 #: Damped-least-squares steps that move the cold part of the initial swarm towards the goal.
 SEED_PROJECTION_STEPS = 4
+#: Every this many particles (and random poses) one points away from the goal (a goal near the
+#: truck is often reached with less motion by folding back over the slewing axis) ...
+BEHIND_EVERY = 4
+#: ... when the goal lies within this share of the folded-back reach.  Half the swarm behind cost
+#: the far low goal beyond the power line (test_power_line_clearance_is_kept_over_the_path) its
+#: feasible poses: 16 of 128 forward random poses reach it, one of them clear of the line.
+BEHIND_REACH_SHARE = 0.8
 #: Candidates (best personal bests) refined after the swarm.
 REFINED_CANDIDATES = 6
 #: Random poses refined when no swarm candidate reaches the goal feasibly.
@@ -213,23 +221,56 @@ class Planner:
             measure = self.hydraulics.oil_volume_between
         return Fitness(self.boom, self.collision, self.config.weights, start, goal, measure)
 
-    def goal_slew(self, start: np.ndarray, goal: np.ndarray) -> float:
-        """Slew angle that points the boom plane at the goal, the shorter way within limits."""
+    def goal_slew(self, start: np.ndarray, goal: np.ndarray, behind: bool = False) -> float:
+        """Slew angle that points the boom plane at the goal, the shorter way within limits.
+
+        ``behind``: the opposite azimuth, the boom plane pointing away from the goal, which the
+        arms reach by folding back over the slewing axis (arm 2 beyond the vertical).  For goals
+        near the truck that is often the smaller motion: measured on 25 random 46 m goals, SLSQP
+        (energy alone) found a solution behind in 8, with Eq. 8 energy 0.6-1.7 rad against
+        3.2-4.8 rad in front.
+        """
         if math.hypot(goal[0], goal[1]) < 1e-6:
             return float(start[0])
-        azimuth = math.atan2(goal[1], goal[0])
+        azimuth = math.atan2(goal[1], goal[0]) + (math.pi if behind else 0.0)
         lo, hi = self.boom.joint_min[0], self.boom.joint_max[0]
         options = [azimuth + k * 2.0 * math.pi for k in range(-2, 3)]
         options = [a for a in options if lo <= a <= hi] or [float(np.clip(azimuth, lo, hi))]
         return min(options, key=lambda a: abs(a - start[0]))
 
+    def goal_slews(self, start: np.ndarray, goal: np.ndarray, count: int,
+                   warm: int = 0) -> np.ndarray:
+        """``count`` slews pointing the boom plane at the goal or away from it (:meth:`goal_slew`).
+
+        Away only when the goal is within :data:`BEHIND_REACH_SHARE` of what the arms after arm 1
+        reach from its top (arm 1 stands at most vertical; a goal behind is reached by folding
+        the later arms back over the slewing axis).  Then the first ``warm`` slews (the swarm's
+        share around the start) take whichever side is nearer the start's slew, so the start's
+        own neighbourhood is what they sample, and every :data:`BEHIND_EVERY`-th of the others
+        points away.
+        """
+        ahead = self.goal_slew(start, goal)
+        slews = np.full(count, ahead)
+        top = np.array([0.0, 0.0, self.boom.base_height + self.boom.arm_lengths[0]])
+        folded_reach = float(np.sum(self.boom.arm_lengths[1:]))
+        if np.linalg.norm(goal - top) > BEHIND_REACH_SHARE * folded_reach:
+            return slews
+        behind = self.goal_slew(start, goal, behind=True)
+        if abs(behind - start[0]) < abs(ahead - start[0]):
+            slews[:warm] = behind
+        slews[warm + BEHIND_EVERY - 1::BEHIND_EVERY] = behind
+        return slews
+
     def initial_swarm(self, start: np.ndarray, goal: np.ndarray,
                       rng: np.random.Generator) -> np.ndarray:
         """Warm start: a share of the swarm around the start, the rest spread over the limits.
 
-        Every particle starts with the slew that points the boom plane at the goal (the goal's
-        azimuth fixes the slew; the arms are what the swarm optimises).  The warm share (its
-        first particle exactly the start) samples around the current arm angles; the others
+        Every particle starts with a slew that points the boom plane at the goal or directly away
+        from it (the goal's azimuth fixes the plane; the arms are what the swarm optimises),
+        (:meth:`goal_slews`), so the swarm weighs reaching forward against folding back over the
+        axis.
+        The warm share (its first particle exactly the start) samples around the current arm
+        angles; the others
         are drawn uniformly (one of them is the boom stretched out towards the goal) and moved a
         few damped-least-squares steps towards the goal, so that even a goal at the edge of the
         reach, seen from the folded transport pose, starts the swarm near configurations that
@@ -244,13 +285,11 @@ class Planner:
             spread = math.radians(settings.warm_start_spread_deg)
             swarm[:warm] = start + rng.normal(0.0, spread, (warm, dim))
             swarm[0] = start
-        swarm[:, 0] = self.goal_slew(start, goal)
+        swarm[:, 0] = self.goal_slews(start, goal, n, warm)
         if warm < n:
             swarm[warm] = self.stretched_towards(start, goal)
         swarm = np.clip(swarm, lower, upper)
-        if warm < n:
-            swarm[warm:], _ = refine_position(self.boom, swarm[warm:], goal,
-                                              iterations=SEED_PROJECTION_STEPS)
+        swarm, _ = refine_position(self.boom, swarm, goal, iterations=SEED_PROJECTION_STEPS)
         return swarm
 
     def stretched_towards(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
@@ -269,6 +308,8 @@ class Planner:
                                           tolerance=POSITION_TOLERANCE / 10.0)
         refined = descend_on_goal(self.boom, fitness, refined, goal,
                                   tolerance=POSITION_TOLERANCE / 10.0)
+        refined = hold_small_changes(self.boom, fitness, refined, start, goal,
+                                     tolerance=POSITION_TOLERANCE / 10.0)
         errors = np.linalg.norm(outlet(self.boom, refined) - goal, axis=-1)
         evaluation = fitness.evaluate(refined)
         ok = (errors <= POSITION_TOLERANCE) & evaluation.feasible
@@ -334,10 +375,10 @@ class Planner:
     def _random_goal_poses(self, start: np.ndarray, goal: np.ndarray, fitness: Fitness,
                            rng: np.random.Generator
                            ) -> tuple[np.ndarray, np.ndarray, Evaluation]:
-        """:data:`RESTART_SEEDS` random poses (slew at the goal) taken onto the goal by DLS."""
+        """:data:`RESTART_SEEDS` random poses (slew at or away from the goal), DLS onto it."""
         lower, upper = self.boom.joint_min, self.boom.joint_max
         seeds = lower + rng.random((RESTART_SEEDS, self.boom.n_joints)) * (upper - lower)
-        seeds[:, 0] = self.goal_slew(start, goal)
+        seeds[:, 0] = self.goal_slews(start, goal, RESTART_SEEDS)
         refined, errors = refine_position(self.boom, seeds, goal,
                                           tolerance=POSITION_TOLERANCE / 10.0)
         return refined, errors, fitness.evaluate(refined)
@@ -355,6 +396,8 @@ class Planner:
         best = np.argsort(evaluation.fitness)[:REFINED_CANDIDATES]
         refined = descend_on_goal(self.boom, fitness, refined[best], goal,
                                   tolerance=POSITION_TOLERANCE / 10.0)
+        refined = hold_small_changes(self.boom, fitness, refined, start, goal,
+                                     tolerance=POSITION_TOLERANCE / 10.0)
         errors = np.linalg.norm(outlet(self.boom, refined) - goal, axis=-1)
         return refined, errors, fitness.evaluate(refined)
 

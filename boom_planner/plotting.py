@@ -118,7 +118,10 @@ def convergence_histories(config: PlannerConfig, scene: Scene, start: np.ndarray
                           goal: np.ndarray, seeds: int = 9) -> dict[str, np.ndarray]:
     """Best fitness per iteration, ``(seeds, Tmax + 1)``, for the improved and standard PSO.
 
-    Runs the swarm alone (no early stop, no refinement), exactly as Fig. 8 compares them.
+    Runs the swarm alone (no early stop, no refinement) from the paper's uniform initial swarm,
+    exactly as Fig. 8 compares them.  Not from the planner's warm start: that puts a particle on
+    the damped-least-squares solution nearest the start, which on Section 5 neither variant
+    improves on (both flat at 0.1522 from iteration 0), so it would compare nothing.
     """
     from dataclasses import replace
     histories: dict[str, np.ndarray] = {}
@@ -131,7 +134,7 @@ def convergence_histories(config: PlannerConfig, scene: Scene, start: np.ndarray
             rng = np.random.default_rng(seed)
             fitness = planner.fitness(start, goal)
             result = minimise(fitness, planner.boom.joint_min, planner.boom.joint_max, settings,
-                              rng, initial=planner.initial_swarm(start, goal, rng))
+                              rng)
             runs.append(result.history)
         histories[algorithm] = np.vstack(runs)
     return histories

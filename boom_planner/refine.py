@@ -12,11 +12,14 @@ reach a limit are frozen (their Jacobian column removed) and the step is recompu
 result stays within the limits.  Vectorised over a batch of candidates.
 
 Then :func:`descend_on_goal` slides the candidates along the set of configurations that reach the
-goal (the boom's redundancy) to lower the sub-objectives of Eq. 14.
+goal (the boom's redundancy) to lower the sub-objectives of Eq. 14, and :func:`hold_small_changes`
+tries leaving the joints that barely move where they are.
 """
 
 from __future__ import annotations
 
+import itertools
+import math
 from typing import Callable
 
 import numpy as np
@@ -33,10 +36,14 @@ MAX_ITERATIONS = 40
 
 
 def refine_position(boom: BoomGeometry, q: np.ndarray, goal: np.ndarray,
-                    tolerance: float = 1e-4,
-                    iterations: int = MAX_ITERATIONS) -> tuple[np.ndarray, np.ndarray]:
-    """Refine configurations ``(M, n)`` towards ``goal``; return them and their errors (m)."""
+                    tolerance: float = 1e-4, iterations: int = MAX_ITERATIONS,
+                    held: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Refine configurations ``(M, n)`` towards ``goal``; return them and their errors (m).
+
+    ``held`` (``(M, n)`` bool) marks joints that keep their angle, as joints at a limit do.
+    """
     q = np.array(np.atleast_2d(q), dtype=float)
+    held = np.zeros(q.shape, dtype=bool) if held is None else np.asarray(held, dtype=bool)
     goal = np.asarray(goal, dtype=float)
     lower, upper = boom.joint_min, boom.joint_max
     for _ in range(iterations):
@@ -51,7 +58,7 @@ def refine_position(boom: BoomGeometry, q: np.ndarray, goal: np.ndarray,
         # Damping fades with the error: robust far away, Gauss-Newton speed near the goal.
         damping = np.clip(DAMPING * norm[active], MIN_DAMPING, DAMPING)
         eye = np.eye(3) * damping[:, None, None] ** 2
-        free = np.ones(jac.shape[::2], dtype=bool)          # (M, n)
+        free = ~held[active]                                # (M, n)
         step = np.zeros_like(q[active])
         for _pass in range(q.shape[1]):
             jf = jac * free[:, None, :]
@@ -120,4 +127,51 @@ def descend_on_goal(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarray]
         chosen = trials.reshape(m, len(NULL_SPACE_STEPS), n)[np.arange(m), best]
         q[better] = chosen[better]
         current[better] = best_cost[better]
+    return q
+
+
+#: Joint changes below this (rad) are tried at zero by :func:`hold_small_changes`.
+HOLD_THRESHOLD = math.radians(20.0)
+#: Joints :func:`hold_small_changes` leaves free: the outlet position has three coordinates.
+FREE_JOINTS = 3
+
+
+def hold_small_changes(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarray],
+                       q: np.ndarray, q_start: np.ndarray, goal: np.ndarray,
+                       tolerance: float = 1e-4) -> np.ndarray:
+    """Try each candidate with some of its small joint changes undone; keep what lowers ``cost``.
+
+    Eq. 8's energy is a weighted L1 norm of the joint changes, so on the goal set its minima lie
+    where some joints do not move at all (a kink that finite-difference descent only circles
+    around), and a joint whose valve stays shut is what an operator would choose too.  For
+    every subset of the joints that change by less than :data:`HOLD_THRESHOLD` (leaving at least
+    :data:`FREE_JOINTS` free), those joints are put back at their start angles and held while
+    DLS brings the outlet back onto the goal with the others; the variant with the lowest cost
+    (Eq. 14, infeasible variants included at their penalty) replaces the candidate if it is
+    lower and on the goal.  ``q`` is ``(M, n)``.
+    """
+    q = np.array(np.atleast_2d(q), dtype=float)
+    m, n = q.shape
+    owners, masks = [], []
+    for i, row in enumerate(q):
+        small = np.flatnonzero(np.abs(row - q_start) < HOLD_THRESHOLD)
+        for size in range(1, min(small.size, n - FREE_JOINTS) + 1):
+            for subset in itertools.combinations(small, size):
+                mask = np.zeros(n, dtype=bool)
+                mask[list(subset)] = True
+                owners.append(i)
+                masks.append(mask)
+    if not masks:
+        return q
+    owner, held = np.array(owners), np.array(masks)
+    trials = np.where(held, q_start, q[owner])
+    trials, errors = refine_position(boom, trials, goal, tolerance, held=held)
+    trial_cost = np.where(errors <= tolerance * 10.0, cost(trials), np.inf)
+    current = cost(q)
+    for i in range(m):
+        mine = np.flatnonzero(owner == i)
+        if mine.size:
+            best = mine[np.argmin(trial_cost[mine])]
+            if trial_cost[best] < current[i] - 1e-9:
+                q[i] = trials[best]
     return q

@@ -220,3 +220,17 @@ def test_power_line_clearance_is_kept_over_the_path():
     distances = planner.collision.fcl_distances(result.trajectory.q)
     assert distances[:, line].min() >= 6.096
     assert result.min_clearance == pytest.approx(distances.min(), abs=0.05)
+
+
+def test_a_goal_behind_the_boom_plane_is_reached_without_slewing_round():
+    """A benchmark start whose boom plane points 158 deg away from the goal's azimuth: folding the
+    outer arms back over the slewing axis reaches it with a 22 deg slew; the swarm used to face
+    every particle at the goal and slewed round (Eq. 8 energy 3.2-3.8 rad on 2 of 4 seeds)."""
+    planner = Planner(CONFIG46)
+    start = np.deg2rad([-138.286, 52.592, 3.053, 130.224, 107.592, 88.069])
+    goal = np.array([9.6176, 3.4964, 6.7586])
+    for seed in range(4):
+        result = planner.plan(start, goal, seed=seed)
+        assert_valid_plan(planner, result, goal)
+        assert abs(np.rad2deg(result.joints[0] - start[0])) < 30.0
+        assert result.objectives["energy"] < 1.0

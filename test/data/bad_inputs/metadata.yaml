@@ -3,23 +3,23 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 9691626490
+    nanoseconds: 9401938786
   files:
   - duration:
-      nanoseconds: 9691626490
-    message_count: 107
+      nanoseconds: 9401938786
+    message_count: 104
     path: bad_inputs.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797140014401284720
-  message_count: 107
+      nanoseconds_since_epoch: 1797145809236906935
+  message_count: 104
   relative_file_paths:
   - bad_inputs.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797140014401284720
+    nanoseconds_since_epoch: 1797145809236906935
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 91
+  - message_count: 88
     topic_metadata:
       name: /joint_states
       offered_qos_profiles:

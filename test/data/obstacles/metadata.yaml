@@ -3,23 +3,23 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 7801348034
+    nanoseconds: 7402572842
   files:
   - duration:
-      nanoseconds: 7801348034
-    message_count: 92
+      nanoseconds: 7402572842
+    message_count: 88
     path: obstacles.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797140462030979871
-  message_count: 92
+      nanoseconds_since_epoch: 1797145800231127260
+  message_count: 88
   relative_file_paths:
   - obstacles.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797140462030979871
+    nanoseconds_since_epoch: 1797145800231127260
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 79
+  - message_count: 75
     topic_metadata:
       name: /joint_states
       offered_qos_profiles:
