@@ -30,10 +30,12 @@ lengths, which is what swinging an arm through another means -- unless the two l
 between them.  Such an arm was folded back onto its neighbour and lies in a layer of the folded
 stack, where the model's centre lines coincide but the machine's pin offsets keep the layers
 apart (it may overlap arms further along the stack, e.g. a 10 m arm 4 folded onto an 8 m arm 3
-reaches back over arm 2).  So that the rule has no sliver at the stack angle, a crossing shallower
-than ``STACK_LAYER_DEPTH`` with a folded joint between counts as layered too (found: arm 4
-unfolding from arm 3 while arm 3 stood 10.1 deg off straight crossed arm 2 by 16 mm for the first
-0.1 deg, between two path samples, and not before or after).  A small-angle crossing without a
+reaches back over arm 2).  So that the rule has no sliver at the stack angle, a crossing across a
+folded joint a little beyond it counts as layered while shallower than ``STACK_LAYER_DEPTH``,
+fading to zero at twice the angle (found: arm 4 unfolding from arm 3 while arm 3 stood 10.1 deg
+off straight crossed arm 2 by 16 mm for the first 0.1 deg, between two path samples, and not
+before or after).  Not at any angle: that admitted starts with a mid-boom arm folded flat at a
+shallow crossing, from which every motion deepens it (random paper-boom starts: 99 -> 94.5 %).  A small-angle crossing without a
 fold in between is a real crossing.
 Arms touching end to end do not cross.  ``test_collision`` checks both halves: unfolding from
 transport is free, an arm swung through another is caught.
@@ -59,8 +61,8 @@ COARSE_STEP_FACTOR = 20
 ADVANCE_START_SAMPLES = 9
 #: An arm end closer than this (m) to another arm's centre line touches it, it does not cross.
 CROSSING_TOLERANCE = 1e-6
-#: A crossing this shallow (m) between arms with a folded joint between them stays within the
-#: stack's layer offset (pin offsets of a few decimetres), whatever the angle between them.
+#: A crossing this shallow (m) between arms with a folded joint between them, at the stack angle,
+#: stays within the stack's layer offset (pin offsets of a few decimetres).
 STACK_LAYER_DEPTH = 0.1
 #: Grid sizes of the three-level minimisation along an arm (first grid, then two zooms).
 GRID = (17, 9, 9)
@@ -234,8 +236,12 @@ class CollisionModel:
         if not strict:
             folded = q[:, None, :] < self._stack_angle                    # (N, 1, n_joints)
             fold_between = np.any(folded & self._between[None], axis=-1)  # (N, pairs)
-            parallel = np.abs(_cross(u, v)) < self._stack_sine * len_u * len_v
-            layered = parallel | (depth < STACK_LAYER_DEPTH)
+            sine = np.abs(_cross(u, v)) / (len_u * len_v)
+            parallel = sine < self._stack_sine
+            # Beyond the stack angle the tolerated depth fades from STACK_LAYER_DEPTH to zero at
+            # twice the angle, so the rule has no sliver at the threshold.
+            fade = np.clip(2.0 - np.arcsin(np.minimum(sine, 1.0)) / self._stack_angle, 0.0, 1.0)
+            layered = parallel | (depth < STACK_LAYER_DEPTH * fade)
             depth = np.where(layered & fold_between, 0.0, depth)
         return np.maximum(depth, 0.0).sum(axis=1)
 
