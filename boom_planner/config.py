@@ -179,7 +179,7 @@ class PSOSettings:
     inertia_schedule: str = "half_cosine"
     warm_start_fraction: float = 0.5
     warm_start_spread_deg: float = 10.0
-    stall_iterations: int = 20
+    stall_iterations: int = 10
     stall_tolerance: float = 1e-4
 
 

@@ -30,7 +30,9 @@
       # refinement brings the position to 1 mm, so the swarm only has to find the basin. Measured
       # on 60 random 46 m goals: 1e-9/40 -> 1e-4/20 cut the median plan 35 -> 25 ms, same success
       # and median f1; 1e-3/15 (23 ms) lost the improved PSO's lead among Fig. 7's obstacles.
-      stall_iterations: 20
+      # Since the warm start is taken onto the goal the swarm rarely improves on it: 20 -> 10
+      # (with 3 refined candidates) cut 400 random goals 25.5 -> 19 ms, same success and f1.
+      stall_iterations: 10
       stall_tolerance: 1.0e-4
     weights:
       profile: balanced               # energy | tilt | balanced (Figs. 4-6)

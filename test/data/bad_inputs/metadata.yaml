@@ -3,20 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 9401938786
+    nanoseconds: 9301956937
   files:
   - duration:
-      nanoseconds: 9401938786
+      nanoseconds: 9301956937
     message_count: 104
     path: bad_inputs.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797145809236906935
+      nanoseconds_since_epoch: 1797147671147172516
   message_count: 104
   relative_file_paths:
   - bad_inputs.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797145809236906935
+    nanoseconds_since_epoch: 1797147671147172516
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 88

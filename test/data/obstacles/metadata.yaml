@@ -3,45 +3,22 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 7402572842
+    nanoseconds: 7301803145
   files:
   - duration:
-      nanoseconds: 7402572842
-    message_count: 88
+      nanoseconds: 7301803145
+    message_count: 87
     path: obstacles.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797145800231127260
-  message_count: 88
+      nanoseconds_since_epoch: 1797147662355018064
+  message_count: 87
   relative_file_paths:
   - obstacles.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797145800231127260
+    nanoseconds_since_epoch: 1797147662355018064
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 75
-    topic_metadata:
-      name: /joint_states
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: best_effort
-      serialization_format: cdr
-      type: sensor_msgs/msg/JointState
-      type_description_hash: 
-        RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
   - message_count: 3
     topic_metadata:
       name: /boom/joint_trajectory
@@ -111,6 +88,29 @@ rosbag2_bagfile_information:
       type: diagnostic_msgs/msg/DiagnosticStatus
       type_description_hash: 
         RIHS01_b0e3e692ea2d54a8af2f4ef1930e81556a2db55216b771f8a7d2724ed47bf0e4
+  - message_count: 74
+    topic_metadata:
+      name: /joint_states
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: best_effort
+      serialization_format: cdr
+      type: sensor_msgs/msg/JointState
+      type_description_hash: 
+        RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
   - message_count: 3
     topic_metadata:
       name: /boom/goal
