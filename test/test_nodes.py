@@ -371,10 +371,20 @@ def test_joint_state_refusals_then_a_valid_plan(probe, iso):
     traj0 = probe.count("/iso/boom/joint_trajectory")
     goal = (35.0, 5.0, 6.0)
 
+    def answer(level: int, words: str) -> None:
+        """Goals until the planner answers with ``level`` and ``words``: a joint state the probe
+        just set reaches the planner within a few 20 ms ticks, later on a loaded machine."""
+        deadline = time.monotonic() + 5.0
+        while True:
+            status = probe.status(probe.goal(goal, ns="/iso"), ns="/iso")
+            if (status.level == level and words in status.message) or \
+                    time.monotonic() > deadline:
+                break
+            time.sleep(0.05)
+        assert status.level == level and words in status.message, status.message
+
     def refused(words: str) -> None:
-        status = probe.status(probe.goal(goal, ns="/iso"), ns="/iso")
-        assert status.level == DiagnosticStatus.ERROR and words in status.message, \
-            status.message
+        answer(DiagnosticStatus.ERROR, words)
 
     refused("no joint states")
     probe.iso_state = state_msg(ISO_POSE)
@@ -385,22 +395,17 @@ def test_joint_state_refusals_then_a_valid_plan(probe, iso):
     bad = ISO_POSE.copy()
     bad[2] = math.radians(200.0)         # arm_2 limit 180 deg
     probe.iso_state = state_msg(bad)
-    time.sleep(0.1)
     refused("outside")
     short = state_msg(ISO_POSE)
     short.position = short.position[:5]
     probe.iso_state = short
-    time.sleep(0.1)
     refused("names but")
     probe.iso_state = state_msg(ISO_POSE[:5], NAMES[:5])
-    time.sleep(0.1)
     refused("lacks arm_5_joint")
     assert probe.count("/iso/boom/joint_trajectory") == traj0
     # Extra names and another order are fine.
     probe.iso_state = state_msg(list(ISO_POSE[::-1]) + [0.3], NAMES[::-1] + ["pump_joint"])
-    time.sleep(0.1)
-    status = probe.status(probe.goal(goal, ns="/iso"), ns="/iso")
-    assert status.level == DiagnosticStatus.OK, status.message
+    answer(DiagnosticStatus.OK, "")
     wait_for(lambda: probe.count("/iso/boom/joint_trajectory") == traj0 + 1, 5, "a trajectory")
 
 
