@@ -249,7 +249,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="small run for development")
     parser.add_argument("--out", type=Path, default=HERE / "results.json")
     parser.add_argument("--markdown", type=Path, default=HERE / "results.md")
-    parser.add_argument("--jobs", type=int, default=2, help="worker processes (goal sets)")
+    parser.add_argument("--jobs", type=int, default=1,
+                        help="worker processes (goal sets); the default 1 times plans on an "
+                        "otherwise idle machine (2 workers on 2 cores: 18 -> 21 ms median)")
     args = parser.parse_args(argv)
     paper_seeds, random_goals, scene_goals, conv_seeds, profiled, variant_cases = (
         QUICK if args.quick else FULL)
