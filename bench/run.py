@@ -214,8 +214,10 @@ def markdown(result: dict[str, Any], descriptions: dict[str, str]) -> str:
                          f"{report._f(e['oil_litres'][0])} / {report._f(e['oil_litres'][1])} | "
                          f"{report._f(100 * e['share_lower_or_equal'], 0)} % |")
     lines += ["", "## Improved against standard PSO (Fig. 8)", "",
-              "Swarm alone (no early stop, no refinement), Section 5 start and goal, median best "
-              "Eq. 14 fitness with the inter-quartile band: `bench/convergence_section5.png`, "
+              "Swarm alone (no early stop, no refinement) from the paper's uniform initial swarm "
+              "(the planner's warm start already holds the solution nearest the start, so neither "
+              "variant improves on it), Section 5 start and goal, median best Eq. 14 fitness "
+              "with the inter-quartile band: `bench/convergence_section5.png`, "
               "`bench/convergence_two_boxes.png`.", "",
               "| case | seeds | final median improved / standard | final IQR improved | "
               "final IQR standard | median at it. 50 improved / standard | improved better |",
