@@ -113,6 +113,9 @@ PARAMETERS: tuple[Parameter, ...] = (
        choices=("industry", "osha")),
     _p("trajectory.sample_period", "float", "Time between trajectory points (s)", low=0.01,
        high=0.1),
+    _p("trajectory.max_points", "int", "Most points a published trajectory has; long motions "
+       "are sampled more coarsely (each message stays within one 64 KB datagram)", low=10,
+       high=100000),
     _p("trajectory.check_step", "float", "Most an arm point moves between checked samples (m)",
        low=0.001, high=0.5),
     _p("trajectory.path_search_extensions", "int", "Tree extensions of the via-point search "
@@ -206,6 +209,7 @@ class CollisionSettings:
 @dataclass(frozen=True)
 class TrajectorySettings:
     sample_period: float
+    max_points: int
     check_step: float
     path_search_extensions: int
     max_velocity: np.ndarray       # rad/s per joint
@@ -417,6 +421,7 @@ def config_from_params(params: Mapping[str, Any]) -> PlannerConfig:
     )
     trajectory = TrajectorySettings(
         sample_period=p["trajectory.sample_period"],
+        max_points=p["trajectory.max_points"],
         check_step=p["trajectory.check_step"],
         path_search_extensions=p["trajectory.path_search_extensions"],
         max_velocity=rad(np.asarray(p["trajectory.max_velocity_deg"], dtype=float)),

@@ -113,18 +113,24 @@ def time_parameterise(waypoints: np.ndarray, settings: TrajectorySettings,
     """Sample the motion through ``waypoints (m, n)`` every ``sample_period`` (and at each end).
 
     Segments run one after the other, each from rest to rest, so the boom pauses an instant at a
-    via point: a safe, predictable motion for a 40 t machine.
+    via point: a safe, predictable motion for a 40 t machine.  Every waypoint is a sample, so
+    interpolating between samples never leaves the checked straight legs.  A motion that would
+    need more than ``max_points`` samples is sampled more coarsely, evenly, to stay within it.
     """
     waypoints = np.atleast_2d(np.asarray(waypoints, dtype=float))
     times, qs, qds, qdds = [np.zeros(1)], [waypoints[:1]], [np.zeros_like(waypoints[:1])], \
         [np.zeros_like(waypoints[:1])]
+    segments = [(q_a, q_b, profile) for q_a, q_b in zip(waypoints[:-1], waypoints[1:])
+                if (profile := segment_profile(q_a, q_b, settings, rate_limit)) is not None]
+    total_time = sum(profile.duration for _, _, profile in segments)
+    # ceil() adds at most one sample per segment; the start is one more.
+    spare = settings.max_points - 1 - len(segments)
+    period = settings.sample_period if spare <= 0 else max(settings.sample_period,
+                                                           total_time / spare)
     offset = 0.0
-    for q_a, q_b in zip(waypoints[:-1], waypoints[1:]):
-        profile = segment_profile(q_a, q_b, settings, rate_limit)
-        if profile is None:
-            continue
+    for q_a, q_b, profile in segments:
         total = profile.duration
-        count = max(1, int(np.ceil(total / settings.sample_period - 1e-9)))
+        count = max(1, int(np.ceil(total / period - 1e-9)))
         t = np.linspace(0.0, total, count + 1)[1:]
         s, ds, dds = profile.sample(t)
         delta = q_b - q_a

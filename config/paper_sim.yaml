@@ -49,6 +49,11 @@
       power_line_rule: industry       # industry (20 ft / 50 ft) | osha (1926.1408 Table A)
     trajectory:
       sample_period: 0.1              # s between published trajectory points
+      # ... at most this many of them (every via-point among them): a 122 s unfolding from
+      # transport had 1221 points, ~200 KB per message, which Fast DDS sends in fragments; a lost
+      # one is repaired at the next heartbeat (3 s) and the sim refused the trajectory as stale.
+      # 300 points keep a trajectory message near 50 KB, one datagram.
+      max_points: 300
       check_step: 0.05                # m: the most any arm point moves between two checked samples
       path_search_extensions: 600     # RRT-Connect budget when direct, staged, hub and lift legs collide
       max_velocity_deg: [6.0, 4.0, 5.0, 6.0, 8.0, 10.0]        # deg/s

@@ -33,6 +33,7 @@ from rclpy.executors import MultiThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
+from rclpy.serialization import serialize_message  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Empty  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory  # noqa: E402
@@ -51,8 +52,9 @@ PAPER_GOAL = (45.5, 0.0, 1.5)
 TIME_SCALE = 20.0
 #: The sim's max_command_age here (default 1 s).  Fast DDS repairs a lost fragment of a reliable
 #: message at the writer's next heartbeat (3 s by default), so on a loaded 2-core machine a
-#: trajectory of a thousand points now and then reaches the sim 1-2.5 s after its stamp (seen:
-#: 1.14, 1.42, 2.44 s) and the sim rightly refuses it; the tests are about the loop, not that.
+#: trajectory of a thousand points reached the sim 1-2.5 s after its stamp (seen: 1.14, 1.42,
+#: 2.44 s) and the sim rightly refused it.  Trajectories now stay within one datagram
+#: (trajectory.max_points, asserted below); the margin stays, the tests are about the loop.
 COMMAND_AGE = 5.0
 #: A deployed, in-limits pose for the isolated planner (deg).
 ISO_POSE = np.deg2rad([0.0, 40.0, 120.0, 160.0, 170.0, 170.0])
@@ -258,6 +260,9 @@ def test_loop_from_transport_to_paper_goal(probe, stack):
     assert list(traj.joint_names) == NAMES and len(traj.points) > 100
     assert list(cyl.joint_names) == [f"cylinder_{i}" for i in range(1, 6)]
     assert len(cyl.points[len(cyl.points) // 2].effort) == 5
+    # The ~2 min unfolding stays within one 64 KB datagram per message (trajectory.max_points):
+    # Fast DDS repairs a lost fragment only at its next heartbeat, seconds later.
+    assert max(len(serialize_message(m)) for m in (traj, cyl)) < 64_000
     tip = probe.since("/boom/outlet", 0)[-1][1].point
     error = math.dist((tip.x, tip.y, tip.z), PAPER_GOAL)
     assert error < 0.05

@@ -170,9 +170,12 @@ def test_trajectory_respects_limits_and_joints_arrive_together():
     result = planner.plan(np.deg2rad([0, 30, 120, 150, 160, 170]), np.array([25.0, 10.0, 12.0]))
     assert result.success, result.message
     traj = result.trajectory
-    assert np.diff(traj.t).max() <= CONFIG46.trajectory.sample_period + 1e-9
-    assert np.all(np.diff(traj.t) > 0)
     settings = CONFIG46.trajectory
+    segments = len(traj.waypoints) - 1
+    period = max(settings.sample_period, traj.duration / (settings.max_points - 1 - segments))
+    assert traj.t.size <= settings.max_points
+    assert np.diff(traj.t).max() <= period + 1e-9
+    assert np.all(np.diff(traj.t) > 0)
     hydraulic_accel = CONFIG46.hydraulics.joint_acceleration_limits(traj.q)
     assert np.all(np.abs(traj.qd) <= settings.max_velocity + 1e-9)
     assert np.all(np.abs(traj.qdd) <= np.minimum(settings.max_acceleration, hydraulic_accel)
@@ -234,3 +237,20 @@ def test_a_goal_behind_the_boom_plane_is_reached_without_slewing_round():
         assert_valid_plan(planner, result, goal)
         assert abs(np.rad2deg(result.joints[0] - start[0])) < 30.0
         assert result.objectives["energy"] < 1.0
+
+
+def test_a_long_motion_is_sampled_within_max_points_through_every_via_point():
+    """Unfolding from transport through the stretched boom takes ~2 min: at 0.1 s that was 1221
+    points (~200 KB per message, sent in DDS fragments); it is sampled evenly within max_points,
+    and every via-point stays a sample, so interpolation never cuts a corner."""
+    planner = Planner(CONFIG46)
+    result = planner.plan(CONFIG46.boom.transport_pose, SECTION6_GOAL, seed=0)
+    assert_valid_plan(planner, result, SECTION6_GOAL)
+    traj = result.trajectory
+    assert len(traj.waypoints) > 2 and traj.duration > 60.0
+    assert CONFIG46.trajectory.max_points - 10 <= traj.t.size <= CONFIG46.trajectory.max_points
+    for waypoint in traj.waypoints:
+        assert np.abs(traj.q - waypoint).max(axis=1).min() < 1e-12
+    gaps = np.diff(traj.t)
+    assert gaps.max() <= traj.duration / (CONFIG46.trajectory.max_points - len(traj.waypoints)) \
+        + 1e-9
