@@ -35,8 +35,8 @@ folded joint a little beyond it counts as layered while shallower than ``STACK_L
 fading to zero at twice the angle (found: arm 4 unfolding from arm 3 while arm 3 stood 10.1 deg
 off straight crossed arm 2 by 16 mm for the first 0.1 deg, between two path samples, and not
 before or after).  Not at any angle: that admitted starts with a mid-boom arm folded flat at a
-shallow crossing, from which every motion deepens it (random paper-boom starts: 99 -> 94.5 %).  A small-angle crossing without a
-fold in between is a real crossing.
+shallow crossing, from which every motion deepens it (random paper-boom starts: 99 -> 94.5 %).
+A small-angle crossing without a fold in between is a real crossing.
 Arms touching end to end do not cross.  ``test_collision`` checks both halves: unfolding from
 transport is free, an arm swung through another is caught.
 """

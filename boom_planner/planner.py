@@ -7,8 +7,10 @@ Section 4's procedure (Fig. 3) with what a real boom needs around it:
    ``clearance + link_radius`` of an obstacle is refused).
 2. The (improved) PSO minimises Eq. 14 over the joint limits.  Beyond the paper, part of the swarm
    is warm-started around the current configuration with the slew already turned towards the goal
-   (the nearer way round within the slew range), so a small jog of the remote controller gives a
-   small motion instead of a far-away solution.
+   (the nearer way round within the slew range; for goals near the truck part of the swarm faces
+   away from them, to reach back over the slewing axis) and taken a few damped-least-squares steps
+   towards it, so a small jog of the remote controller gives a small motion instead of a
+   far-away solution.
 3. Damped least squares (:mod:`.refine`) takes the best few candidates to the goal (<= 1 mm),
    slides them along the goal's redundancy set to lower Eq. 14's sub-objectives and tries
    leaving the joints that barely move where they are (Eq. 8 is an L1 norm); the best
@@ -226,7 +228,7 @@ class Planner:
         """Slew angle that points the boom plane at the goal, the shorter way within limits.
 
         ``behind``: the opposite azimuth, the boom plane pointing away from the goal, which the
-        arms reach by folding back over the slewing axis (arm 2 beyond the vertical).  For goals
+        outer arms reach by folding back over the slewing axis.  For goals
         near the truck that is often the smaller motion: measured on 25 random 46 m goals, SLSQP
         (energy alone) found a solution behind in 8, with Eq. 8 energy 0.6-1.7 rad against
         3.2-4.8 rad in front.
@@ -267,15 +269,14 @@ class Planner:
         """Warm start: a share of the swarm around the start, the rest spread over the limits.
 
         Every particle starts with a slew that points the boom plane at the goal or directly away
-        from it (the goal's azimuth fixes the plane; the arms are what the swarm optimises),
-        (:meth:`goal_slews`), so the swarm weighs reaching forward against folding back over the
-        axis.
-        The warm share (its first particle exactly the start) samples around the current arm
-        angles; the others
-        are drawn uniformly (one of them is the boom stretched out towards the goal) and moved a
-        few damped-least-squares steps towards the goal, so that even a goal at the edge of the
-        reach, seen from the folded transport pose, starts the swarm near configurations that
-        reach it.
+        from it (:meth:`goal_slews`; the goal's azimuth fixes the plane, the arms are what the
+        swarm optimises), so the swarm weighs reaching forward against folding back over the
+        axis.  The warm share (its first particle the start's arms) samples around the current
+        arm angles; the others are drawn uniformly (one of them is the boom stretched out towards
+        the goal).  All are moved a few damped-least-squares steps towards the goal: the warm
+        ones become the smallest motions that reach it (DLS steps are minimum-norm), and even a
+        goal at the edge of the reach, seen from the folded transport pose, starts the swarm
+        near configurations that reach it.
         """
         settings = self.config.pso
         n, dim = settings.particles, self.boom.n_joints

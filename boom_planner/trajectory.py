@@ -115,7 +115,8 @@ def time_parameterise(waypoints: np.ndarray, settings: TrajectorySettings,
     Segments run one after the other, each from rest to rest, so the boom pauses an instant at a
     via point: a safe, predictable motion for a 40 t machine.  Every waypoint is a sample, so
     interpolating between samples never leaves the checked straight legs.  A motion that would
-    need more than ``max_points`` samples is sampled more coarsely, evenly, to stay within it.
+    need more than ``max_points`` samples is sampled more coarsely, evenly, to stay within it
+    (unless it has that many segments: each keeps at least its end).
     """
     waypoints = np.atleast_2d(np.asarray(waypoints, dtype=float))
     times, qs, qds, qdds = [np.zeros(1)], [waypoints[:1]], [np.zeros_like(waypoints[:1])], \
