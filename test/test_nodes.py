@@ -36,7 +36,8 @@ from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
 from rclpy.serialization import serialize_message  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Empty  # noqa: E402
-from trajectory_msgs.msg import JointTrajectory  # noqa: E402
+from rclpy.duration import Duration  # noqa: E402
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
 from visualization_msgs.msg import Marker, MarkerArray  # noqa: E402
 
 from boom_planner.bag.topics import TOPICS  # noqa: E402
@@ -50,12 +51,6 @@ CONFIG = load_config(default_config_path())
 NAMES = list(CONFIG.boom.joint_names)
 PAPER_GOAL = (45.5, 0.0, 1.5)
 TIME_SCALE = 20.0
-#: The sim's max_command_age here (default 1 s).  Fast DDS repairs a lost fragment of a reliable
-#: message at the writer's next heartbeat (3 s by default), so on a loaded 2-core machine a
-#: trajectory of a thousand points reached the sim 1-2.5 s after its stamp (seen: 1.14, 1.42,
-#: 2.44 s) and the sim rightly refused it.  Trajectories now stay within one datagram
-#: (trajectory.max_points, asserted below); the margin stays, the tests are about the loop.
-COMMAND_AGE = 5.0
 #: A deployed, in-limits pose for the isolated planner (deg).
 ISO_POSE = np.deg2rad([0.0, 40.0, 120.0, 160.0, 170.0, 170.0])
 
@@ -208,7 +203,7 @@ def probe():
 def stack(probe):
     procs = [start("planner_node", log=True),
              start("boom_sim_node", "--ros-args", "-p", f"time_scale:={TIME_SCALE}",
-                   "-p", f"max_command_age:={COMMAND_AGE}", log=True)]
+                   log=True)]
     try:
         wait_for(lambda: probe.pubs["/boom/goal"].get_subscription_count() > 0
                  and probe.count("/joint_states") > 0
@@ -369,6 +364,32 @@ def test_refusals_on_the_live_stack_publish_no_motion(probe, stack):
             ns="test", id=7, action=Marker.DELETE)]))
     time.sleep(0.3)   # a trajectory would have arrived by now
     assert probe.count("/boom/joint_trajectory") == traj0
+
+
+def test_sim_refuses_a_trajectory_older_than_max_command_age(probe, stack):
+    """The dead-man rule at its default (5 s): a joint trajectory stamped 6 s ago, starting
+    where the boom is, is refused with a log line, and the boom holds."""
+    sim_log = next(f for f in LOGS if "[boom_sim_node]: simulating" in Path(f.name).read_text())
+    publisher = probe.create_publisher(JointTrajectory, "/boom/joint_trajectory",
+                                       TOPICS["/boom/joint_trajectory"].qos)
+    try:
+        wait_for(lambda: publisher.get_subscription_count() >= 2, 10, "the sim's subscription")
+        here = probe.joint_state()
+        target = here.copy()
+        target[0] += math.radians(20.0)
+        msg = JointTrajectory(joint_names=NAMES)
+        msg.header.stamp = (probe.get_clock().now() - Duration(seconds=6.0)).to_msg()
+        msg.points = [JointTrajectoryPoint(positions=list(here)),
+                      JointTrajectoryPoint(positions=list(target))]
+        msg.points[1].time_from_start.sec = 4
+        states0 = probe.count("/joint_states")
+        publisher.publish(msg)
+        wait_for(lambda: "joint trajectory refused: header.stamp is 6." in
+                 Path(sim_log.name).read_text(), 10, "the sim's refusal")
+        wait_for(lambda: probe.count("/joint_states") >= states0 + 10, 10, "joint states")
+        assert np.abs(probe.joint_state() - here).max() < 1e-9
+    finally:
+        probe.destroy_publisher(publisher)
 
 
 # ---- the isolated planner: bad joint states, flood, parameters -----------------------------

@@ -51,7 +51,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import rclpy
 from geometry_msgs.msg import PointStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
@@ -66,10 +65,16 @@ from boom_planner.config import ConfigError, PlannerConfig, config_from_params
 from boom_planner.kinematics import outlet
 
 from .common import (StartupError, declare, declare_core_parameters, from_duration,
-                     stamp_seconds, stamp_text, topic)
+                     init_for_spinning, stamp_seconds, stamp_text, stop_spinning, topic)
 from .planner_node import cylinder_names
 
 NODE_NAME = "boom_sim_node"
+#: Default max_command_age (s).  Above Fast DDS's default heartbeat period (3 s): a reliable
+#: sample whose first send is lost is repaired at the next heartbeat, and 1 s refused the
+#: README's demo now and then (cylinder commands 2.65 s after their stamp, joint trajectory on
+#: time; seen in tests at 1.14-2.44 s).  A late trajectory still starts from its first point on
+#: arrival, and only if that point is where the boom is (``start_tolerance_deg``).
+MAX_COMMAND_AGE = 5.0
 #: Longest simulated sub-step (s).
 MAX_SUBSTEP = 0.01
 #: Longest wall time one tick may integrate (s): a stalled process does not jump the boom.
@@ -265,7 +270,7 @@ class BoomSimNode(Node):
         self.droop = declare(self, "gravity_droop_m", 0.0, fp(
             0.0, 5.0, "Static sag of the outlet at full horizontal reach (m), scaled by "
                       "(reach/total)^2; the paper measured 0.35 m at 46 m"))
-        self.max_age = declare(self, "max_command_age", 1.0, fp(
+        self.max_age = declare(self, "max_command_age", MAX_COMMAND_AGE, fp(
             0.05, 60.0, "Trajectories whose header.stamp is older than this are refused (s)"))
         tolerance = declare(self, "start_tolerance_deg", 5.0, fp(
             0.0, 90.0, "Largest gap between the boom and a trajectory's first point (deg)"))
@@ -442,11 +447,11 @@ class BoomSimNode(Node):
 def main(args: list[str] | None = None) -> int:
     """Jazzy main(): init, spin, clean shutdown; exit 2 with one line on bad parameters."""
     try:
-        rclpy.init(args=args)
+        init_for_spinning(args)
     except Exception as exc:   # noqa: BLE001 - rcl reports an unreadable --params-file here
         print(f"{NODE_NAME}: cannot start: {str(exc).splitlines()[0]}", file=sys.stderr)
         return 2
-    node = None
+    node, executor = None, None
     try:
         node = BoomSimNode()
         executor = MultiThreadedExecutor(num_threads=2)
@@ -458,9 +463,7 @@ def main(args: list[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        stop_spinning(executor, node)
     return 0
 
 

@@ -19,14 +19,18 @@ from __future__ import annotations
 
 import importlib
 import math
+import signal
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
+import rclpy
 from builtin_interfaces.msg import Duration, Time
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import ParameterException
+from rclpy.executors import Executor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import QoSProfile
 
 from boom_planner.bag.topics import TOPICS
@@ -175,3 +179,29 @@ def joint_vector(names: Sequence[str], positions: Sequence[float],
     if not np.all(np.isfinite(q)):
         raise ValueError("joint state has a non-finite position")
     return q
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
+def init_for_spinning(args: list[str] | None) -> None:
+    """``rclpy.init`` for a node's main(): SIGINT and SIGTERM end the spin as KeyboardInterrupt.
+
+    With rclpy's own handlers the context is shut down from the signal while executor threads
+    may be inside a callback; a timer publishing then fails ("publisher's context is invalid")
+    and rclpy prints the lost task's exception at exit.  Here the main thread leaves the spin
+    first, :func:`stop_spinning` lets the running callbacks finish, then the context goes.
+    """
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGINT, _interrupt)
+    signal.signal(signal.SIGTERM, _interrupt)
+
+
+def stop_spinning(executor: Executor | None, node: Node | None) -> None:
+    """Shut the executor down (waiting for running callbacks), destroy the node, shut down."""
+    if executor is not None:
+        executor.shutdown()
+    if node is not None:
+        node.destroy_node()
+    rclpy.try_shutdown()

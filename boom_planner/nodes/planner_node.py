@@ -43,7 +43,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, PointStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
@@ -61,8 +60,9 @@ from boom_planner.planner import Planner
 from boom_planner.scene import Obstacle, Scene, load_scene
 from boom_planner.trajectory import Trajectory
 
-from .common import (StartupError, core_names, declare, declare_core_parameters, joint_vector,
-                     quaternion_matrix, stamp_text, to_duration, topic)
+from .common import (StartupError, core_names, declare, declare_core_parameters,
+                     init_for_spinning, joint_vector, quaternion_matrix, stamp_text,
+                     stop_spinning, to_duration, topic)
 
 NODE_NAME = "planner_node"
 #: Re-plan when the boom moved more than this (rad, any joint) while the swarm ran.
@@ -553,11 +553,11 @@ class PlannerNode(Node):
 def main(args: list[str] | None = None) -> int:
     """Jazzy main(): init, spin a MultiThreadedExecutor, clean shutdown; exit 2 on bad params."""
     try:
-        rclpy.init(args=args)
+        init_for_spinning(args)
     except Exception as exc:   # noqa: BLE001 - rcl reports an unreadable --params-file here
         print(f"{NODE_NAME}: cannot start: {str(exc).splitlines()[0]}", file=sys.stderr)
         return 2
-    node = None
+    node, executor = None, None
     try:
         node = PlannerNode()
         executor = MultiThreadedExecutor(num_threads=3)
@@ -569,9 +569,7 @@ def main(args: list[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        stop_spinning(executor, node)
     return 0
 
 

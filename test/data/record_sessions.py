@@ -61,10 +61,7 @@ PAPER_GOAL = (45.5, 0.0, 1.5)
 TIME_SCALE = 25.0
 #: Planner parameters of every session (over the shipped config/boom_46m.yaml).
 PARAMS = {"planner_node": {"ros__parameters": {"seed": 0}}}
-#: max_command_age as in test_nodes' stack (COMMAND_AGE there says why): a margin for a loaded
-#: machine, where Fast DDS delivered a fragmented thousand-point trajectory seconds late.
-SIM_PARAMS = ("-p", f"time_scale:={TIME_SCALE}", "-p", "state_rate_hz:=10.0",
-              "-p", "max_command_age:=5.0")
+SIM_PARAMS = ("-p", f"time_scale:={TIME_SCALE}", "-p", "state_rate_hz:=10.0")
 #: A deployed, in-limits start (deg): later goals are short moves, so the bags stay small.
 DEPLOYED = (0.0, 40.0, 120.0, 160.0, 170.0, 170.0)
 DEADLINE = 60.0
