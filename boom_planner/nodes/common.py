@@ -30,8 +30,8 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import QoSProfile
+from rclpy.signals import SignalHandlerOptions
 
 from boom_planner.bag.topics import TOPICS
 from boom_planner.config import (ConfigError, Parameter, default_config_path, read_parameter_file,
