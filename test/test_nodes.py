@@ -416,7 +416,9 @@ def test_joint_state_refusals_then_a_valid_plan(probe, iso):
     probe.iso_state = state_msg(ISO_POSE)
     time.sleep(0.1)
     probe.iso_state = None
-    time.sleep(0.5)                      # max_state_age of this planner is 0.3 s
+    # max_state_age of this planner is 0.3 s; it dates a state by its arrival in the callback, so
+    # wait well beyond that: a state the planner took in late once made a goal here plannable.
+    time.sleep(1.0)
     refused("stale")
     bad = ISO_POSE.copy()
     bad[2] = math.radians(200.0)         # arm_2 limit 180 deg
