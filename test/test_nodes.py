@@ -413,8 +413,12 @@ def test_joint_state_refusals_then_a_valid_plan(probe, iso):
         answer(DiagnosticStatus.ERROR, words)
 
     refused("no joint states")
+    markers0 = probe.count("/iso/boom/markers")
     probe.iso_state = state_msg(ISO_POSE)
-    time.sleep(0.1)
+    # The planner draws the boom (every 0.5 s) only from a fresh state: then it has one.
+    wait_for(lambda: any(m.ns == "boom" and m.action == m.ADD
+                         for _, msg in probe.since("/iso/boom/markers", markers0)
+                         for m in msg.markers), 5, "the planner drawing the joint state")
     probe.iso_state = None
     # max_state_age of this planner is 0.3 s; it dates a state by its arrival in the callback, so
     # wait well beyond that: a state the planner took in late once made a goal here plannable.
