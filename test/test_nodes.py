@@ -377,15 +377,21 @@ def test_sim_refuses_a_trajectory_older_than_max_command_age(probe, stack):
         here = probe.joint_state()
         target = here.copy()
         target[0] += math.radians(20.0)
-        msg = JointTrajectory(joint_names=NAMES)
-        msg.header.stamp = (probe.get_clock().now() - Duration(seconds=6.0)).to_msg()
-        msg.points = [JointTrajectoryPoint(positions=list(here)),
-                      JointTrajectoryPoint(positions=list(target))]
-        msg.points[1].time_from_start.sec = 4
+        refusal = "joint trajectory refused: header.stamp is"
+        before = Path(sim_log.name).read_text().count(refusal)
         states0 = probe.count("/joint_states")
-        publisher.publish(msg)
-        wait_for(lambda: "joint trajectory refused: header.stamp is 6." in
-                 Path(sim_log.name).read_text(), 10, "the sim's refusal")
+        # Published until refused: the sim's reader can match the probe's writer after the
+        # writer matched it, and a volatile sample sent before that is not delivered.
+        deadline = time.monotonic() + 10.0
+        while Path(sim_log.name).read_text().count(refusal) == before:
+            assert time.monotonic() < deadline, "timeout waiting for the sim's refusal"
+            msg = JointTrajectory(joint_names=NAMES)
+            msg.header.stamp = (probe.get_clock().now() - Duration(seconds=6.0)).to_msg()
+            msg.points = [JointTrajectoryPoint(positions=list(here)),
+                          JointTrajectoryPoint(positions=list(target))]
+            msg.points[1].time_from_start.sec = 4
+            publisher.publish(msg)
+            time.sleep(0.3)
         wait_for(lambda: probe.count("/joint_states") >= states0 + 10, 10, "joint states")
         assert np.abs(probe.joint_state() - here).max() < 1e-9
     finally:
