@@ -73,6 +73,8 @@ from .reader import message_class
 from .session import INPUTS, OUTPUTS, Event, Session, bag_params_file, load_session
 from .topics import TOPICS
 
+#: Seconds before an unanswered parameter request to the planner is sent again.
+PARAMETER_RETRY = 5.0
 #: Parameters of planner_node itself (beside the core schema) that the replay needs.
 NODE_PARAMETERS = ("frame_id", "obstacles_file", "max_state_age", "seed")
 #: planner_node's defaults for them, for checking recorded outputs without a planner.
@@ -437,12 +439,18 @@ def _live_setup(node: _ReplayNode, ns: str, params_path: Path, process: Any, log
         if time.monotonic() > deadline:
             raise ReplayError(f"no planner_node in namespace '{ns or '/'}' after {timeout:g} s")
     names = core_names() + list(NODE_PARAMETERS)
-    future = client.get_parameters(names)
-    if not node.wait(future.done, timeout) or future.result() is None:
-        raise ReplayError(f"planner_node in namespace '{ns or '/'}' did not report its "
-                          f"parameters within {timeout:g} s")
+    # Asked again every few seconds: a request sent while the server's side of a freshly
+    # discovered service is still matching is lost (seen once in a CI run: no answer in 60 s).
+    result = None
+    while result is None:
+        if time.monotonic() > deadline:
+            raise ReplayError(f"planner_node in namespace '{ns or '/'}' did not report its "
+                              f"parameters within {timeout:g} s")
+        future = client.get_parameters(names)
+        if node.wait(future.done, min(PARAMETER_RETRY, max(deadline - time.monotonic(), 0.1))):
+            result = future.result()
     params = {name: _plain(parameter_value_to_python(value))
-              for name, value in zip(names, future.result().values)}
+              for name, value in zip(names, result.values)}
     return planner_setup(params, params_path)
 
 
