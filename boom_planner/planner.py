@@ -45,7 +45,7 @@ from .trajectory import Trajectory, check_samples, time_parameterise
 POSITION_TOLERANCE = 1e-3
 #: Joint angles this far (rad) outside a limit still count as on it (sensor rounding).
 LIMIT_TOLERANCE = 1e-6
-#: Damped-least-squares steps that move the cold part of the initial swarm towards the goal.
+#: Damped-least-squares steps that move the whole initial swarm towards the goal.
 SEED_PROJECTION_STEPS = 4
 #: Every this many particles (and random poses) one points away from the goal (a goal near the
 #: truck is often reached with less motion by folding back over the slewing axis) ...
