@@ -101,10 +101,13 @@ def segment_distance(obstacle: Obstacle, start: np.ndarray, end: np.ndarray) -> 
 
     The signed distance to a convex set is convex along a line, so the minimum lies in the
     bracket around the best grid point; two zooms bring the error to well under a centimetre on
-    a 10 m arm (the ground is linear: its minimum is at an end).
+    a 10 m arm (the ground is linear: its minimum is at an end; a conductor is a segment, whose
+    distance :func:`segment_gap` gives exactly).
     """
     if obstacle.kind == "ground":
         return np.minimum(start[:, 2], end[:, 2]) - obstacle.z
+    if obstacle.kind == "power_line":
+        return segment_gap(start, end, obstacle.start, obstacle.end) - obstacle.radius
     direction = end - start
     lo = np.zeros(start.shape[0])
     width = np.ones(start.shape[0])
@@ -119,6 +122,34 @@ def segment_distance(obstacle: Obstacle, start: np.ndarray, end: np.ndarray) -> 
             lo = np.clip(t[np.arange(t.shape[0]), k] - step, 0.0, 1.0)
             width = np.minimum(2.0 * step, 1.0 - lo)
     return best
+
+
+def segment_gap(start: np.ndarray, end: np.ndarray, other_start: np.ndarray,
+                other_end: np.ndarray) -> np.ndarray:
+    """Exact distance between the segments ``start -> end`` (``(M, 3)``) and one other segment.
+
+    The closest points of two segments (Ericson, *Real-Time Collision Detection*, 5.1.9),
+    vectorised: the unconstrained pair of parameters, clamped to the other segment, then the
+    first one recomputed and clamped.  Both segments have length (arms, conductors).
+    """
+    d1 = end - start
+    d2 = other_end - other_start
+    r = start - other_start
+    a = (d1 * d1).sum(axis=-1)
+    e = float(d2 @ d2)
+    f = r @ d2
+    c = (d1 * r).sum(axis=-1)
+    b = d1 @ d2
+    denominator = a * e - b * b
+    parallel = denominator <= 1e-12 * a * e
+    s = np.where(parallel, 0.0, np.clip((b * f - c * e) / np.where(parallel, 1.0, denominator),
+                                        0.0, 1.0))
+    t = (b * s + f) / e
+    s = np.where(t < 0.0, np.clip(-c / a, 0.0, 1.0),
+                 np.where(t > 1.0, np.clip((b - c) / a, 0.0, 1.0), s))
+    t = np.clip(t, 0.0, 1.0)
+    gap = start + s[:, None] * d1 - (other_start + t[:, None] * d2)
+    return np.linalg.norm(gap, axis=-1)
 
 
 @dataclass(frozen=True)

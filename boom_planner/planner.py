@@ -17,8 +17,9 @@ Section 4's procedure (Fig. 3) with what a real boom needs around it:
    feasible one wins, and FCL confirms its clearances.
 4. :mod:`.trajectory` times the motion; the whole path is checked with FCL at steps of at most
    ``check_step`` of boom motion.  Where the direct path collides, the staged unfolding an
-   operator would use is tried, then a sampling search for via-points, or the plan fails with
-   the reason.
+   operator would use is tried, then a lattice path of the arm joints out to the raised
+   stretched boom and in again (:mod:`.roadmap`, for booms wound round their own base), then a
+   sampling search for via-points, or the plan fails with the reason.
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ from .objectives import Evaluation, Fitness, energy_eq8
 from .path_search import PathSearch
 from .pso import PSOResult, minimise
 from .refine import descend_on_goal, hold_small_changes, refine_position
+from .roadmap import PlanarLattice, planar_lattice
 from .scene import Scene
 from .trajectory import Trajectory, check_samples, time_parameterise
 
@@ -69,6 +71,8 @@ LIFT_ELEVATIONS = (0.6, 0.8, 1.0)
 ALTERNATIVE_CANDIDATES = 12
 #: Goal configurations for which the (costlier) sampling search is tried.
 VIA_CANDIDATES = 2
+#: Times a side's lattice path is searched again without the node a failed leg led to.
+LATTICE_REPAIRS = 12
 
 
 class GoalRejected(ValueError):
@@ -450,8 +454,9 @@ class Planner:
         arm 1 first, then one joint after the other, outwards or inwards), the same through the
         stretched boom (:meth:`hub_paths`), and the lift over (arm 1 raised, then the slew and
         the other joints, then arm 1 lowered), with every waypoint that is not needed cut out
-        again; then (when ``search``) via-points found by a sampling search
-        (:mod:`.path_search`), shortcut the same way.  Raises :class:`PlanCancelled` as soon
+        again; then (when ``search``) the lattice path through the raised stretched boom
+        (:meth:`lattice_path`) and via-points found by a sampling search (:mod:`.path_search`),
+        each shortcut the same way.  Raises :class:`PlanCancelled` as soon
         as ``cancelled()`` is true.
         """
         stop = cancelled or (lambda: False)
@@ -469,6 +474,12 @@ class Planner:
                 return path, self.verify_path(path)
         if not search:
             return None, verification
+        wound = self.lattice_path(start, goal_q, stop)
+        if wound is not None:
+            path = self.shortcut(wound)
+            check = self.verify_path(path)
+            if check.collision_free:
+                return path, check
         settings = self.config.trajectory
         found = PathSearch(self.boom, self.collision, settings.check_step).search(
             start, goal_q, rng, settings.path_search_extensions, stop)
@@ -479,6 +490,66 @@ class Planner:
         path = self.shortcut(found)
         check = self.verify_path(path)
         return (path, check) if check.collision_free else (None, check)
+
+    def lattice_path(self, start: np.ndarray, goal_q: np.ndarray,
+                     cancelled: Callable[[], bool]) -> np.ndarray | None:
+        """Out of ``start`` to the hub on the arm-joint lattice (:mod:`.roadmap`), slew there,
+        and in to ``goal_q`` the same way; None when a side has no verified lattice path or the
+        turn at the hub collides.  Raises :class:`PlanCancelled` when ``cancelled()``."""
+        lattice = planar_lattice(self.boom, self.config.collision, self.scene, cancelled)
+        if lattice is None:
+            raise PlanCancelled
+        out = self._to_hub(lattice, start, cancelled)
+        into = None if out is None else self._to_hub(lattice, goal_q, cancelled)
+        if into is None:
+            return None
+        if not self.verify_path(np.vstack((out[-1], into[-1]))).collision_free:
+            return None
+        return np.vstack((out, into[::-1]))
+
+    def _to_hub(self, lattice: PlanarLattice, q: np.ndarray,
+                cancelled: Callable[[], bool]) -> np.ndarray | None:
+        """Verified waypoints from ``q`` over lattice nodes (at ``q``'s slew) to the hub.
+
+        The search starts from the free corners of ``q``'s cell that a straight leg reaches and
+        only enters nodes clear of the scene's obstacles at that slew (numpy layer, each node
+        checked once); a lattice leg that fails its check takes the node it led to out of the
+        next search, up to :data:`LATTICE_REPAIRS` times.
+        """
+        slew = float(q[0])
+        sources = [node for node in lattice.cell_corners(q)
+                   if self.verify_path(np.vstack((q, lattice.configurations([node], slew))))
+                   .collision_free]
+        avoid: set[int] = set()
+
+        clear = np.zeros(lattice.size, dtype=np.int8)    # 1 clear, -1 not, 0 not yet known
+
+        def clear_of_obstacles(nodes: np.ndarray) -> np.ndarray:
+            unknown = nodes[clear[nodes] == 0]
+            if unknown.size:
+                distances = self.collision.obstacle_distances(
+                    lattice.configurations(unknown, slew), horizon=0.0)
+                clear[unknown] = np.where(
+                    (distances >= self.collision.clearances).all(axis=1), 1, -1)
+            return clear[nodes] > 0
+
+        for _ in range(LATTICE_REPAIRS + 1):
+            if cancelled():
+                raise PlanCancelled
+            chain = lattice.search(np.array(sources, dtype=np.int64), lattice.hub, avoid,
+                                   clear_of_obstacles if self.collision.has_obstacles else None)
+            if chain is None:
+                return None
+            nodes = lattice.configurations(chain, slew)
+            failed = next((k for k in range(len(chain) - 1)
+                           if not self.verify_path(nodes[k:k + 2]).collision_free), None)
+            if failed is None:
+                return np.vstack((q, nodes))
+            blocked = int(chain[failed + 1])
+            if blocked == lattice.hub:
+                return None
+            avoid.add(blocked)
+        return None
 
     def staged_path(self, start: np.ndarray, goal_q: np.ndarray, outwards: bool) -> np.ndarray:
         """One joint group at a time: slew + arm 1, then the arm joints outwards or inwards."""
@@ -541,13 +612,26 @@ class Planner:
         return paths
 
     def shortcut(self, path: np.ndarray) -> np.ndarray:
-        """Drop every via-point whose neighbours can be joined by one collision-free leg."""
+        """Drop via-points whose neighbours can be joined by one collision-free leg.
+
+        From each kept point: straight to the end when that leg is free, else the farthest
+        point a bisection over the rest finds joinable (a lattice path has dozens of points;
+        trying every one from the end was quadratic in them).
+        """
+        def joinable(i: int, j: int) -> bool:
+            return j == i + 1 or self.verify_path(np.vstack((path[i], path[j]))).collision_free
+
         kept = [path[0]]
-        i = 0
-        while i < len(path) - 1:
-            j = len(path) - 1
-            while j > i + 1 and not self.verify_path(np.vstack((path[i], path[j]))).collision_free:
-                j -= 1
+        i, last = 0, len(path) - 1
+        while i < last:
+            if joinable(i, last):
+                j = last
+            else:
+                low, high = i + 1, last - 1
+                while low < high:
+                    middle = (low + high + 1) // 2
+                    low, high = (middle, high) if joinable(i, middle) else (low, middle - 1)
+                j = low
             kept.append(path[j])
             i = j
         return np.vstack(kept)

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from boom_planner.collision import CollisionModel
+from boom_planner.collision import CollisionModel, segment_gap
 from boom_planner.config import ConfigError, load_config
 from boom_planner.scene import (Scene, load_scene, power_line_clearance, scene_from_mapping)
 from boom_planner.trajectory import check_samples
@@ -174,3 +174,22 @@ def test_shipped_scenes_load(tmp_path):
     with pytest.raises(ConfigError, match="bad.yaml"):
         load_scene(bad, 0.5, "industry")
     assert len(Scene()) == 0
+
+
+def test_segment_gap_is_the_distance_between_two_segments():
+    """The power line's exact distance against densely sampled points of both segments."""
+    rng = np.random.default_rng(5)
+    start = rng.normal(size=(60, 3)) * 5.0
+    end = start + rng.normal(size=(60, 3)) * 5.0
+    other = np.array([1.0, 2.0, 3.0]), np.array([4.0, -3.0, 8.0])
+    s = np.linspace(0.0, 1.0, 401)
+    points = start[:, None, :] + s[None, :, None] * (end - start)[:, None, :]
+    line = other[0] + s[:, None] * (other[1] - other[0])
+    sampled = np.linalg.norm(points[:, :, None, :] - line[None, None], axis=-1).min(axis=(1, 2))
+    gap = segment_gap(start, end, *other)
+    assert (gap <= sampled + 1e-9).all()
+    np.testing.assert_allclose(gap, sampled, atol=2e-3 * 10.0)
+    # parallel segments: the gap across, or to the nearer end when they do not overlap
+    parallel = segment_gap(np.zeros((2, 3)), np.array([[1.0, 0, 0], [10.0, 0, 0]]),
+                           np.array([2.0, 1.0, 0.0]), np.array([5.0, 1.0, 0.0]))
+    np.testing.assert_allclose(parallel, [np.sqrt(2.0), 1.0])

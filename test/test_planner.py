@@ -254,3 +254,21 @@ def test_a_long_motion_is_sampled_within_max_points_through_every_via_point():
     gaps = np.diff(traj.t)
     assert gaps.max() <= traj.duration / (CONFIG46.trajectory.max_points - len(traj.waypoints)) \
         + 1e-9
+
+
+@pytest.mark.parametrize("config, scene, start_deg, goal", [
+    # arm 2 folded back under arm 1, arm 3 under the pivot, arms 4-5 round and back over arm 1
+    (CONFIG46, "power_line", (268.22, 43.7, 15.42, 120.67, 80.6, 106.37), (-37.006, -1.018, 0.187)),
+    # arm 2 folded under arm 1, arm 3 passing 0.2 m under the pivot, arm 5 folded back on arm 4
+    (CONFIG5, "two_boxes", (-103.98, 26.37, 16.96, 103.74, 137.08, 37.75), (8.1, 32.7, 7.1)),
+])
+def test_unwinds_a_boom_wound_round_its_base(config, scene, start_deg, goal):
+    """Benchmark starts from which neither the staged, hub and lift paths nor RRT-Connect with
+    3-30 times its budget (2 000 extensions; 20 000 for the first) got out to the stretched
+    boom: the arm-joint lattice (:mod:`.roadmap`) unwinds them."""
+    planner = Planner(config, load_scene(f"config/scenes/{scene}.yaml", 0.5, "industry"))
+    goal = np.array(goal)
+    result = planner.plan(np.deg2rad(start_deg), goal, seed=1)
+    assert_valid_plan(planner, result, goal)
+    assert len(result.trajectory.waypoints) > 2
+    assert result.min_clearance >= 0.5

@@ -1,0 +1,80 @@
+"""The arm-joint lattice: free nodes, breadth-first chains, and plans out of wound-in starts."""
+
+import numpy as np
+import pytest
+
+from boom_planner.collision import CollisionModel
+from boom_planner.config import load_config
+from boom_planner.kinematics import planar_points
+from boom_planner.roadmap import LATTICE_MARGIN, LATTICE_STEP_DEG, planar_lattice
+from boom_planner.scene import Scene, load_scene
+
+CONFIG46 = load_config("config/boom_46m.yaml")
+BOOM = CONFIG46.boom
+POWER_LINE = load_scene("config/scenes/power_line.yaml", 0.5, "industry")
+GROUND = next(o for o in POWER_LINE.obstacles if o.kind == "ground")
+
+
+@pytest.fixture(scope="module")
+def lattice():
+    return planar_lattice(BOOM, CONFIG46.collision, POWER_LINE)
+
+
+def test_free_nodes_keep_the_ground_and_cross_no_arms(lattice, rng=np.random.default_rng(3)):
+    nodes = rng.choice(lattice.size, 4000, replace=False)
+    q = lattice.configurations(nodes, 0.0)
+    crossing = CollisionModel(BOOM, Scene(), CONFIG46.collision).self_collisions(q)
+    lowest = planar_points(BOOM, q)[..., 1].min(axis=1) - BOOM.link_radius
+    expected = ~crossing & (lowest >= GROUND.z + GROUND.clearance + LATTICE_MARGIN)
+    np.testing.assert_array_equal(lattice.free[nodes], expected)
+    assert 0.05 < expected.mean() < 0.5          # both kinds are sampled
+
+
+def test_hub_is_the_raised_stretched_boom_and_free(lattice):
+    hub = lattice.configurations([lattice.hub], 0.0)[0]
+    np.testing.assert_allclose(np.rad2deg(hub[1:]), [80, 180, 180, 180, 180])
+    assert lattice.free[lattice.hub]
+
+
+def test_a_chain_steps_one_joint_one_lattice_step_over_free_nodes(lattice):
+    start = np.deg2rad([0, 40, 20, 120, 80, 110])
+    sources = lattice.cell_corners(start)
+    chain = lattice.search(sources, lattice.hub)
+    assert chain[0] in sources and chain[-1] == lattice.hub
+    assert lattice.free[chain].all()
+    steps = np.diff(np.rad2deg(lattice.configurations(chain, 0.0)), axis=0)
+    np.testing.assert_allclose(np.abs(steps).sum(axis=1), LATTICE_STEP_DEG)
+    assert ((np.abs(steps) > 1e-9).sum(axis=1) == 1).all()
+
+
+def test_a_chain_keeps_out_of_avoided_and_inadmissible_nodes(lattice):
+    start = np.deg2rad([0, 40, 20, 120, 80, 110])
+    sources = lattice.cell_corners(start)
+    first = lattice.search(sources, lattice.hub)
+    avoid = {int(first[len(first) // 2])}
+    second = lattice.search(sources, lattice.hub, avoid)
+    assert second is not None and not avoid & set(second.tolist())
+
+    def hub_last_at_80(nodes):  # arm 1 below 80 deg everywhere but at the hub itself
+        low = lattice.configurations(nodes, 0.0)[:, 1] < np.deg2rad(80.0) - 1e-9
+        return low | (nodes == lattice.hub)
+
+    elevations = np.rad2deg(lattice.configurations(first, 0.0)[:, 1])
+    assert (elevations[:-1] >= 80.0 - 1e-9).sum() > 1        # the plain chain uses them
+    third = lattice.search(sources, lattice.hub, admissible=hub_last_at_80)
+    q = np.rad2deg(lattice.configurations(third, 0.0))
+    assert (q[:-1, 1] < 80.0 - 1e-9).all()
+    np.testing.assert_allclose(q[-2, 2:], q[-1, 2:])          # the last step raises arm 1
+
+
+def test_search_says_none_when_the_target_is_walled_off(lattice):
+    start = np.deg2rad([0, 40, 20, 120, 80, 110])
+    around_hub = lambda nodes: nodes == lattice.hub                   # noqa: E731
+    assert lattice.search(lattice.cell_corners(start), lattice.hub,
+                          admissible=around_hub) is None
+
+
+def test_one_lattice_per_boom_and_ground(lattice):
+    assert planar_lattice(BOOM, CONFIG46.collision, POWER_LINE) is lattice
+    no_ground = planar_lattice(BOOM, CONFIG46.collision, Scene())
+    assert no_ground is not lattice and no_ground.free.sum() > lattice.free.sum()
