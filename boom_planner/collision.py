@@ -216,8 +216,8 @@ class CollisionModel:
         """
         q = np.atleast_2d(q)
         n, n_arms = q.shape[0], self.boom.n_arms
-        if not self.has_obstacles:
-            return np.zeros((n, 0))
+        if not self.has_obstacles or n == 0:
+            return np.zeros((n, len(self.scene.obstacles)))
         start, end = arm_segments(self.boom, q)
         start = start.reshape(-1, 3)
         end = end.reshape(-1, 3)
@@ -331,11 +331,8 @@ class CollisionModel:
         :func:`.trajectory.check_samples` at ``check_step``.
         """
         legs = list(zip(waypoints[:-1], waypoints[1:]))
-        coarse = np.vstack([check_samples(self.boom, a, b, check_step * COARSE_STEP_FACTOR)
-                            for a, b in legs])
-        if self.self_collisions(coarse).any() or (
-                self.has_obstacles and
-                (self.obstacle_distances(coarse, horizon=0.0) < self.clearances).any()):
+        coarse = self._coarse_samples(waypoints, check_step)
+        if self._refused(coarse).any():
             return self.verify(coarse)       # refused on numpy evidence alone (see verify)
         fine = np.vstack([check_samples(self.boom, a, b, check_step) for a, b in legs])
         crossing = self.self_collisions(fine)
@@ -362,6 +359,33 @@ class CollisionModel:
                                     f"its {obstacle.clearance:.2f} m clearance")
             offset += count
         return Verification(True, min_clearance, None, "")
+
+    def coarsely_refused(self, paths: list[np.ndarray], check_step: float) -> np.ndarray:
+        """For each path (waypoints), whether :meth:`verify_legs` refuses it on its coarse
+        numpy pass alone, ``(len(paths),)``; one batch for all, so that screening the few dozen
+        staged and hub paths of a plan costs one numpy pass instead of one per path."""
+        blocks = [self._coarse_samples(path, check_step) for path in paths]
+        samples = np.vstack(blocks)
+        owner = np.repeat(np.arange(len(paths)), [len(block) for block in blocks])
+        refused = np.bincount(owner[self.self_collisions(samples)], minlength=len(paths)) > 0
+        if self.has_obstacles:      # distances only for the paths the crossings left
+            rest = ~refused[owner]
+            inside = (self.obstacle_distances(samples[rest], horizon=0.0)
+                      < self.clearances).any(axis=1)
+            refused |= np.bincount(owner[rest][inside], minlength=len(paths)) > 0
+        return refused
+
+    def _coarse_samples(self, waypoints: np.ndarray, check_step: float) -> np.ndarray:
+        return np.vstack([check_samples(self.boom, a, b, check_step * COARSE_STEP_FACTOR)
+                          for a, b in zip(waypoints[:-1], waypoints[1:])])
+
+    def _refused(self, samples: np.ndarray) -> np.ndarray:
+        """Samples the numpy layer alone finds crossing or inside a clearance."""
+        refused = self.self_collisions(samples)
+        if self.has_obstacles:
+            refused |= (self.obstacle_distances(samples, horizon=0.0)
+                        < self.clearances).any(axis=1)
+        return refused
 
     def _advance(self, a: np.ndarray, b: np.ndarray, travel: float,
                  check_step: float) -> tuple[np.ndarray, np.ndarray]:

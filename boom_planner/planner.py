@@ -71,6 +71,8 @@ LIFT_ELEVATIONS = (0.6, 0.8, 1.0)
 ALTERNATIVE_CANDIDATES = 12
 #: Goal configurations for which the (costlier) sampling search is tried.
 VIA_CANDIDATES = 2
+#: Hub and lift paths screened together (numpy) before their full checks, in order.
+SCREEN_BATCH = 8
 #: Times a side's lattice path is searched again without the node a failed leg led to.
 LATTICE_REPAIRS = 12
 
@@ -351,15 +353,16 @@ class Planner:
                            errors[ranked[0]])
             base.message = f"no configuration passed the FCL check ({reason})"
             return base
-        # Cheap paths (direct, staged, hub, lift) to every candidate first, then to other
-        # configurations on the goal (a candidate can sit where no motion gets out, e.g. an arm
-        # just above the ground), then via-point searches to the best candidates.
+        # Direct legs to every candidate, then cheap paths (staged, hub, lift), then the same
+        # to other configurations on the goal (a candidate can sit where no motion gets out,
+        # e.g. an arm just above the ground), then via-point searches to the best candidates.
         verification = None
-        for configurations, distances, scores, choices, search in self._path_attempts(
+        for configurations, distances, scores, choices, reach in self._path_attempts(
                 start, goal, fitness, rng, refined, errors, evaluation, goals):
             for index in choices:
-                path, verification = self.find_path(start, configurations[index], rng, search,
-                                                    cancelled)
+                path, verification = self.find_path(start, configurations[index], rng,
+                                                    reach == "search", cancelled,
+                                                    direct_only=reach == "direct")
                 if path is None:
                     continue
                 self._describe(base, configurations[index], scores, index, distances[index])
@@ -411,23 +414,28 @@ class Planner:
                        rng: np.random.Generator, refined: np.ndarray, errors: np.ndarray,
                        evaluation: Evaluation, goals: list[int]
                        ) -> Iterator[tuple[np.ndarray, np.ndarray, Evaluation, Iterator[int],
-                                           bool]]:
-        """(configurations, errors, evaluation, indices to try, via-point search?) in order.
+                                           str]]:
+        """(configurations, errors, evaluation, indices to try, paths to try) in order.
 
-        The refined candidates with cheap paths; then up to :data:`ALTERNATIVE_CANDIDATES`
+        The refined candidates with a direct leg, then with cheap paths (a staged or hub path
+        to the best candidate costs ~40 path checks, ~50 ms on the 46 m boom; a direct leg to the
+        next one a few: power-line goals whose first candidates had no cheap path at all went
+        0.3 -> 0.1 s); then up to :data:`ALTERNATIVE_CANDIDATES`
         other poses on the goal (random poses refined onto it, feasible and FCL-clear, best
-        Eq. 14 first; drawn only when reached, so plans that need none cost nothing more) with
-        cheap paths; then the best :data:`VIA_CANDIDATES` candidates with the via-point search.
+        Eq. 14 first; drawn only when reached, so plans that need none cost nothing more) the
+        same way; then the best :data:`VIA_CANDIDATES` candidates with the via-point search.
         Measured on the 13 of 50 two-box goals that failed: 5 of the first 8 found this way.
         """
-        yield refined, errors, evaluation, iter(goals), False
+        yield refined, errors, evaluation, iter(goals), "direct"
+        yield refined, errors, evaluation, iter(goals), "cheap"
         poses, distances, scores = self._random_goal_poses(start, goal, fitness, rng)
         usable = np.flatnonzero((distances <= POSITION_TOLERANCE) & scores.feasible)
         ranked = usable[np.argsort(scores.fitness[usable])]
-        yield poses, distances, scores, (
-            int(i) for i in ranked[:ALTERNATIVE_CANDIDATES]
-            if self.collision.verify(poses[i][None, :]).collision_free), False
-        yield refined, errors, evaluation, iter(goals[:VIA_CANDIDATES]), True
+        clear = [int(i) for i in ranked[:ALTERNATIVE_CANDIDATES]
+                 if self.collision.verify(poses[i][None, :]).collision_free]
+        yield poses, distances, scores, iter(clear), "direct"
+        yield poses, distances, scores, iter(clear), "cheap"
+        yield refined, errors, evaluation, iter(goals[:VIA_CANDIDATES]), "search"
 
     def _describe(self, result: PlanResult, q: np.ndarray, evaluation: Evaluation, index: int,
                   error: float) -> None:
@@ -446,8 +454,8 @@ class Planner:
         return self.collision.verify_legs(waypoints, self.config.trajectory.check_step)
 
     def find_path(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
-                  search: bool = True, cancelled: Callable[[], bool] | None = None
-                  ) -> tuple[np.ndarray | None, Verification]:
+                  search: bool = True, cancelled: Callable[[], bool] | None = None,
+                  direct_only: bool = False) -> tuple[np.ndarray | None, Verification]:
         """Waypoints from ``start`` to ``goal_q`` whose legs are collision-free, or None.
 
         Tried in order: the direct leg; the staged motions an operator uses to unfold (slew and
@@ -456,22 +464,27 @@ class Planner:
         the other joints, then arm 1 lowered), with every waypoint that is not needed cut out
         again; then (when ``search``) the lattice path through the raised stretched boom
         (:meth:`lattice_path`) and via-points found by a sampling search (:mod:`.path_search`),
-        each shortcut the same way.  Raises :class:`PlanCancelled` as soon
-        as ``cancelled()`` is true.
+        each shortcut the same way; ``direct_only``: the direct leg alone.  Raises
+        :class:`PlanCancelled` as soon as ``cancelled()`` is true.
         """
         stop = cancelled or (lambda: False)
         direct = np.vstack((start, goal_q))
         verification = self.verify_path(direct)
-        if verification.collision_free:
-            return direct, verification
+        if verification.collision_free or direct_only:
+            return (direct if verification.collision_free else None), verification
         staged = [self.staged_path(start, goal_q, outwards) for outwards in (True, False)]
-        for candidate in itertools.chain(staged, self.hub_paths(start, goal_q),
-                                         self.lift_paths(start, goal_q)):
-            if stop():
-                raise PlanCancelled
-            if self.verify_path(candidate).collision_free:
-                path = self.shortcut(candidate)
-                return path, self.verify_path(path)
+        # The staged paths first (what most plans take), then the few dozen hub and lift paths,
+        # each batch screened in one numpy pass (:meth:`.CollisionModel.coarsely_refused`).
+        others = itertools.chain(self.hub_paths(start, goal_q), self.lift_paths(start, goal_q))
+        for batch in itertools.chain([staged], iter(lambda: list(itertools.islice(
+                others, SCREEN_BATCH)), [])):
+            refused = self.collision.coarsely_refused(batch, self.config.trajectory.check_step)
+            for candidate in itertools.compress(batch, ~refused):
+                if stop():
+                    raise PlanCancelled
+                if self.verify_path(candidate).collision_free:
+                    path = self.shortcut(candidate)
+                    return path, self.verify_path(path)
         if not search:
             return None, verification
         wound = self.lattice_path(start, goal_q, stop)
@@ -575,7 +588,7 @@ class Planner:
         from the transport pose, 5 goals x 4 seeds: 5 -> 20 of 20 planned.  Arm 1 of the
         stretched boom at the goal's elevation, the start's, then :data:`HUB_ELEVATIONS`; the
         boom stretched at the start's slew and turned there, or turned first; staged outwards and
-        inwards on each side.  Generated lazily: the first collision-free one ends the search.
+        inwards on each side.
         """
         for elevation in (goal_q[1], start[1]) + tuple(np.deg2rad(HUB_ELEVATIONS)):
             at_start = np.clip(np.full(self.boom.n_joints, math.pi), self.boom.joint_min,

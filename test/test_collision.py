@@ -193,3 +193,28 @@ def test_segment_gap_is_the_distance_between_two_segments():
     parallel = segment_gap(np.zeros((2, 3)), np.array([[1.0, 0, 0], [10.0, 0, 0]]),
                            np.array([2.0, 1.0, 0.0]), np.array([5.0, 1.0, 0.0]))
     np.testing.assert_allclose(parallel, [np.sqrt(2.0), 1.0])
+
+
+def test_paths_refused_on_the_coarse_pass_match_verify_legs():
+    """The batch screen of the staged and hub paths refuses exactly the paths whose own check
+    refuses them on numpy evidence, also when every path is refused by a crossing."""
+    config = load_config("config/boom_46m.yaml")
+    scene = load_scene("config/scenes/power_line.yaml", 0.5, "industry")
+    model = CollisionModel(config.boom, scene, config.collision)
+    rng = np.random.default_rng(11)
+    low, high = config.boom.joint_min, config.boom.joint_max
+    starts = low + rng.random((60, 6)) * (high - low)
+    paths = [np.clip(np.vstack((q, q + np.deg2rad(rng.normal(0.0, 4.0, 6)))), low, high)
+             for q in starts]
+    refused = model.coarsely_refused(paths, 0.05)
+    assert 0 < refused.sum() < len(paths)
+    for path, verdict in zip(paths, refused):
+        if verdict:
+            assert not model.verify_legs(path, 0.05).collision_free
+        else:                # what the screen lets through is what the full check would see
+            coarse = model._coarse_samples(path, 0.05)
+            assert not model._refused(coarse).any()
+    crossed = starts[model.self_collisions(starts)][:3]
+    assert len(crossed) == 3
+    crossing = [np.vstack((q, q)) for q in crossed]         # nothing left for the distances
+    assert model.coarsely_refused(crossing, 0.05).tolist() == [True] * 3
