@@ -78,3 +78,14 @@ def test_one_lattice_per_boom_and_ground(lattice):
     assert planar_lattice(BOOM, CONFIG46.collision, POWER_LINE) is lattice
     no_ground = planar_lattice(BOOM, CONFIG46.collision, Scene())
     assert no_ground is not lattice and no_ground.free.sum() > lattice.free.sum()
+
+
+def test_a_cancelled_build_returns_none_and_keeps_nothing():
+    ground = Scene(tuple(o for o in POWER_LINE.obstacles if o.kind == "ground"))
+    other = load_config("config/paper_sim.yaml")
+    assert planar_lattice(other.boom, other.collision, ground, cancelled=lambda: True) is None
+    calls = []
+    built = planar_lattice(other.boom, other.collision, ground,
+                           cancelled=lambda: bool(calls.append(1)))
+    assert built is not None and len(calls) > 1           # polled between batches
+    assert planar_lattice(other.boom, other.collision, ground) is built
