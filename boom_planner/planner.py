@@ -417,10 +417,9 @@ class Planner:
                                            str]]:
         """(configurations, errors, evaluation, indices to try, paths to try) in order.
 
-        The refined candidates with a direct leg, then with cheap paths (a staged or hub path
-        to the best candidate costs ~40 path checks, ~50 ms on the 46 m boom; a direct leg to the
-        next one a few: power-line goals whose first candidates had no cheap path at all went
-        0.3 -> 0.1 s); then up to :data:`ALTERNATIVE_CANDIDATES`
+        The refined candidates with a direct leg, then with cheap paths (the staged, hub and
+        lift paths of one candidate are ~70 path checks, ~50 ms on the 46 m boom, a direct leg
+        one); then up to :data:`ALTERNATIVE_CANDIDATES`
         other poses on the goal (random poses refined onto it, feasible and FCL-clear, best
         Eq. 14 first; drawn only when reached, so plans that need none cost nothing more) the
         same way; then the best :data:`VIA_CANDIDATES` candidates with the via-point search.

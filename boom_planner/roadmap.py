@@ -5,8 +5,9 @@ passing under the pivot, the outer arms round the far side and back over arm 1. 
 one is a long sequence of small coordinated moves between arm crossings and the ground, through
 passages so narrow that RRT-Connect (:mod:`.path_search`) with 20 000 extensions (34 s) found no
 path from such a start to the stretched boom, while a breadth-first search on a 10 deg lattice
-of the arm joints found one of 53 moves that FCL verified (obstacle scenes of ``bench/``: 12 of
-the 19 failed goals had such a start or goal configuration).
+of the arm joints found one of 53 moves that FCL verified.  In the obstacle scenes of ``bench/``,
+18 of the 19 failed goals had a start or goal configuration from which RRT-Connect (2 000
+extensions) did not reach the stretched boom; with the lattice, 149 of 150 goals are planned.
 
 The lattice covers the arm joints (arm 1's elevation and the interior angles; the slew is left
 out) at :data:`LATTICE_STEP_DEG`.  A node is free when it meets the two constraints that do not
@@ -17,9 +18,10 @@ outer arms metres and can pass a thin crossing) and obstacles that depend on the
 in it, so a caller verifies every leg of a path and searches again without the node a failed
 leg led to (:meth:`PlanarLattice.search` takes the nodes to avoid).
 
-The *hub* is the boom stretched and raised (:data:`HUB_DEG`): from there it slews above what
-the scene holds near the truck and unfolds into most goals.  Built once per boom and ground
-(:func:`planar_lattice`, ~4 s for a five-arm boom) and kept for later plans.
+The *hub* is the boom stretched and raised (:data:`HUB_ELEVATION_DEG`): from there it slews
+above what the scene holds near the truck and unfolds into most goals.  Built once per boom and
+ground (:func:`planar_lattice`, ~4 s and 2 MB for a five-arm boom; each arm more multiplies both
+by ~20) and kept for later plans.
 """
 
 from __future__ import annotations
@@ -40,8 +42,8 @@ LATTICE_STEP_DEG = 10.0
 #: Ground clearance (m) a lattice node keeps beyond the obstacle's own, so that the straight
 #: legs between neighbours mostly pass the verification too.
 LATTICE_MARGIN = 0.1
-#: Arm 1 elevation and interior angles (deg) of the hub: the boom stretched, raised steeply.
-HUB_DEG = (80.0, 180.0, 180.0, 180.0, 180.0)
+#: Arm 1 elevation (deg) of the hub, the boom stretched (every interior angle 180 deg).
+HUB_ELEVATION_DEG = 80.0
 #: Lattice nodes checked per batch while building.
 BUILD_BATCH = 200_000
 
@@ -51,13 +53,14 @@ _CACHE: dict[tuple, "PlanarLattice"] = {}
 class PlanarLattice:
     """Free nodes of the arm-joint lattice and breadth-first paths between them."""
 
-    def __init__(self, boom: BoomGeometry, axes: list[np.ndarray], free: np.ndarray) -> None:
-        self.boom = boom
+    def __init__(self, axes: list[np.ndarray], free: np.ndarray) -> None:
         self.axes = axes
         self.shape = tuple(len(a) for a in axes)
         self.strides = np.array([int(np.prod(self.shape[d + 1:])) for d in range(len(axes))])
         self.free = free
-        self.hub = self.nearest(np.concatenate(([0.0], np.deg2rad(HUB_DEG))))
+        hub = np.full(len(axes) + 1, math.pi)
+        hub[1] = math.radians(HUB_ELEVATION_DEG)
+        self.hub = self.nearest(hub)
 
     @property
     def size(self) -> int:
@@ -107,8 +110,9 @@ class PlanarLattice:
             usable[np.fromiter(avoid, dtype=np.int64)] = False
         sources = np.asarray(sources, dtype=np.int64)
         sources = sources[usable[sources]]
-        if not sources.size or not usable[target]:
-            return None
+        if not sources.size or not usable[target] or (
+                admissible is not None and not admissible(np.array([target]))[0]):
+            return None         # (an inadmissible target would be found so only after all)
         parent = np.full(self.size, -2, dtype=np.int64)      # -2: not reached, -1: a source
         parent[sources] = -1
         frontier = np.unique(sources)
@@ -160,7 +164,7 @@ def _build(boom: BoomGeometry, settings: CollisionSettings, floor: float,
     axes = [np.arange(boom.joint_min[j], boom.joint_max[j] + 1e-9, step)
             for j in range(1, boom.n_joints)]
     crossings = CollisionModel(boom, Scene(), settings)
-    lattice = PlanarLattice(boom, axes, np.zeros(int(np.prod([len(a) for a in axes])), bool))
+    lattice = PlanarLattice(axes, np.zeros(int(np.prod([len(a) for a in axes])), bool))
     lowest = floor + LATTICE_MARGIN + boom.link_radius
     for begin in range(0, lattice.size, BUILD_BATCH):
         if cancelled is not None and cancelled():

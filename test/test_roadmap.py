@@ -89,3 +89,16 @@ def test_a_cancelled_build_returns_none_and_keeps_nothing():
                            cancelled=lambda: bool(calls.append(1)))
     assert built is not None and len(calls) > 1           # polled between batches
     assert planar_lattice(other.boom, other.collision, ground) is built
+
+
+def test_an_inadmissible_target_is_refused_before_searching(lattice):
+    seen = []
+
+    def all_but_the_hub(nodes):
+        seen.append(len(nodes))
+        return nodes != lattice.hub
+
+    start = np.deg2rad([0, 40, 20, 120, 80, 110])
+    assert lattice.search(lattice.cell_corners(start), lattice.hub,
+                          admissible=all_but_the_hub) is None
+    assert seen == [1]                  # only the target was screened
