@@ -7,7 +7,7 @@ from boom_planner.collision import CollisionModel
 from boom_planner.config import load_config
 from boom_planner.kinematics import planar_points
 from boom_planner.roadmap import LATTICE_MARGIN, LATTICE_STEP_DEG, planar_lattice
-from boom_planner.scene import Scene, load_scene
+from boom_planner.scene import Scene, load_scene, scene_from_mapping
 
 CONFIG46 = load_config("config/boom_46m.yaml")
 BOOM = CONFIG46.boom
@@ -81,7 +81,9 @@ def test_one_lattice_per_boom_and_ground(lattice):
 
 
 def test_a_cancelled_build_returns_none_and_keeps_nothing():
-    ground = Scene(tuple(o for o in POWER_LINE.obstacles if o.kind == "ground"))
+    # a ground no other test uses, so that no lattice of it is cached yet
+    ground = scene_from_mapping({"obstacles": [{"name": "ground", "type": "ground", "z": -5.3}]},
+                                0.5, "industry")
     other = load_config("config/paper_sim.yaml")
     assert planar_lattice(other.boom, other.collision, ground, cancelled=lambda: True) is None
     calls = []
