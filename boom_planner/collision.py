@@ -64,6 +64,8 @@ CROSSING_TOLERANCE = 1e-6
 #: A crossing this shallow (m) between arms with a folded joint between them, at the stack angle,
 #: stays within the stack's layer offset (pin offsets of a few decimetres).
 STACK_LAYER_DEPTH = 0.1
+#: Obstacle kinds whose segment distance is exact (no grid), so their lower bound is too.
+EXACT_KINDS = ("ground", "power_line")
 #: Grid sizes of the three-level minimisation along an arm (first grid, then two zooms).
 GRID = (17, 9, 9)
 
@@ -194,8 +196,9 @@ class CollisionModel:
     def lower_bounds(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
         """Cheap lower bounds of arm-obstacle surface distances, ``(M, n_obstacles)``.
 
-        Distance from the arm segment to a sphere enclosing the obstacle, less both radii (the
-        ground, having no enclosing sphere, is computed exactly).
+        Distance from the arm segment to a sphere enclosing the obstacle, less both radii.  The
+        ground and power lines (:data:`EXACT_KINDS`; no useful enclosing sphere: a conductor
+        spans the site) get their exact distance.
         """
         direction = end - start
         rel = self._centres[None, :, :] - start[:, None, :]
@@ -204,7 +207,7 @@ class CollisionModel:
         gap = np.linalg.norm(rel - t[..., None] * direction[:, None, :], axis=-1)
         bounds = gap - self._bounds - self.boom.link_radius
         for k, obstacle in enumerate(self.scene.obstacles):
-            if obstacle.kind == "ground":
+            if obstacle.kind in EXACT_KINDS:
                 bounds[:, k] = segment_distance(obstacle, start, end) - self.boom.link_radius
         return bounds
 
@@ -226,7 +229,7 @@ class CollisionModel:
         near = distance < self.clearances + horizon
         for k, obstacle in enumerate(self.scene.obstacles):
             rows = np.flatnonzero(near[:, k])
-            if rows.size and obstacle.kind != "ground":
+            if rows.size and obstacle.kind not in EXACT_KINDS:
                 distance[rows, k] = (segment_distance(obstacle, start[rows], end[rows])
                                      - self.boom.link_radius)
         return distance.reshape(n, n_arms, -1).min(axis=1)
