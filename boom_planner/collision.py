@@ -334,8 +334,8 @@ class CollisionModel:
         :func:`.trajectory.check_samples` at ``check_step``.
         """
         legs = list(zip(waypoints[:-1], waypoints[1:]))
-        coarse = self._coarse_samples(waypoints, check_step)
-        if self._refused(coarse).any():
+        refused, (coarse,) = self._screen([waypoints], check_step)
+        if refused[0]:
             return self.verify(coarse)       # refused on numpy evidence alone (see verify)
         fine = np.vstack([check_samples(self.boom, a, b, check_step) for a, b in legs])
         crossing = self.self_collisions(fine)
@@ -367,7 +367,15 @@ class CollisionModel:
         """For each path (waypoints), whether :meth:`verify_legs` refuses it on its coarse
         numpy pass alone, ``(len(paths),)``; one batch for all, so that screening the few dozen
         staged and hub paths of a plan costs one numpy pass instead of one per path."""
-        blocks = [self._coarse_samples(path, check_step) for path in paths]
+        return self._screen(paths, check_step)[0]
+
+    def _screen(self, paths: list[np.ndarray], check_step: float
+                ) -> tuple[np.ndarray, list[np.ndarray]]:
+        """The coarse pass of :meth:`verify_legs` over ``paths``: which of them the numpy layer
+        alone finds crossing or inside a clearance at samples :data:`COARSE_STEP_FACTOR` times
+        ``check_step`` apart, and those samples, per path."""
+        blocks = [np.vstack([check_samples(self.boom, a, b, check_step * COARSE_STEP_FACTOR)
+                             for a, b in zip(path[:-1], path[1:])]) for path in paths]
         samples = np.vstack(blocks)
         owner = np.repeat(np.arange(len(paths)), [len(block) for block in blocks])
         refused = np.bincount(owner[self.self_collisions(samples)], minlength=len(paths)) > 0
@@ -376,19 +384,7 @@ class CollisionModel:
             inside = (self.obstacle_distances(samples[rest], horizon=0.0)
                       < self.clearances).any(axis=1)
             refused |= np.bincount(owner[rest][inside], minlength=len(paths)) > 0
-        return refused
-
-    def _coarse_samples(self, waypoints: np.ndarray, check_step: float) -> np.ndarray:
-        return np.vstack([check_samples(self.boom, a, b, check_step * COARSE_STEP_FACTOR)
-                          for a, b in zip(waypoints[:-1], waypoints[1:])])
-
-    def _refused(self, samples: np.ndarray) -> np.ndarray:
-        """Samples the numpy layer alone finds crossing or inside a clearance."""
-        refused = self.self_collisions(samples)
-        if self.has_obstacles:
-            refused |= (self.obstacle_distances(samples, horizon=0.0)
-                        < self.clearances).any(axis=1)
-        return refused
+        return refused, blocks
 
     def _advance(self, a: np.ndarray, b: np.ndarray, travel: float,
                  check_step: float) -> tuple[np.ndarray, np.ndarray]:

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from boom_planner.collision import CollisionModel, segment_gap
+from boom_planner.collision import COARSE_STEP_FACTOR, CollisionModel, segment_gap
 from boom_planner.config import ConfigError, load_config
 from boom_planner.scene import (Scene, load_scene, power_line_clearance, scene_from_mapping)
 from boom_planner.trajectory import check_samples
@@ -211,9 +211,10 @@ def test_paths_refused_on_the_coarse_pass_match_verify_legs():
     for path, verdict in zip(paths, refused):
         if verdict:
             assert not model.verify_legs(path, 0.05).collision_free
-        else:                # what the screen lets through is what the full check would see
-            coarse = model._coarse_samples(path, 0.05)
-            assert not model._refused(coarse).any()
+        else:                # every coarse sample of what it lets through is clear in numpy
+            coarse = check_samples(config.boom, path[0], path[1], 0.05 * COARSE_STEP_FACTOR)
+            assert not model.self_collisions(coarse).any()
+            assert (model.obstacle_distances(coarse, horizon=0.0) >= model.clearances).all()
     crossed = starts[model.self_collisions(starts)][:3]
     assert len(crossed) == 3
     crossing = [np.vstack((q, q)) for q in crossed]         # nothing left for the distances
