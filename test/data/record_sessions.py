@@ -74,11 +74,14 @@ class Session:
         self.bag = bag
         self.params = params
         pose = ("-p", f"initial_pose_deg:={list(pose_deg)}") if pose_deg else ()
+        # The recorder first: when it cannot start, no nodes are left running.  boom-bag is
+        # the console script next to this interpreter (the venv's bin need not be on PATH).
+        beside = Path(sys.executable).with_name("boom-bag")
+        self.recorder = subprocess.Popen(
+            [str(beside) if beside.exists() else "boom-bag", "record", "-o", str(bag),
+             "--compression", "zstd", "--topics", *INPUTS, *OUTPUTS])
         self.planner = subprocess.Popen(node_command("planner_node", params))
         self.sim = subprocess.Popen(node_command("boom_sim_node", params, *SIM_PARAMS, *pose))
-        self.recorder = subprocess.Popen(
-            [shutil.which("boom-bag") or "boom-bag", "record", "-o", str(bag),
-             "--compression", "zstd", "--topics", *INPUTS, *OUTPUTS])
         self.remote = RemoteController("record_sessions_remote")
         self.obstacles_pub = self.remote.create_publisher(
             MarkerArray, "/boom/obstacles", TOPICS["/boom/obstacles"].qos)
