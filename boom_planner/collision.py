@@ -5,10 +5,11 @@ Two layers, one authority:
 * **Swarm layer (numpy).**  The objective (f4, Eq. 12) and the feasibility test of every particle
   need the surface distance from every arm capsule to every obstacle, thousands of times per plan.
   FCL's Python bindings cost microseconds per call, so a particle x arm x obstacle loop would
-  dominate a plan.  Here the signed distance of the arm's centre line to a convex obstacle is a
-  convex function along the arm, so its minimum is found for the whole swarm at once by a grid
-  and two refinement grids (a few millimetres of error); a bounding-sphere lower bound skips the
-  pairs too far away to matter.
+  dominate a plan.  Here the signed distance of the arm's centre line to an obstacle is computed
+  for the whole swarm at once: in closed form for the ground, spheres, boxes and conductors,
+  by a grid and two refinement grids for cylinders (the distance to a convex set is convex along
+  the arm; a few millimetres of error); a bounding-sphere lower bound skips the pairs too far
+  away to matter.
 * **Authority (python-fcl).**  Whether a configuration or a trajectory sample keeps its clearances
   is decided by FCL distance queries between ``fcl.Capsule`` arms and the obstacles' FCL shapes
   (boxes, spheres, cylinders, capsules for conductors, a large box for the ground, since FCL's
@@ -64,8 +65,9 @@ CROSSING_TOLERANCE = 1e-6
 #: A crossing this shallow (m) between arms with a folded joint between them, at the stack angle,
 #: stays within the stack's layer offset (pin offsets of a few decimetres).
 STACK_LAYER_DEPTH = 0.1
-#: Obstacle kinds whose segment distance is exact (no grid), so their lower bound is too.
-EXACT_KINDS = ("ground", "power_line")
+#: Obstacle kinds no sphere usefully encloses (a conductor spans the site): their lower bound is
+#: their exact distance.
+UNBOUNDED_KINDS = ("ground", "power_line")
 #: Grid sizes of the three-level minimisation along an arm (first grid, then two zooms).
 GRID = (17, 9, 9)
 
@@ -101,15 +103,20 @@ def signed_distance(obstacle: Obstacle, points: np.ndarray) -> np.ndarray:
 def segment_distance(obstacle: Obstacle, start: np.ndarray, end: np.ndarray) -> np.ndarray:
     """Smallest signed distance from the segments ``start -> end`` (``(M, 3)``) to the obstacle.
 
-    The signed distance to a convex set is convex along a line, so the minimum lies in the
-    bracket around the best grid point; two zooms bring the error to well under a centimetre on
-    a 10 m arm (the ground is linear: its minimum is at an end; a conductor is a segment, whose
-    distance :func:`segment_gap` gives exactly).
+    Exact for the ground (linear: the lower end), spheres and conductors (:func:`segment_gap`)
+    and boxes (:func:`box_segment_distance`).  For a cylinder the signed distance to a convex set
+    is convex along a line, so the minimum lies in the bracket around the best grid point; two
+    zooms bring the error to well under a centimetre on a 10 m arm.
     """
     if obstacle.kind == "ground":
         return np.minimum(start[:, 2], end[:, 2]) - obstacle.z
     if obstacle.kind == "power_line":
         return segment_gap(start, end, obstacle.start, obstacle.end) - obstacle.radius
+    if obstacle.kind == "sphere":
+        return point_segment_gap(obstacle.position, start, end) - obstacle.radius
+    if obstacle.kind == "box":
+        return box_segment_distance((start - obstacle.position) @ obstacle.rotation,
+                                    (end - start) @ obstacle.rotation, obstacle.size / 2.0)
     direction = end - start
     lo = np.zeros(start.shape[0])
     width = np.ones(start.shape[0])
@@ -124,6 +131,65 @@ def segment_distance(obstacle: Obstacle, start: np.ndarray, end: np.ndarray) -> 
             lo = np.clip(t[np.arange(t.shape[0]), k] - step, 0.0, 1.0)
             width = np.minimum(2.0 * step, 1.0 - lo)
     return best
+
+
+def point_segment_gap(point: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """Exact distance from one ``point`` to the segments ``start -> end`` (``(M, 3)``)."""
+    direction = end - start
+    length2 = np.maximum((direction * direction).sum(axis=-1), 1e-12)
+    t = np.clip(((point - start) * direction).sum(axis=-1) / length2, 0.0, 1.0)
+    return np.linalg.norm(start + t[:, None] * direction - point, axis=-1)
+
+
+def box_segment_distance(start: np.ndarray, direction: np.ndarray,
+                         half: np.ndarray) -> np.ndarray:
+    """Exact smallest signed distance from segments to an axis-aligned box about the origin.
+
+    ``start`` and ``direction`` (``(M, 3)``) are the segments in the box's frame, ``half`` its
+    half extents (``(3,)`` or ``(M, 3)``).  The signed distance is convex along a segment; its
+    minimum lies at one of a few candidate points, and the smallest value at them is exact:
+
+    * outside the box the squared distance is a sum of squares over the axes the point lies
+      beyond; that set (and the side) only changes where the segment crosses a face plane, so
+      between consecutive crossings (at most six) it is one quadratic, minimised in closed form;
+    * inside (only for the segments that reach the box), the distance is the largest of six
+      linear functions (``+-x_i - h_i``), whose minimum is at an end or where two of them meet.
+
+    Coordinates run along the first axis (``(3, M, K)``) so that sums over them are plain adds.
+    """
+    s, d = start.T[:, :, None], direction.T[:, :, None]
+    h = np.broadcast_to(half, start.shape).T[:, :, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        planes = np.concatenate(((h - s) / d, (-h - s) / d))[..., 0]   # (6, M)
+    planes = np.where(np.isfinite(planes), np.clip(planes, 0.0, 1.0), 0.0).T
+    m = start.shape[0]
+    breaks = np.sort(np.hstack((np.zeros((m, 1)), planes, np.ones((m, 1)))), axis=1)
+    lo, hi = breaks[:, :-1], breaks[:, 1:]
+    x = s + (lo + hi) / 2.0 * d
+    face = np.sign(x) * h
+    slope = np.where(np.abs(x) > h, d, 0.0)
+    numerator = -((s - face) * slope).sum(axis=0)
+    denominator = (slope * slope).sum(axis=0)
+    outside = np.clip(np.divide(numerator, denominator, out=lo.copy(), where=denominator > 0.0),
+                      lo, hi)
+    distance = _box_signed(s, d, h, outside).min(axis=1)
+    reach = np.flatnonzero(distance < 1e-9)          # on the surface, give or take rounding
+    if reach.size:
+        offset = np.vstack((s[:, reach, 0] - h[:, reach, 0], -s[:, reach, 0] - h[:, reach, 0]))
+        rate = np.vstack((d[:, reach, 0], -d[:, reach, 0]))                  # lines a + b t
+        j, k = np.triu_indices(6, 1)
+        gap = rate[k] - rate[j]
+        meet = np.divide(offset[j] - offset[k], gap, out=np.zeros_like(gap), where=gap != 0.0)
+        inside = _box_signed(s[:, reach], d[:, reach], h[:, reach], np.clip(meet, 0.0, 1.0).T)
+        distance[reach] = np.minimum(distance[reach], inside.min(axis=1))
+    return distance
+
+
+def _box_signed(s: np.ndarray, d: np.ndarray, h: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Signed box distance at ``s + t d`` (``s``, ``d``, ``h``: ``(3, M, 1)``; ``t``: ``(M, K)``)."""
+    excess = np.abs(s + t * d) - h
+    return (np.sqrt((np.maximum(excess, 0.0) ** 2).sum(axis=0))
+            + np.minimum(excess.max(axis=0), 0.0))
 
 
 def segment_gap(start: np.ndarray, end: np.ndarray, other_start: np.ndarray,
@@ -196,9 +262,11 @@ class CollisionModel:
     def lower_bounds(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
         """Cheap lower bounds of arm-obstacle surface distances, ``(M, n_obstacles)``.
 
-        Distance from the arm segment to a sphere enclosing the obstacle, less both radii.  The
-        ground and power lines (:data:`EXACT_KINDS`; no useful enclosing sphere: a conductor
-        spans the site) get their exact distance.
+        Distance from the arm segment to a sphere enclosing the obstacle, less both radii; for a
+        box the larger of that and the gap between the box and the segment's bounding box in the
+        box's frame (a building's enclosing sphere holds half the site).  The ground and power
+        lines (:data:`UNBOUNDED_KINDS`; no useful enclosing sphere: a conductor spans the site)
+        get their exact distance.
         """
         direction = end - start
         rel = self._centres[None, :, :] - start[:, None, :]
@@ -207,15 +275,23 @@ class CollisionModel:
         gap = np.linalg.norm(rel - t[..., None] * direction[:, None, :], axis=-1)
         bounds = gap - self._bounds - self.boom.link_radius
         for k, obstacle in enumerate(self.scene.obstacles):
-            if obstacle.kind in EXACT_KINDS:
+            if obstacle.kind in UNBOUNDED_KINDS:
                 bounds[:, k] = segment_distance(obstacle, start, end) - self.boom.link_radius
+            elif obstacle.kind == "box":
+                a = (start - obstacle.position) @ obstacle.rotation
+                b = (end - obstacle.position) @ obstacle.rotation
+                half = obstacle.size / 2.0
+                apart = np.maximum(np.maximum(np.minimum(a, b) - half, -half - np.maximum(a, b)),
+                                   0.0)
+                bounds[:, k] = np.maximum(bounds[:, k], np.linalg.norm(apart, axis=-1)
+                                          - self.boom.link_radius)
         return bounds
 
     def obstacle_distances(self, q: np.ndarray, horizon: float | None = None) -> np.ndarray:
         """Surface distance from the boom to each obstacle, ``(N, n_obstacles)`` (numpy layer).
 
         Pairs whose lower bound is beyond ``clearance + horizon`` keep the bound (it is all the
-        objective needs there); the rest get the grid-refined distance.
+        objective needs there); the rest get :func:`segment_distance`.
         """
         q = np.atleast_2d(q)
         n, n_arms = q.shape[0], self.boom.n_arms
@@ -229,7 +305,7 @@ class CollisionModel:
         near = distance < self.clearances + horizon
         for k, obstacle in enumerate(self.scene.obstacles):
             rows = np.flatnonzero(near[:, k])
-            if rows.size and obstacle.kind not in EXACT_KINDS:
+            if rows.size and obstacle.kind not in UNBOUNDED_KINDS:
                 distance[rows, k] = (segment_distance(obstacle, start[rows], end[rows])
                                      - self.boom.link_radius)
         return distance.reshape(n, n_arms, -1).min(axis=1)
@@ -411,7 +487,7 @@ class CollisionModel:
         """Check configurations in order: limits are the caller's; clearances and self-collision
         are decided here, obstacle distances by FCL.
 
-        A numpy screen comes first: its grid distances are distances of real points of the arms'
+        A numpy screen comes first: its distances are distances of real points of the arms'
         centre lines, so never below the true distance, and a sample it finds inside a clearance
         is inside (no FCL needed to reject).  A batch that passes the screen is decided by FCL.
         (Measured: a failing obstacle plan tried ~140 candidate paths, 7.5 -> 2 s.)

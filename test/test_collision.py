@@ -7,9 +7,11 @@ import sys
 import numpy as np
 import pytest
 
-from boom_planner.collision import COARSE_STEP_FACTOR, CollisionModel, segment_gap
+from boom_planner.collision import (COARSE_STEP_FACTOR, CollisionModel, segment_distance,
+                                    segment_gap, signed_distance)
 from boom_planner.config import ConfigError, load_config
-from boom_planner.scene import (Scene, load_scene, power_line_clearance, scene_from_mapping)
+from boom_planner.scene import (Obstacle, Scene, load_scene, power_line_clearance, rpy_to_matrix,
+                                scene_from_mapping)
 from boom_planner.trajectory import check_samples
 
 CONFIG = load_config("config/boom_46m.yaml")
@@ -193,6 +195,34 @@ def test_segment_gap_is_the_distance_between_two_segments():
     parallel = segment_gap(np.zeros((2, 3)), np.array([[1.0, 0, 0], [10.0, 0, 0]]),
                            np.array([2.0, 1.0, 0.0]), np.array([5.0, 1.0, 0.0]))
     np.testing.assert_allclose(parallel, [np.sqrt(2.0), 1.0])
+
+
+def test_box_distance_is_the_smallest_signed_distance_along_the_segment():
+    """Tilted boxes against densely sampled segments: outside, crossing a face, from inside,
+    running parallel to a face; and the box's lower bound (its frame's bounding-box gap) never
+    above the surface distance of a capsule outside the box."""
+    rng = np.random.default_rng(8)
+    worst = 0.0
+    for trial in range(30):
+        half = rng.uniform(0.3, 6.0, 3)
+        box = Obstacle("box", "box", 0.5, position=rng.uniform(-3, 3, 3),
+                       rotation=rpy_to_matrix(rng.uniform(-3, 3, 3)), size=2.0 * half)
+        start = rng.uniform(-12, 12, (40, 3))
+        step = rng.uniform(-14, 14, (40, 3))
+        if trial % 3 == 0:                   # parallel to one of the box's faces
+            step -= np.outer(step @ box.rotation[:, 0], box.rotation[:, 0])
+        end = start + step
+        s = np.linspace(0.0, 1.0, 20001)
+        sampled = signed_distance(box, start[:, None, :] + s[None, :, None] * step[:, None, :])
+        exact = segment_distance(box, start, end)
+        assert (exact <= sampled.min(axis=1) + 1e-9).all()
+        worst = max(worst, float((sampled.min(axis=1) - exact).max()))
+        bounds = CollisionModel(BOOM, Scene((box,)), CONFIG.collision).lower_bounds(start, end)
+        assert (bounds[:, 0] <= np.maximum(exact, 0.0) - R + 1e-9).all()   # depth: not bounded
+    assert worst < 1e-3          # the samples lie 1.4 mm apart at most: exact is their minimum
+    inside = segment_distance(Obstacle("b", "box", 0.5, size=np.array([4.0, 2.0, 6.0])),
+                              np.array([[-5.0, 0.5, 0.0]]), np.array([[5.0, 0.5, 0.0]]))
+    assert inside[0] == pytest.approx(-0.5)      # through the box, 0.5 m below its y face
 
 
 def test_paths_refused_on_the_coarse_pass_match_verify_legs():
