@@ -58,6 +58,9 @@ from .trajectory import check_samples, joint_levers
 GROUND_HALF_EXTENT = 1000.0
 #: The refusing pass of :meth:`CollisionModel.verify_legs` samples this much coarser.
 COARSE_STEP_FACTOR = 20
+#: Coarse verdicts of legs kept per collision model (:meth:`CollisionModel.coarsely_refused`);
+#: beyond this many (a few hundred kB) they are forgotten.
+COARSE_CACHE_LEGS = 50_000
 #: Samples a leg starts with before conservative advancement refines it.
 ADVANCE_START_SAMPLES = 9
 #: An arm end closer than this (m) to another arm's centre line touches it, it does not cross.
@@ -244,6 +247,7 @@ class CollisionModel:
         self._fcl_arms = [fcl.CollisionObject(fcl.Capsule(boom.link_radius, float(length)))
                           for length in boom.arm_lengths]
         self._request = fcl.DistanceRequest(enable_signed_distance=False)  # see module doc
+        self._coarse_verdicts: dict[tuple[bytes, bytes, float], bool] = {}
         n = boom.n_arms
         self._pairs = np.array([(i, j) for i in range(n) for j in range(i + 2, n)],
                                dtype=int).reshape(-1, 2)
@@ -410,9 +414,10 @@ class CollisionModel:
         :func:`.trajectory.check_samples` at ``check_step``.
         """
         legs = list(zip(waypoints[:-1], waypoints[1:]))
-        refused, (coarse,) = self._screen([waypoints], check_step)
-        if refused[0]:
-            return self.verify(coarse)       # refused on numpy evidence alone (see verify)
+        if self.coarsely_refused([waypoints], check_step)[0]:   # on numpy evidence (see verify)
+            return self.verify(np.vstack([check_samples(self.boom, a, b,
+                                                        check_step * COARSE_STEP_FACTOR)
+                                          for a, b in legs]))
         fine = np.vstack([check_samples(self.boom, a, b, check_step) for a, b in legs])
         crossing = self.self_collisions(fine)
         if crossing.any():
@@ -441,26 +446,41 @@ class CollisionModel:
 
     def coarsely_refused(self, paths: list[np.ndarray], check_step: float) -> np.ndarray:
         """For each path (waypoints), whether :meth:`verify_legs` refuses it on its coarse
-        numpy pass alone, ``(len(paths),)``; one batch for all, so that screening the few dozen
-        staged and hub paths of a plan costs one numpy pass instead of one per path."""
-        return self._screen(paths, check_step)[0]
+        numpy pass alone, ``(len(paths),)``.
 
-    def _screen(self, paths: list[np.ndarray], check_step: float
-                ) -> tuple[np.ndarray, list[np.ndarray]]:
-        """The coarse pass of :meth:`verify_legs` over ``paths``: which of them the numpy layer
-        alone finds crossing or inside a clearance at samples :data:`COARSE_STEP_FACTOR` times
-        ``check_step`` apart, and those samples, per path."""
-        blocks = [np.vstack([check_samples(self.boom, a, b, check_step * COARSE_STEP_FACTOR)
-                             for a, b in zip(path[:-1], path[1:])]) for path in paths]
+        Legs are screened once: in one numpy batch for the legs of all ``paths`` not seen
+        before, each verdict then kept (:data:`COARSE_CACHE_LEGS`).  The staged, hub and lift
+        paths of a plan share most of their legs (the same unfolding of the start, the same
+        stretched boom; measured on power-line goals: 1 000-5 600 legs screened per plan, a
+        quarter of them distinct), and a leg's verdict depends on nothing but its ends.
+        """
+        step = check_step * COARSE_STEP_FACTOR
+        keys = [[(a.tobytes(), b.tobytes(), step) for a, b in zip(path[:-1], path[1:])]
+                for path in paths]
+        new = {key: leg for path, path_keys in zip(paths, keys)
+               for key, leg in zip(path_keys, zip(path[:-1], path[1:]))
+               if key not in self._coarse_verdicts}
+        if new:
+            if len(self._coarse_verdicts) + len(new) > COARSE_CACHE_LEGS:
+                self._coarse_verdicts.clear()
+            for key, verdict in zip(new, self._screen(list(new.values()), step)):
+                self._coarse_verdicts[key] = bool(verdict)
+        return np.array([any(self._coarse_verdicts[key] for key in path_keys)
+                         for path_keys in keys], dtype=bool)
+
+    def _screen(self, legs: list[tuple[np.ndarray, np.ndarray]], step: float) -> np.ndarray:
+        """Which ``legs`` the numpy layer alone finds crossing or inside a clearance at samples
+        ``step`` of boom motion apart, ``(len(legs),)``."""
+        blocks = [check_samples(self.boom, a, b, step) for a, b in legs]
         samples = np.vstack(blocks)
-        owner = np.repeat(np.arange(len(paths)), [len(block) for block in blocks])
-        refused = np.bincount(owner[self.self_collisions(samples)], minlength=len(paths)) > 0
-        if self.has_obstacles:      # distances only for the paths the crossings left
+        owner = np.repeat(np.arange(len(legs)), [len(block) for block in blocks])
+        refused = np.bincount(owner[self.self_collisions(samples)], minlength=len(legs)) > 0
+        if self.has_obstacles:      # distances only for the legs the crossings left
             rest = ~refused[owner]
             inside = (self.obstacle_distances(samples[rest], horizon=0.0)
                       < self.clearances).any(axis=1)
-            refused |= np.bincount(owner[rest][inside], minlength=len(paths)) > 0
-        return refused, blocks
+            refused |= np.bincount(owner[rest][inside], minlength=len(legs)) > 0
+        return refused
 
     def _advance(self, a: np.ndarray, b: np.ndarray, travel: float,
                  check_step: float) -> tuple[np.ndarray, np.ndarray]:

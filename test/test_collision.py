@@ -245,6 +245,13 @@ def test_paths_refused_on_the_coarse_pass_match_verify_legs():
             coarse = check_samples(config.boom, path[0], path[1], 0.05 * COARSE_STEP_FACTOR)
             assert not model.self_collisions(coarse).any()
             assert (model.obstacle_distances(coarse, horizon=0.0) >= model.clearances).all()
+    # Legs are screened once and their verdicts kept: legs sharing an end with ones seen
+    # before, and paths seen before in another batch, get the verdicts a fresh model gives.
+    fans = [np.vstack((p[0], q[1])) for p, q in zip(paths, paths[1:])] + paths[::-3]
+    alone = [CollisionModel(config.boom, scene, config.collision).coarsely_refused([p], 0.05)[0]
+             for p in fans]
+    assert [model.coarsely_refused([p], 0.05)[0] for p in fans[:5]] == alone[:5]
+    assert model.coarsely_refused(fans, 0.05).tolist() == alone
     crossed = starts[model.self_collisions(starts)][:3]
     assert len(crossed) == 3
     crossing = [np.vstack((q, q)) for q in crossed]         # nothing left for the distances
