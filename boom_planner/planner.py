@@ -73,8 +73,6 @@ ALTERNATIVE_CANDIDATES = 12
 VIA_CANDIDATES = 2
 #: Hub and lift paths screened together (numpy) before their full checks, in order.
 SCREEN_BATCH = 8
-#: Times a side's lattice path is searched again without the node a failed leg led to.
-LATTICE_REPAIRS = 12
 
 
 class GoalRejected(ValueError):
@@ -525,15 +523,13 @@ class Planner:
 
         The search starts from the free corners of ``q``'s cell that a straight leg reaches and
         only enters nodes clear of the scene's obstacles at that slew (numpy layer, each node
-        checked once); a lattice leg that fails its check takes the node it led to out of the
-        next search, up to :data:`LATTICE_REPAIRS` times.
+        checked once); the chain's legs are verified here (:meth:`.PlanarLattice.search`
+        searches again round the node a failed leg led to).
         """
         slew = float(q[0])
         sources = [node for node in lattice.cell_corners(q)
                    if self.verify_path(np.vstack((q, lattice.configurations([node], slew))))
                    .collision_free]
-        avoid: set[int] = set()
-
         clear = np.zeros(lattice.size, dtype=np.int8)    # 1 clear, -1 not, 0 not yet known
 
         def clear_of_obstacles(nodes: np.ndarray) -> np.ndarray:
@@ -545,23 +541,15 @@ class Planner:
                     (distances >= self.collision.clearances).all(axis=1), 1, -1)
             return clear[nodes] > 0
 
-        for _ in range(LATTICE_REPAIRS + 1):
+        def leg_clear(a: int, b: int) -> bool:
             if cancelled():
                 raise PlanCancelled
-            chain = lattice.search(np.array(sources, dtype=np.int64), lattice.hub, avoid,
-                                   clear_of_obstacles if self.collision.has_obstacles else None)
-            if chain is None:
-                return None
-            nodes = lattice.configurations(chain, slew)
-            failed = next((k for k in range(len(chain) - 1)
-                           if not self.verify_path(nodes[k:k + 2]).collision_free), None)
-            if failed is None:
-                return np.vstack((q, nodes))
-            blocked = int(chain[failed + 1])
-            if blocked == lattice.hub:
-                return None
-            avoid.add(blocked)
-        return None
+            return self.verify_path(lattice.configurations([a, b], slew)).collision_free
+
+        chain = lattice.search(np.array(sources, dtype=np.int64), lattice.hub,
+                               admissible=clear_of_obstacles if self.collision.has_obstacles
+                               else None, leg_clear=leg_clear)
+        return None if chain is None else np.vstack((q, lattice.configurations(chain, slew)))
 
     def staged_path(self, start: np.ndarray, goal_q: np.ndarray, outwards: bool) -> np.ndarray:
         """One joint group at a time: slew + arm 1, then the arm joints outwards or inwards."""

@@ -1,4 +1,5 @@
-"""The arm-joint lattice: free nodes, breadth-first chains, and plans out of wound-in starts."""
+"""The arm-joint lattice: free nodes, shortest chains (guided and breadth-first), repairs of
+failed legs."""
 
 import numpy as np
 import pytest
@@ -6,6 +7,7 @@ import pytest
 from boom_planner.collision import CollisionModel
 from boom_planner.config import load_config
 from boom_planner.kinematics import planar_points
+from boom_planner import roadmap
 from boom_planner.roadmap import LATTICE_MARGIN, LATTICE_STEP_DEG, planar_lattice
 from boom_planner.scene import Scene, load_scene, scene_from_mapping
 
@@ -104,3 +106,56 @@ def test_an_inadmissible_target_is_refused_before_searching(lattice):
     assert lattice.search(lattice.cell_corners(start), lattice.hub,
                           admissible=all_but_the_hub) is None
     assert seen == [1]                  # only the target was screened
+
+
+def test_distances_to_the_hub_are_breadth_first_steps(lattice, rng=np.random.default_rng(4)):
+    distance = lattice.distances_to(lattice.hub)
+    assert distance[lattice.hub] == 0 and (distance[~lattice.free] == -1).all()
+    nodes = rng.choice(np.flatnonzero(distance > 0), 300, replace=False)
+    for node in nodes:           # one neighbour a step nearer, none two steps nearer
+        around = distance[lattice.neighbours(int(node))]
+        assert around.min() == distance[node] - 1 and (around >= distance[node] - 1).all()
+
+
+@pytest.mark.parametrize("walled", [False, True])
+def test_guided_chains_are_as_short_as_breadth_first_ones(lattice, walled, monkeypatch):
+    """A* with the lattice distances finds chains of the fewest steps, like the waves it falls
+    back to; with arm 1 kept below 80 deg (the hub at 80) the distances underestimate."""
+    def below_80(nodes):
+        low = lattice.configurations(nodes, 0.0)[:, 1] < np.deg2rad(80.0) - 1e-9
+        return low | (nodes == lattice.hub)
+
+    admissible = below_80 if walled else None
+    rng = np.random.default_rng(9)
+    connected = np.flatnonzero(lattice.distances_to(lattice.hub) > 0)
+    starts = lattice.configurations(rng.choice(connected, 6, replace=False), 0.0)
+    guided = [lattice.search(lattice.cell_corners(q), lattice.hub, admissible=admissible)
+              for q in starts]
+    monkeypatch.setattr(roadmap, "GUIDED_EXPANSIONS", 0)
+    waves = [lattice.search(lattice.cell_corners(q), lattice.hub, admissible=admissible)
+             for q in starts]
+    assert [len(c) for c in guided] == [len(c) for c in waves]
+    for chain in guided:         # (sources are the caller's: it verified the legs to them)
+        if walled:
+            assert below_80(chain[1:]).all()
+
+
+@pytest.mark.parametrize("expansions", [roadmap.GUIDED_EXPANSIONS, 0])
+def test_a_failed_leg_is_searched_round_and_each_leg_verified_once(lattice, expansions,
+                                                                  monkeypatch):
+    monkeypatch.setattr(roadmap, "GUIDED_EXPANSIONS", expansions)
+    start = np.deg2rad([0, 40, 20, 120, 80, 110])
+    sources = lattice.cell_corners(start)
+    plain = lattice.search(sources, lattice.hub)
+    blocked = {int(plain[len(plain) // 3]), int(plain[2 * len(plain) // 3])}
+    asked = []
+
+    def leg_clear(a, b):
+        asked.append((a, b))
+        return b not in blocked
+
+    chain = lattice.search(sources, lattice.hub, leg_clear=leg_clear)
+    assert chain is not None and not blocked & set(chain.tolist())
+    assert len(asked) == len(set(asked))
+    assert set(zip(chain[:-1].tolist(), chain[1:].tolist())) <= set(asked)
+    assert lattice.search(sources, lattice.hub, leg_clear=lambda a, b: False) is None
