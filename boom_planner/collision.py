@@ -448,25 +448,30 @@ class CollisionModel:
         """For each path (waypoints), whether :meth:`verify_legs` refuses it on its coarse
         numpy pass alone, ``(len(paths),)``.
 
-        Legs are screened once: in one numpy batch for the legs of all ``paths`` not seen
-        before, each verdict then kept (:data:`COARSE_CACHE_LEGS`).  The staged, hub and lift
-        paths of a plan share most of their legs (the same unfolding of the start, the same
-        stretched boom; measured on power-line goals: 1 000-5 600 legs screened per plan, a
-        quarter of them distinct), and a leg's verdict depends on nothing but its ends.
+        Legs are screened once, in order: first legs of every path in one numpy batch, then the
+        second legs of the paths still standing, and so on, each verdict then kept
+        (:data:`COARSE_CACHE_LEGS`).  The staged, hub and lift paths of a plan share most of
+        their legs (the same unfolding of the start, the same stretched boom; measured on
+        power-line goals: 1 000-5 600 legs screened per plan, a quarter of them distinct), a
+        leg's verdict depends on nothing but its ends, and from a start that no unfolding gets
+        out of, no later leg of any path needs a look.
         """
         step = check_step * COARSE_STEP_FACTOR
-        keys = [[(a.tobytes(), b.tobytes(), step) for a, b in zip(path[:-1], path[1:])]
-                for path in paths]
-        new = {key: leg for path, path_keys in zip(paths, keys)
-               for key, leg in zip(path_keys, zip(path[:-1], path[1:]))
-               if key not in self._coarse_verdicts}
-        if new:
-            if len(self._coarse_verdicts) + len(new) > COARSE_CACHE_LEGS:
-                self._coarse_verdicts.clear()
-            for key, verdict in zip(new, self._screen(list(new.values()), step)):
-                self._coarse_verdicts[key] = bool(verdict)
-        return np.array([any(self._coarse_verdicts[key] for key in path_keys)
-                         for path_keys in keys], dtype=bool)
+        legs = [list(zip(path[:-1], path[1:])) for path in paths]
+        keys = [[(a.tobytes(), b.tobytes(), step) for a, b in path_legs] for path_legs in legs]
+        refused = np.zeros(len(paths), dtype=bool)
+        for k in range(max((len(path_keys) for path_keys in keys), default=0)):
+            standing = [i for i in range(len(paths)) if not refused[i] and k < len(keys[i])]
+            new = {keys[i][k]: legs[i][k] for i in standing
+                   if keys[i][k] not in self._coarse_verdicts}
+            if new:
+                if len(self._coarse_verdicts) + len(new) > COARSE_CACHE_LEGS:
+                    self._coarse_verdicts.clear()
+                for key, verdict in zip(new, self._screen(list(new.values()), step)):
+                    self._coarse_verdicts[key] = bool(verdict)
+            for i in standing:
+                refused[i] = self._coarse_verdicts[keys[i][k]]
+        return refused
 
     def _screen(self, legs: list[tuple[np.ndarray, np.ndarray]], step: float) -> np.ndarray:
         """Which ``legs`` the numpy layer alone finds crossing or inside a clearance at samples
