@@ -561,7 +561,7 @@ class Planner:
         for group in groups:
             q = waypoints[-1].copy()
             q[group] = goal_q[group]
-            if not np.allclose(q, waypoints[-1]):
+            if not _same_pose(q, waypoints[-1]):
                 waypoints.append(q)
         return np.vstack(waypoints)
 
@@ -584,7 +584,7 @@ class Planner:
             at_start[1] = np.clip(elevation, self.boom.joint_min[1], self.boom.joint_max[1])
             at_goal = at_start.copy()
             at_goal[0] = goal_q[0]
-            turn = [] if np.allclose(at_start, at_goal) else [at_goal]
+            turn = [] if _same_pose(at_start, at_goal) else [at_goal]
             for out_first, out_second in itertools.product((True, False), repeat=2):
                 folding = self.staged_path(at_goal, goal_q, out_second)[1:]
                 if turn:
@@ -635,3 +635,9 @@ class Planner:
             kept.append(path[j])
             i = j
         return np.vstack(kept)
+
+
+def _same_pose(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two configurations are one waypoint (every joint within 1e-9 rad); the staged
+    and hub paths of a plan ask this thousands of times, where ``np.allclose`` took 30 us."""
+    return float(np.max(np.abs(a - b))) <= 1e-9
