@@ -521,15 +521,19 @@ class Planner:
                 cancelled: Callable[[], bool]) -> np.ndarray | None:
         """Verified waypoints from ``q`` over lattice nodes (at ``q``'s slew) to the hub.
 
-        The search starts from the free corners of ``q``'s cell that a straight leg reaches and
-        only enters nodes clear of the scene's obstacles at that slew (numpy layer, each node
-        checked once); the chain's legs are verified here (:meth:`.PlanarLattice.search`
-        searches again round the node a failed leg led to).
+        The search starts from the free corners of ``q``'s cell that the coarse screen lets a
+        straight leg reach (the leg to the corner a chain starts at is then verified, and the
+        search repeated without that corner when it fails) and only enters nodes clear of the
+        scene's obstacles at that slew (numpy layer, each node checked once); the chain's legs
+        are verified here (:meth:`.PlanarLattice.search` searches again round the node a failed
+        leg led to).  Verifying the legs to all 32 corners of a five-arm cell first took ~35 ms
+        per side.
         """
         slew = float(q[0])
-        sources = [node for node in lattice.cell_corners(q)
-                   if self.verify_path(np.vstack((q, lattice.configurations([node], slew))))
-                   .collision_free]
+        corners = lattice.cell_corners(q)
+        into_cell = [np.vstack((q, node)) for node in lattice.configurations(corners, slew)]
+        sources = corners[~self.collision.coarsely_refused(into_cell,
+                                                           self.config.trajectory.check_step)]
         clear = np.zeros(lattice.size, dtype=np.int8)    # 1 clear, -1 not, 0 not yet known
 
         def clear_of_obstacles(nodes: np.ndarray) -> np.ndarray:
@@ -546,10 +550,16 @@ class Planner:
                 raise PlanCancelled
             return self.verify_path(lattice.configurations([a, b], slew)).collision_free
 
-        chain = lattice.search(np.array(sources, dtype=np.int64), lattice.hub,
-                               admissible=clear_of_obstacles if self.collision.has_obstacles
-                               else None, leg_clear=leg_clear)
-        return None if chain is None else np.vstack((q, lattice.configurations(chain, slew)))
+        while sources.size:     # the leg into the cell checked for the corner a chain takes
+            chain = lattice.search(sources, lattice.hub, admissible=clear_of_obstacles
+                                   if self.collision.has_obstacles else None, leg_clear=leg_clear)
+            if chain is None:
+                return None
+            path = np.vstack((q, lattice.configurations(chain, slew)))
+            if self.verify_path(path[:2]).collision_free:
+                return path
+            sources = sources[sources != chain[0]]
+        return None
 
     def staged_path(self, start: np.ndarray, goal_q: np.ndarray, outwards: bool) -> np.ndarray:
         """One joint group at a time: slew + arm 1, then the arm joints outwards or inwards."""
