@@ -59,8 +59,8 @@ GROUND_HALF_EXTENT = 1000.0
 #: The refusing pass of :meth:`CollisionModel.verify_legs` samples this much coarser.
 COARSE_STEP_FACTOR = 20
 #: Coarse verdicts of legs kept per collision model (:meth:`CollisionModel.coarsely_refused`);
-#: beyond this many (a few hundred kB) they are forgotten.
-COARSE_CACHE_LEGS = 50_000
+#: beyond this many (~6 MB; a hard plan screens ~1 500 distinct legs) they are forgotten.
+COARSE_CACHE_LEGS = 20_000
 #: Samples a leg starts with before conservative advancement refines it.
 ADVANCE_START_SAMPLES = 9
 #: An arm end closer than this (m) to another arm's centre line touches it, it does not cross.
