@@ -149,6 +149,18 @@ class Planner:
     def with_scene(self, scene: Scene) -> "Planner":
         return Planner(self.config, scene)
 
+    def warm_up(self, cancelled: Callable[[], bool] | None = None) -> bool:
+        """Build now what the first plan out of a wound-in pose would otherwise wait for: the
+        arm-joint lattice of this boom and ground and its distances to the hub
+        (:mod:`.roadmap`, ~4 s, kept for every later planner of the same boom and ground).
+        False when ``cancelled()`` stopped it (a goal came first; that plan builds it if it
+        needs it)."""
+        lattice = planar_lattice(self.boom, self.config.collision, self.scene, cancelled)
+        if lattice is None:
+            return False
+        lattice.distances_to(lattice.hub)
+        return True
+
     # ---- checks ------------------------------------------------------------------------------
     def check_start(self, start: np.ndarray) -> np.ndarray:
         """The start as a float array; ValueError naming the joint when it is unusable."""

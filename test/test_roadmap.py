@@ -159,3 +159,15 @@ def test_a_failed_leg_is_searched_round_and_each_leg_verified_once(lattice, expa
     assert len(asked) == len(set(asked))
     assert set(zip(chain[:-1].tolist(), chain[1:].tolist())) <= set(asked)
     assert lattice.search(sources, lattice.hub, leg_clear=lambda a, b: False) is None
+
+
+def test_warm_up_builds_the_lattice_a_later_plan_finds_built():
+    from boom_planner.planner import Planner
+    ground = scene_from_mapping({"obstacles": [{"name": "ground", "type": "ground", "z": -4.7}]},
+                                0.5, "industry")               # a ground no other test builds
+    planner = Planner(CONFIG46, ground)
+    assert planner.warm_up(cancelled=lambda: True) is False
+    assert planar_lattice(BOOM, CONFIG46.collision, ground, cancelled=lambda: True) is None
+    assert planner.warm_up() is True
+    built = planar_lattice(BOOM, CONFIG46.collision, ground, cancelled=lambda: True)
+    assert built is not None and built.distances_to(built.hub)[built.hub] == 0

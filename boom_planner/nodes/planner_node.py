@@ -30,7 +30,9 @@ header stamp, ``sec.nanosec``: what a client matches its goal on), ``goal``, and
 Planning runs in a worker thread with one pending-goal slot: a new goal replaces a waiting one
 and pre-empts the plan in progress (``Planner.plan(cancelled=...)``), so the latest goal wins and
 nothing queues.  Subscriptions and the parameter services run in a ``MultiThreadedExecutor`` with
-separate callback groups, so a stop is heard while the swarm runs.
+separate callback groups, so a stop is heard while the swarm runs.  Before the first goal the
+worker builds the lattice for wound-in starts (``Planner.warm_up``, ~4 s; a goal that arrives
+first stops it), so that the first such plan does not wait for it.
 """
 
 from __future__ import annotations
@@ -360,6 +362,12 @@ class PlannerNode(Node):
 
     # ---- planning worker -------------------------------------------------------------------
     def _work(self) -> None:
+        began = time.monotonic()
+        with self._lock:
+            planner = self._planner
+        if planner.warm_up(lambda: self._pending is not None or self._shutdown):
+            self.get_logger().info(f"lattice for wound-in starts ready in "
+                                   f"{time.monotonic() - began:.1f} s")
         while True:
             with self._wake:
                 while self._pending is None and not self._shutdown:
