@@ -4,8 +4,11 @@ Runs our planner (improved PSO with both Eq. 5 readings, standard PSO) and the p
 SLSQP, ikpy) on every goal set of :mod:`goals`, draws the Fig. 8 convergence plots, profiles
 where a plan's time goes, and writes ``bench/results.json`` and ``bench/results.md`` (per-case
 records go to ``bench/out/records.json``).  Everything is seeded.  Goal sets run in ``--jobs``
-worker processes (default 2, one per core of the 2-core target machine; each set runs its plans
-one at a time), so a plan's time is one core's, shared with whatever else the machine runs.
+worker processes (default 1, so that plans are timed on an otherwise idle machine; 2 is one per
+core of the 2-core target machine; each set runs its plans one at a time), so a plan's time is
+one core's, shared with whatever else the machine runs.
+Each set's planners are warmed up first (``Planner.warm_up``: the lattice for wound-in starts),
+as ``planner_node`` does before its first goal.
 """
 
 from __future__ import annotations
@@ -66,6 +69,7 @@ def run_set(goal_set: goals.GoalSet, variant_cases: int) -> dict[str, list[solve
         runners[name] = (Planner(solvers.variant(config, algorithm, schedule, profile), scene),
                          solvers.ours(name))
     peer_planner = runners["improved"][0]
+    peer_planner.warm_up()      # as planner_node does before its first goal (the lattice, ~4 s)
     runners["pyswarms"] = (peer_planner, solvers.pyswarms_solve)
     runners["slsqp"] = (peer_planner, solvers.slsqp_solve)
     runners["ikpy"] = (peer_planner, solvers.ikpy_solver(config.boom))
