@@ -71,6 +71,8 @@ LIFT_ELEVATIONS = (0.6, 0.8, 1.0)
 ALTERNATIVE_CANDIDATES = 12
 #: Goal configurations for which the (costlier) sampling search is tried.
 VIA_CANDIDATES = 2
+#: Configurations whose joints all differ by at most this (rad) are one waypoint.
+SAME_POSE = 1e-9
 #: Hub and lift paths screened together (numpy) before their full checks, in order.
 SCREEN_BATCH = 8
 
@@ -145,6 +147,16 @@ class Planner:
         self.scene = scene or Scene()
         self.collision = CollisionModel(self.boom, self.scene, config.collision)
         self.hydraulics = getattr(config, "hydraulics", None)
+        # Which joints stand at the goal after each stage of :meth:`staged_path` (the start's
+        # row first), outwards and inwards: slew and arm 1 together, then one arm joint each.
+        arms = list(range(2, self.boom.n_joints))
+        self._stages = []
+        for order in (arms, arms[::-1]):
+            stages = np.zeros((len(order) + 2, self.boom.n_joints), dtype=bool)
+            stages[1:, :2] = True
+            for row, joint in enumerate(order, start=2):
+                stages[row:, joint] = True
+            self._stages.append(stages)
 
     def with_scene(self, scene: Scene) -> "Planner":
         return Planner(self.config, scene)
@@ -574,18 +586,12 @@ class Planner:
         return None
 
     def staged_path(self, start: np.ndarray, goal_q: np.ndarray, outwards: bool) -> np.ndarray:
-        """One joint group at a time: slew + arm 1, then the arm joints outwards or inwards."""
-        arms = list(range(2, self.boom.n_joints))
-        if not outwards:
-            arms.reverse()
-        groups = [[0, 1]] + [[j] for j in arms]
-        waypoints = [start.copy()]
-        for group in groups:
-            q = waypoints[-1].copy()
-            q[group] = goal_q[group]
-            if not _same_pose(q, waypoints[-1]):
-                waypoints.append(q)
-        return np.vstack(waypoints)
+        """One joint group at a time: slew + arm 1, then the arm joints outwards or inwards
+        (waypoints that would not move dropped)."""
+        order = self._stages[0 if outwards else 1]
+        waypoints = np.where(order, goal_q, start)
+        moves = np.abs(np.diff(waypoints, axis=0)).max(axis=1) > SAME_POSE
+        return np.vstack((start, waypoints[1:][moves]))
 
     def hub_paths(self, start: np.ndarray, goal_q: np.ndarray) -> Iterator[np.ndarray]:
         """Unfold to the stretched boom (interior angles 180 deg), slew it, fold into the goal.
@@ -660,6 +666,6 @@ class Planner:
 
 
 def _same_pose(a: np.ndarray, b: np.ndarray) -> bool:
-    """Whether two configurations are one waypoint (every joint within 1e-9 rad); the staged
-    and hub paths of a plan ask this thousands of times, where ``np.allclose`` took 30 us."""
-    return float(np.max(np.abs(a - b))) <= 1e-9
+    """Whether two configurations are one waypoint (every joint within :data:`SAME_POSE`); the
+    hub paths of a plan ask this thousands of times, where ``np.allclose`` took 30 us."""
+    return float(np.max(np.abs(a - b))) <= SAME_POSE
