@@ -248,6 +248,8 @@ class CollisionModel:
                           for length in boom.arm_lengths]
         self._request = fcl.DistanceRequest(enable_signed_distance=False)  # see module doc
         self._coarse_verdicts: dict[tuple[bytes, bytes, float], bool] = {}
+        self._plane_levers = joint_levers(boom).copy()
+        self._plane_levers[0] = 0.0
         n = boom.n_arms
         self._pairs = np.array([(i, j) for i in range(n) for j in range(i + 2, n)],
                                dtype=int).reshape(-1, 2)
@@ -401,8 +403,12 @@ class CollisionModel:
 
         Most candidate paths (staged, hub, lift) are refused, many over long sweeps; a numpy
         pass at :data:`COARSE_STEP_FACTOR` times the step refuses those first (a violation at a
-        coarse sample is one of the path; ``first_violation`` then indexes the coarse samples).
-        Arm crossings are checked at samples no more than ``check_step`` of boom motion apart.
+        coarse sample is one of the path; ``first_violation`` then indexes the coarse samples,
+        in-plane then boom-motion ones, leg after leg, and the reason is the first refused
+        leg's).
+        Arm crossings are checked at samples no more than ``check_step`` of the arms' motion in
+        the boom plane apart (:meth:`plane_samples`: the slew moves nothing a crossing depends
+        on, and a slewing leg needs dozens of times fewer).
         Obstacles by conservative advancement on FCL distances: no arm point moves further than
         the leg's boom-motion metric (:func:`.trajectory.joint_levers`), so a sample whose
         smallest slack (distance less clearance) is ``s`` keeps every configuration within ``s``
@@ -415,17 +421,29 @@ class CollisionModel:
         """
         legs = list(zip(waypoints[:-1], waypoints[1:]))
         if self.coarsely_refused([waypoints], check_step)[0]:   # on numpy evidence (see verify)
-            return self.verify(np.vstack([check_samples(self.boom, a, b,
-                                                        check_step * COARSE_STEP_FACTOR)
-                                          for a, b in legs]))
-        fine = np.vstack([check_samples(self.boom, a, b, check_step) for a, b in legs])
-        crossing = self.self_collisions(fine)
+            coarse, offset = check_step * COARSE_STEP_FACTOR, 0
+            for a, b in legs:         # the verdict of the first refused leg, from its samples
+                samples = np.vstack((self.plane_samples(a, b, coarse),
+                                     check_samples(self.boom, a, b, coarse)))
+                if self._coarse_verdicts[(a.tobytes(), b.tobytes(), coarse)]:
+                    found = self.verify(samples)
+                    return Verification(False, found.min_clearance,
+                                        offset + (found.first_violation or 0), found.reason)
+                offset += len(samples)
+        levers = joint_levers(self.boom)
+        fine = [self.plane_samples(a, b, check_step) for a, b in legs]
+        crossing = self.self_collisions(np.vstack(fine))
         if crossing.any():
-            return Verification(False, None, int(np.argmax(crossing)),
-                                "two arms cross each other")
+            first = int(np.argmax(crossing))
+            leg = int(np.searchsorted(np.cumsum([len(f) for f in fine]), first, side="right"))
+            local = first - sum(len(f) for f in fine[:leg])
+            counts = [max(2, int(np.ceil(float(np.abs(b - a) @ levers) / check_step)) + 1)
+                      for a, b in legs]
+            fraction = local / max(len(fine[leg]) - 1, 1)        # the first boom-motion
+            index = sum(counts[:leg]) + int(np.ceil(fraction * (counts[leg] - 1) - 1e-9))
+            return Verification(False, None, index, "two arms cross each other")
         if not self.has_obstacles:
             return Verification(True, None, None, "")
-        levers = joint_levers(self.boom)
         min_clearance, offset = np.inf, 0
         for a, b in legs:
             travel = float(np.abs(b - a) @ levers)
@@ -459,14 +477,14 @@ class CollisionModel:
         step = check_step * COARSE_STEP_FACTOR
         legs = [list(zip(path[:-1], path[1:])) for path in paths]
         keys = [[(a.tobytes(), b.tobytes(), step) for a, b in path_legs] for path_legs in legs]
+        if len(self._coarse_verdicts) > COARSE_CACHE_LEGS:
+            self._coarse_verdicts.clear()       # (never during a call: verify_legs reads them)
         refused = np.zeros(len(paths), dtype=bool)
         for k in range(max((len(path_keys) for path_keys in keys), default=0)):
             standing = [i for i in range(len(paths)) if not refused[i] and k < len(keys[i])]
             new = {keys[i][k]: legs[i][k] for i in standing
                    if keys[i][k] not in self._coarse_verdicts}
             if new:
-                if len(self._coarse_verdicts) + len(new) > COARSE_CACHE_LEGS:
-                    self._coarse_verdicts.clear()
                 for key, verdict in zip(new, self._screen(list(new.values()), step)):
                     self._coarse_verdicts[key] = bool(verdict)
             for i in standing:
@@ -474,18 +492,27 @@ class CollisionModel:
         return refused
 
     def _screen(self, legs: list[tuple[np.ndarray, np.ndarray]], step: float) -> np.ndarray:
-        """Which ``legs`` the numpy layer alone finds crossing or inside a clearance at samples
-        ``step`` of boom motion apart, ``(len(legs),)``."""
-        blocks = [check_samples(self.boom, a, b, step) for a, b in legs]
-        samples = np.vstack(blocks)
-        owner = np.repeat(np.arange(len(legs)), [len(block) for block in blocks])
+        """Which ``legs`` the numpy layer alone finds crossing (at :meth:`plane_samples`) or
+        inside a clearance (at samples ``step`` of boom motion apart), ``(len(legs),)``."""
+        def batch(blocks: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+            return np.vstack(blocks), np.repeat(np.arange(len(blocks)), [len(b) for b in blocks])
+
+        samples, owner = batch([self.plane_samples(a, b, step) for a, b in legs])
         refused = np.bincount(owner[self.self_collisions(samples)], minlength=len(legs)) > 0
-        if self.has_obstacles:      # distances only for the legs the crossings left
-            rest = ~refused[owner]
-            inside = (self.obstacle_distances(samples[rest], horizon=0.0)
+        rest = np.flatnonzero(~refused)
+        if self.has_obstacles and rest.size:    # distances only for the legs crossings left
+            samples, owner = batch([check_samples(self.boom, *legs[i], step) for i in rest])
+            inside = (self.obstacle_distances(samples, horizon=0.0)
                       < self.clearances).any(axis=1)
-            refused |= np.bincount(owner[rest][inside], minlength=len(legs)) > 0
+            refused[rest] = np.bincount(owner[inside], minlength=rest.size) > 0
         return refused
+
+    def plane_samples(self, a: np.ndarray, b: np.ndarray, step: float) -> np.ndarray:
+        """Configurations along ``a -> b`` no more than ``step`` of the arms' motion in the boom
+        plane apart (the boom-motion metric without the slew's lever): enough for crossings."""
+        travel = float(np.abs(b - a) @ self._plane_levers)
+        s = np.linspace(0.0, 1.0, max(2, int(np.ceil(travel / step)) + 1))[:, None]
+        return a + s * (b - a)
 
     def _advance(self, a: np.ndarray, b: np.ndarray, travel: float,
                  check_step: float) -> tuple[np.ndarray, np.ndarray]:

@@ -136,6 +136,17 @@ def test_an_arm_swung_through_another_is_caught():
     free = np.deg2rad([0, 0, 30, 0, 0, 0])
     assert not collision.self_collisions(free)[0]
     assert collision.self_collisions(check_samples(BOOM, free, through, 0.05)).any()
+    # Crossings are sampled by the arms' motion in the boom plane: a slew adds no samples, and
+    # a swing through an arm and out during half a turn of the slew is caught all the same.
+    turned = np.deg2rad([180, 0, 30, 90, 0, 0])      # arm 3 through arm 1 and out again
+    assert not collision.self_collisions(turned)[0]
+    assert len(collision.plane_samples(free, free + [np.pi, 0, 0, 0, 0, 0], 0.05)) == 2
+    swing = collision.plane_samples(free, turned, 0.05)
+    assert len(swing) < len(check_samples(BOOM, free, turned, 0.05)) / 3
+    np.testing.assert_allclose(np.diff(swing, axis=0), np.broadcast_to(
+        (turned - free) / (len(swing) - 1), (len(swing) - 1, 6)), atol=1e-12)
+    verdict = collision.verify_legs(np.vstack((free, turned)), 0.05)
+    assert not verdict.collision_free and "cross" in verdict.reason
 
 
 def test_power_line_clearance_rules():
