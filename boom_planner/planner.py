@@ -474,6 +474,13 @@ class Planner:
         conservative advancement)."""
         return self.collision.verify_legs(waypoints, self.config.trajectory.check_step)
 
+    def path_clear(self, waypoints: np.ndarray) -> bool:
+        """:meth:`verify_path`'s verdict alone: a path the coarse screen refuses costs no
+        explanation (the lattice and shortcut legs ask this hundreds of times per plan)."""
+        step = self.config.trajectory.check_step
+        return (not self.collision.coarsely_refused([waypoints], step)[0]
+                and self.verify_path(waypoints).collision_free)
+
     def find_path(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
                   search: bool = True, cancelled: Callable[[], bool] | None = None,
                   direct_only: bool = False) -> tuple[np.ndarray | None, Verification]:
@@ -503,7 +510,7 @@ class Planner:
             for candidate in itertools.compress(batch, ~refused):
                 if stop():
                     raise PlanCancelled
-                if self.verify_path(candidate).collision_free:
+                if self.path_clear(candidate):
                     path = self.shortcut(candidate)
                     return path, self.verify_path(path)
         if not search:
@@ -537,7 +544,7 @@ class Planner:
         into = None if out is None else self._to_hub(lattice, goal_q, cancelled)
         if into is None:
             return None
-        if not self.verify_path(np.vstack((out[-1], into[-1]))).collision_free:
+        if not self.path_clear(np.vstack((out[-1], into[-1]))):
             return None
         return np.vstack((out, into[::-1]))
 
@@ -572,7 +579,7 @@ class Planner:
         def leg_clear(a: int, b: int) -> bool:
             if cancelled():
                 raise PlanCancelled
-            return self.verify_path(lattice.configurations([a, b], slew)).collision_free
+            return self.path_clear(lattice.configurations([a, b], slew))
 
         while sources.size:     # the leg into the cell checked for the corner a chain takes
             chain = lattice.search(sources, lattice.hub, admissible=clear_of_obstacles
@@ -580,7 +587,7 @@ class Planner:
             if chain is None:
                 return None
             path = np.vstack((q, lattice.configurations(chain, slew)))
-            if self.verify_path(path[:2]).collision_free:
+            if self.path_clear(path[:2]):
                 return path
             sources = sources[sources != chain[0]]
         return None
@@ -647,7 +654,7 @@ class Planner:
         trying every one from the end was quadratic in them).
         """
         def joinable(i: int, j: int) -> bool:
-            return j == i + 1 or self.verify_path(np.vstack((path[i], path[j]))).collision_free
+            return j == i + 1 or self.path_clear(np.vstack((path[i], path[j])))
 
         kept = [path[0]]
         i, last = 0, len(path) - 1
