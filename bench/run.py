@@ -282,6 +282,8 @@ def main(argv: list[str] | None = None) -> int:
         cases = [c for n in names for c in by_name[n].cases[:profiled // len(names)]]
         planners = {n: Planner(*goals.load(by_name[n].config_path, by_name[n].scene_path))
                     for n in names}
+        for planner in planners.values():
+            planner.warm_up()   # (this process has not built the lattices the workers did)
         parts = [profile_plans(planners[n], [c for c in cases if c.set_name == n])
                  for n in names]
         profile[label] = merge_profiles(parts)
