@@ -381,6 +381,12 @@ class Planner:
         verification = None
         for configurations, distances, scores, choices, reach in self._path_attempts(
                 start, goal, fitness, rng, refined, errors, evaluation, goals):
+            if reach == "direct":       # the direct legs screened in one numpy batch first
+                choices = list(choices)
+                refused = self.collision.coarsely_refused(
+                    [np.vstack((start, configurations[i])) for i in choices],
+                    self.config.trajectory.check_step)
+                choices = [i for i, out in zip(choices, refused) if not out]
             for index in choices:
                 path, verification = self.find_path(start, configurations[index], rng,
                                                     reach == "search", cancelled,
