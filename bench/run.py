@@ -69,7 +69,7 @@ def run_set(goal_set: goals.GoalSet, variant_cases: int) -> dict[str, list[solve
         runners[name] = (Planner(solvers.variant(config, algorithm, schedule, profile), scene),
                          solvers.ours(name))
     peer_planner = runners["improved"][0]
-    peer_planner.warm_up()      # as planner_node does before its first goal (the lattice, ~4 s)
+    peer_planner.warm_up()      # as planner_node does before its first goal (the lattice, ~3 s)
     runners["pyswarms"] = (peer_planner, solvers.pyswarms_solve)
     runners["slsqp"] = (peer_planner, solvers.slsqp_solve)
     runners["ikpy"] = (peer_planner, solvers.ikpy_solver(config.boom))

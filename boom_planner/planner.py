@@ -164,7 +164,7 @@ class Planner:
     def warm_up(self, cancelled: Callable[[], bool] | None = None) -> bool:
         """Build now what the first plan out of a wound-in pose would otherwise wait for: the
         arm-joint lattice of this boom and ground and its distances to the hub
-        (:mod:`.roadmap`, ~4 s, kept for every later planner of the same boom and ground).
+        (:mod:`.roadmap`, ~3 s, kept for every later planner of the same boom and ground).
         False when ``cancelled()`` stopped it (a goal came first; that plan builds it if it
         needs it)."""
         lattice = planar_lattice(self.boom, self.config.collision, self.scene, cancelled)

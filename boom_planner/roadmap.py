@@ -23,7 +23,7 @@ goal, walled in by both boxes, still takes 1.5 s).
 
 The *hub* is the boom stretched and raised (:data:`HUB_ELEVATION_DEG`): from there it slews
 above what the scene holds near the truck and unfolds into most goals.  Built once per boom and
-ground (:func:`planar_lattice`, ~4 s and 2 MB for a five-arm boom, with 8 MB of distances to the
+ground (:func:`planar_lattice`, ~3 s and 2 MB for a five-arm boom, with 8 MB of distances to the
 hub; each arm more multiplies all by ~20) and kept for later plans.
 """
 
@@ -54,8 +54,10 @@ HUB_ELEVATION_DEG = 80.0
 GUIDED_EXPANSIONS = 4000
 #: Times a chain is searched again without the node a failed leg led to.
 REPAIRS = 12
-#: Lattice nodes checked per batch while building.
-BUILD_BATCH = 200_000
+#: Lattice nodes checked per batch while building (``cancelled`` is polled between batches).
+#: 200 000 took 4.2 s and up to 1 s between polls, which a goal arriving during
+#: ``Planner.warm_up`` waited for; 10 000 took 2.8 s, 16 ms between polls.
+BUILD_BATCH = 10_000
 
 _CACHE: dict[tuple, "PlanarLattice"] = {}
 

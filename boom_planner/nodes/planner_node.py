@@ -31,7 +31,7 @@ Planning runs in a worker thread with one pending-goal slot: a new goal replaces
 and pre-empts the plan in progress (``Planner.plan(cancelled=...)``), so the latest goal wins and
 nothing queues.  Subscriptions and the parameter services run in a ``MultiThreadedExecutor`` with
 separate callback groups, so a stop is heard while the swarm runs.  Before the first goal the
-worker builds the lattice for wound-in starts (``Planner.warm_up``, ~4 s; a goal that arrives
+worker builds the lattice for wound-in starts (``Planner.warm_up``, ~3 s; a goal that arrives
 first stops it), so that the first such plan does not wait for it.
 """
 
