@@ -417,7 +417,8 @@ class CollisionModel:
         the two holds.  Far from obstacles a leg needs a handful of FCL-checked samples where
         fixed steps needed thousands (a 46 m boom slewing half a turn moves ~150 m); close to
         one the samples are as dense as before.  ``first_violation`` indexes the samples of
-        :func:`.trajectory.check_samples` at ``check_step``.
+        :func:`.trajectory.check_samples` at ``check_step`` (of :meth:`plane_samples` for a
+        crossing), leg after leg.
         """
         legs = list(zip(waypoints[:-1], waypoints[1:]))
         if self.coarsely_refused([waypoints], check_step)[0]:   # on numpy evidence (see verify)
@@ -430,20 +431,14 @@ class CollisionModel:
                     return Verification(False, found.min_clearance,
                                         offset + (found.first_violation or 0), found.reason)
                 offset += len(samples)
-        levers = joint_levers(self.boom)
-        fine = [self.plane_samples(a, b, check_step) for a, b in legs]
-        crossing = self.self_collisions(np.vstack(fine))
+        crossing = self.self_collisions(np.vstack([self.plane_samples(a, b, check_step)
+                                                   for a, b in legs]))
         if crossing.any():
-            first = int(np.argmax(crossing))
-            leg = int(np.searchsorted(np.cumsum([len(f) for f in fine]), first, side="right"))
-            local = first - sum(len(f) for f in fine[:leg])
-            counts = [max(2, int(np.ceil(float(np.abs(b - a) @ levers) / check_step)) + 1)
-                      for a, b in legs]
-            fraction = local / max(len(fine[leg]) - 1, 1)        # the first boom-motion
-            index = sum(counts[:leg]) + int(np.ceil(fraction * (counts[leg] - 1) - 1e-9))
-            return Verification(False, None, index, "two arms cross each other")
+            return Verification(False, None, int(np.argmax(crossing)),
+                                "two arms cross each other")
         if not self.has_obstacles:
             return Verification(True, None, None, "")
+        levers = joint_levers(self.boom)
         min_clearance, offset = np.inf, 0
         for a, b in legs:
             travel = float(np.abs(b - a) @ levers)
