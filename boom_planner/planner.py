@@ -67,8 +67,11 @@ DUPLICATE_TOLERANCE = 1e-3
 HUB_ELEVATIONS = (45.0, 70.0)
 #: Elevations of arm 1 (share of its range) tried for the lift-over path.
 LIFT_ELEVATIONS = (0.6, 0.8, 1.0)
-#: Other goal configurations tried with cheap paths when no candidate has one.
+#: Other goal configurations tried with a direct leg when no candidate has a path ...
 ALTERNATIVE_CANDIDATES = 12
+#: ... and the best of them with cheap paths (~8 ms each on the 46 m boom).  12 -> 4 cost none
+#: of the 150 scene goals; those that then need the lattice: ~300 -> ~240 ms.
+ALTERNATIVE_CHEAP = 4
 #: Goal configurations for which the (costlier) sampling search is tried.
 VIA_CANDIDATES = 2
 #: Configurations whose joints all differ by at most this (rad) are one waypoint.
@@ -446,12 +449,13 @@ class Planner:
         """(configurations, errors, evaluation, indices to try, paths to try) in order.
 
         The refined candidates with a direct leg, then with cheap paths (the staged, hub and
-        lift paths of one candidate are ~70 path checks, ~50 ms on the 46 m boom, a direct leg
-        one); then up to :data:`ALTERNATIVE_CANDIDATES`
+        lift paths of one candidate are ~70 path checks, ~8 ms on the 46 m boom with the legs
+        they share screened once, a direct leg one); then up to :data:`ALTERNATIVE_CANDIDATES`
         other poses on the goal (random poses refined onto it, feasible and FCL-clear, best
         Eq. 14 first; drawn only when reached, so plans that need none cost nothing more) the
-        same way; then the best :data:`VIA_CANDIDATES` candidates with the via-point search.
-        Measured on the 13 of 50 two-box goals that failed: 5 of the first 8 found this way.
+        same way, the best :data:`ALTERNATIVE_CHEAP` of them with cheap paths; then the best
+        :data:`VIA_CANDIDATES` candidates with the lattice and via-point searches.  Measured on
+        the 13 of 50 two-box goals that failed: 5 of the first 8 found this way.
         """
         yield refined, errors, evaluation, iter(goals), "direct"
         yield refined, errors, evaluation, iter(goals), "cheap"
@@ -461,7 +465,7 @@ class Planner:
         clear = [int(i) for i in ranked[:ALTERNATIVE_CANDIDATES]
                  if self.collision.verify(poses[i][None, :]).collision_free]
         yield poses, distances, scores, iter(clear), "direct"
-        yield poses, distances, scores, iter(clear), "cheap"
+        yield poses, distances, scores, iter(clear[:ALTERNATIVE_CHEAP]), "cheap"
         yield refined, errors, evaluation, iter(goals[:VIA_CANDIDATES]), "search"
 
     def _describe(self, result: PlanResult, q: np.ndarray, evaluation: Evaluation, index: int,
