@@ -158,7 +158,8 @@ def box_segment_distance(start: np.ndarray, direction: np.ndarray,
     * inside (only for the segments that reach the box), the distance is the largest of six
       linear functions (``+-x_i - h_i``), whose minimum is at an end or where two of them meet.
 
-    Coordinates run along the first axis (``(3, M, K)``) so that sums over them are plain adds.
+    Coordinates run along the first axis (``(3, M, K)``) so that sums over them are plain adds
+    (:func:`_coordinate_sum`).
     """
     s, d = start.T[:, :, None], direction.T[:, :, None]
     h = np.broadcast_to(half, start.shape).T[:, :, None]
@@ -169,10 +170,9 @@ def box_segment_distance(start: np.ndarray, direction: np.ndarray,
     breaks = np.sort(np.hstack((np.zeros((m, 1)), planes, np.ones((m, 1)))), axis=1)
     lo, hi = breaks[:, :-1], breaks[:, 1:]
     x = s + (lo + hi) / 2.0 * d
-    face = np.sign(x) * h
     slope = np.where(np.abs(x) > h, d, 0.0)
-    numerator = -((s - face) * slope).sum(axis=0)
-    denominator = (slope * slope).sum(axis=0)
+    numerator = -_coordinate_sum((s - np.copysign(h, x)) * slope)
+    denominator = _coordinate_sum(slope * slope)
     outside = np.clip(np.divide(numerator, denominator, out=lo.copy(), where=denominator > 0.0),
                       lo, hi)
     distance = _box_signed(s, d, h, outside).min(axis=1)
@@ -191,8 +191,14 @@ def box_segment_distance(start: np.ndarray, direction: np.ndarray,
 def _box_signed(s: np.ndarray, d: np.ndarray, h: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Signed box distance at ``s + t d`` (``s``, ``d``, ``h``: ``(3, M, 1)``; ``t``: ``(M, K)``)."""
     excess = np.abs(s + t * d) - h
-    return (np.sqrt((np.maximum(excess, 0.0) ** 2).sum(axis=0))
-            + np.minimum(excess.max(axis=0), 0.0))
+    beyond = np.maximum(excess, 0.0)
+    return (np.sqrt(_coordinate_sum(beyond * beyond))
+            + np.minimum(np.maximum(np.maximum(excess[0], excess[1]), excess[2]), 0.0))
+
+
+def _coordinate_sum(a: np.ndarray) -> np.ndarray:
+    """``a.sum(axis=0)`` for three coordinates, as two adds (a reduction costs more here)."""
+    return a[0] + a[1] + a[2]
 
 
 def segment_gap(start: np.ndarray, end: np.ndarray, other_start: np.ndarray,
