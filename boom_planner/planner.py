@@ -520,7 +520,7 @@ class Planner:
             for candidate in itertools.compress(batch, ~refused):
                 if stop():
                     raise PlanCancelled
-                if self.path_clear(candidate):
+                if self.verify_path(candidate).collision_free:      # (screened just above)
                     path = self.shortcut(candidate)
                     return path, self.verify_path(path)
         if not search:

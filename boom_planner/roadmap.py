@@ -63,7 +63,7 @@ _CACHE: dict[tuple, "PlanarLattice"] = {}
 
 
 class PlanarLattice:
-    """Free nodes of the arm-joint lattice and breadth-first paths between them."""
+    """Free nodes of the arm-joint lattice and fewest-step chains between them."""
 
     def __init__(self, axes: list[np.ndarray], free: np.ndarray) -> None:
         self.axes = axes
