@@ -492,17 +492,23 @@ class CollisionModel:
                 refused[i] = self._coarse_verdicts[keys[i][k]]
         return refused
 
+    def crossing_paths(self, paths: list[np.ndarray], check_step: float) -> np.ndarray:
+        """Whether two arms cross anywhere along each path (waypoints), at the
+        :meth:`plane_samples` of ``check_step`` that :meth:`verify_legs` checks, all paths in
+        one numpy batch, ``(len(paths),)``."""
+        samples, owner = _batch([np.vstack([self.plane_samples(a, b, check_step)
+                                            for a, b in zip(path[:-1], path[1:])])
+                                 for path in paths])
+        return np.bincount(owner[self.self_collisions(samples)], minlength=len(paths)) > 0
+
     def _screen(self, legs: list[tuple[np.ndarray, np.ndarray]], step: float) -> np.ndarray:
         """Which ``legs`` the numpy layer alone finds crossing (at :meth:`plane_samples`) or
         inside a clearance (at samples ``step`` of boom motion apart), ``(len(legs),)``."""
-        def batch(blocks: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-            return np.vstack(blocks), np.repeat(np.arange(len(blocks)), [len(b) for b in blocks])
-
-        samples, owner = batch([self.plane_samples(a, b, step) for a, b in legs])
+        samples, owner = _batch([self.plane_samples(a, b, step) for a, b in legs])
         refused = np.bincount(owner[self.self_collisions(samples)], minlength=len(legs)) > 0
         rest = np.flatnonzero(~refused)
         if self.has_obstacles and rest.size:    # distances only for the legs crossings left
-            samples, owner = batch([check_samples(self.boom, *legs[i], step) for i in rest])
+            samples, owner = _batch([check_samples(self.boom, *legs[i], step) for i in rest])
             inside = (self.obstacle_distances(samples, horizon=0.0)
                       < self.clearances).any(axis=1)
             refused[rest] = np.bincount(owner[inside], minlength=rest.size) > 0
@@ -565,6 +571,11 @@ class CollisionModel:
             reason = (f"{obstacle.name} at {distances[first, k]:.2f} m, inside its "
                       f"{obstacle.clearance:.2f} m clearance")
         return Verification(False, min_clearance, first, reason)
+
+
+def _batch(blocks: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """The rows of ``blocks`` stacked, and the block each row came from."""
+    return np.vstack(blocks), np.repeat(np.arange(len(blocks)), [len(b) for b in blocks])
 
 
 def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:

@@ -484,12 +484,33 @@ class Planner:
         conservative advancement)."""
         return self.collision.verify_legs(waypoints, self.config.trajectory.check_step)
 
-    def path_clear(self, waypoints: np.ndarray) -> bool:
-        """:meth:`verify_path`'s verdict alone: a path the coarse screen refuses costs no
-        explanation (the lattice and shortcut legs ask this hundreds of times per plan)."""
+    def first_blocked(self, paths: list[np.ndarray], exact: bool = True) -> int | None:
+        """Index of the first of ``paths`` (waypoints each) that is not clear, None when all are.
+
+        All are screened in one numpy batch (:meth:`.CollisionModel.coarsely_refused`; a path
+        it refuses costs no explanation); with ``exact`` each path the screen lets through is
+        then verified (:meth:`verify_path`), in order, up to the first that fails.  Without it
+        the screen's verdict stands, with arm crossings checked as finely as the verification
+        does (:meth:`.CollisionModel.crossing_paths`, one batch: the coarse samples let
+        crossings midway along a lattice step through).  The lattice and shortcut legs ask this
+        hundreds of times per plan, ~1.3 ms a leg verified; on the benchmark's 150 scene goals
+        FCL refused 1 of the 3 600 legs the screen let through, and their callers verify the
+        path they end with and ask again with ``exact`` when that fails (:meth:`find_path`,
+        :meth:`shortened`).
+        """
         step = self.config.trajectory.check_step
-        return (not self.collision.coarsely_refused([waypoints], step)[0]
-                and self.verify_path(waypoints).collision_free)
+        refused = self.collision.coarsely_refused(paths, step)
+        if not exact and not refused.all():
+            standing = np.flatnonzero(~refused)
+            refused[standing] = self.collision.crossing_paths([paths[i] for i in standing], step)
+        for k, path in enumerate(paths):
+            if refused[k] or (exact and not self.verify_path(path).collision_free):
+                return k
+        return None
+
+    def path_clear(self, waypoints: np.ndarray, exact: bool = True) -> bool:
+        """Whether one path is clear (:meth:`first_blocked`)."""
+        return self.first_blocked([waypoints], exact) is None
 
     def find_path(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
                   search: bool = True, cancelled: Callable[[], bool] | None = None,
@@ -521,14 +542,14 @@ class Planner:
                 if stop():
                     raise PlanCancelled
                 if self.verify_path(candidate).collision_free:      # (screened just above)
-                    path = self.shortcut(candidate)
-                    return path, self.verify_path(path)
+                    return self.shortened(candidate)
         if not search:
             return None, verification
-        wound = self.lattice_path(start, goal_q, stop)
-        if wound is not None:
-            path = self.shortcut(wound)
-            check = self.verify_path(path)
+        for exact in (False, True):     # legs on the screen's verdict, verified when it misled
+            wound = self.lattice_path(start, goal_q, stop, exact)
+            if wound is None:
+                break
+            path, check = self.shortened(wound)
             if check.collision_free:
                 return path, check
         settings = self.config.trajectory
@@ -538,37 +559,37 @@ class Planner:
             raise PlanCancelled
         if found is None:
             return None, verification
-        path = self.shortcut(found)
-        check = self.verify_path(path)
+        path, check = self.shortened(found)
         return (path, check) if check.collision_free else (None, check)
 
     def lattice_path(self, start: np.ndarray, goal_q: np.ndarray,
-                     cancelled: Callable[[], bool]) -> np.ndarray | None:
+                     cancelled: Callable[[], bool], exact: bool = True) -> np.ndarray | None:
         """Out of ``start`` to the hub on the arm-joint lattice (:mod:`.roadmap`), slew there,
-        and in to ``goal_q`` the same way; None when a side has no verified lattice path or the
-        turn at the hub collides.  Raises :class:`PlanCancelled` when ``cancelled()``."""
+        and in to ``goal_q`` the same way; None when a side has no clear lattice path or the
+        turn at the hub collides (legs checked by :meth:`first_blocked` with ``exact``).
+        Raises :class:`PlanCancelled` when ``cancelled()``."""
         lattice = planar_lattice(self.boom, self.config.collision, self.scene, cancelled)
         if lattice is None:
             raise PlanCancelled
-        out = self._to_hub(lattice, start, cancelled)
-        into = None if out is None else self._to_hub(lattice, goal_q, cancelled)
+        out = self._to_hub(lattice, start, cancelled, exact)
+        into = None if out is None else self._to_hub(lattice, goal_q, cancelled, exact)
         if into is None:
             return None
-        if not self.path_clear(np.vstack((out[-1], into[-1]))):
+        if not self.path_clear(np.vstack((out[-1], into[-1])), exact):
             return None
         return np.vstack((out, into[::-1]))
 
-    def _to_hub(self, lattice: PlanarLattice, q: np.ndarray,
-                cancelled: Callable[[], bool]) -> np.ndarray | None:
-        """Verified waypoints from ``q`` over lattice nodes (at ``q``'s slew) to the hub.
+    def _to_hub(self, lattice: PlanarLattice, q: np.ndarray, cancelled: Callable[[], bool],
+                exact: bool) -> np.ndarray | None:
+        """Clear waypoints from ``q`` over lattice nodes (at ``q``'s slew) to the hub.
 
         The search starts from the free corners of ``q``'s cell that the coarse screen lets a
-        straight leg reach (the leg to the corner a chain starts at is then verified, and the
+        straight leg reach (the leg to the corner a chain starts at is then checked, and the
         search repeated without that corner when it fails) and only enters nodes clear of the
         scene's obstacles at that slew (numpy layer, each node checked once); the chain's legs
-        are verified here (:meth:`.PlanarLattice.search` searches again round the node a failed
-        leg led to).  Verifying the legs to all 32 corners of a five-arm cell first took ~35 ms
-        per side.
+        are checked here, those of a chain in one batch (:meth:`first_blocked` with ``exact``;
+        :meth:`.PlanarLattice.search` searches again round the node a blocked leg led to).
+        Verifying the legs to all 32 corners of a five-arm cell first took ~35 ms per side.
         """
         slew = float(q[0])
         corners = lattice.cell_corners(q)
@@ -586,18 +607,20 @@ class Planner:
                     (distances >= self.collision.clearances).all(axis=1), 1, -1)
             return clear[nodes] > 0
 
-        def leg_clear(a: int, b: int) -> bool:
+        def first_blocked(legs: list[tuple[int, int]]) -> int | None:
             if cancelled():
                 raise PlanCancelled
-            return self.path_clear(lattice.configurations([a, b], slew))
+            return self.first_blocked([lattice.configurations(leg, slew) for leg in legs],
+                                      exact)
 
         while sources.size:     # the leg into the cell checked for the corner a chain takes
             chain = lattice.search(sources, lattice.hub, admissible=clear_of_obstacles
-                                   if self.collision.has_obstacles else None, leg_clear=leg_clear)
+                                   if self.collision.has_obstacles else None,
+                                   first_blocked=first_blocked)
             if chain is None:
                 return None
             path = np.vstack((q, lattice.configurations(chain, slew)))
-            if self.path_clear(path[:2]):
+            if self.path_clear(path[:2], exact):
                 return path
             sources = sources[sources != chain[0]]
         return None
@@ -656,15 +679,26 @@ class Planner:
             paths.append(np.vstack((start, up, over, goal_q)))
         return paths
 
-    def shortcut(self, path: np.ndarray) -> np.ndarray:
-        """Drop via-points whose neighbours can be joined by one collision-free leg.
+    def shortened(self, path: np.ndarray) -> tuple[np.ndarray, Verification]:
+        """``path`` shortcut on the screen's verdicts (:meth:`shortcut`) and verified; shortcut
+        on verified legs when that fails (clear then if ``path`` was)."""
+        short = self.shortcut(path, exact=False)
+        check = self.verify_path(short)
+        if not check.collision_free:
+            short = self.shortcut(path)
+            check = self.verify_path(short)
+        return short, check
+
+    def shortcut(self, path: np.ndarray, exact: bool = True) -> np.ndarray:
+        """Drop via-points whose neighbours can be joined by one clear leg (checked by
+        :meth:`first_blocked` with ``exact``).
 
         From each kept point: straight to the end when that leg is free, else the farthest
         point a bisection over the rest finds joinable (a lattice path has dozens of points;
         trying every one from the end was quadratic in them).
         """
         def joinable(i: int, j: int) -> bool:
-            return j == i + 1 or self.path_clear(np.vstack((path[i], path[j])))
+            return j == i + 1 or self.path_clear(np.vstack((path[i], path[j])), exact)
 
         kept = [path[0]]
         i, last = 0, len(path) - 1

@@ -15,22 +15,26 @@ depend on the slew: no two arms cross (the path rule of :mod:`.collision`) and e
 its clearance above the ground, with :data:`LATTICE_MARGIN` to spare.  Neighbours differ by one
 step of one joint.  The lattice's edges are not checked (one step of an inner joint sweeps the
 outer arms metres and can pass a thin crossing) and obstacles that depend on the slew are not
-in it, so the caller's check verifies every leg of a chain, and the search goes round the node a
-failed leg led to (:meth:`PlanarLattice.search`).  The search is A* on the lattice's own step
-distances to the hub (one breadth-first pass, kept); on the scenes' wound-in goals a query
-took 0.3-1.5 s as plain breadth-first waves, 60-300 ms so, legs verified included (one two-box
-goal, walled in by both boxes, still takes 1.5 s).
+in it, so the caller checks every leg of a chain, and the search goes round the node a blocked
+leg led to (:meth:`PlanarLattice.search`).  The search is A* on the lattice's own step
+distances to the hub (one breadth-first pass, kept), expanding nodes in numpy batches that
+grow with the search.  On the scenes' wound-in goals a plan's two queries took 0.3-1.5 s as
+plain breadth-first waves, 60-900 ms as A* one node at a time with each leg verified by FCL,
+and take 20-130 ms so, with the legs screened in one batch per chain (the two-box goal walled
+in by both boxes: 1.4 -> 0.35 s).
 
 The *hub* is the boom stretched and raised (:data:`HUB_ELEVATION_DEG`): from there it slews
 above what the scene holds near the truck and unfolds into most goals.  Built once per boom and
 ground (:func:`planar_lattice`, ~3 s and 2 MB for a five-arm boom, with 8 MB of distances to the
-hub; each arm more multiplies all by ~20) and kept for later plans.
+hub and 15 MB for a search's steps and parents; each arm more multiplies all by ~20) and kept
+for later plans.
 """
 
 from __future__ import annotations
 
 import heapq
 import math
+import threading
 from typing import Callable
 
 import numpy as np
@@ -48,16 +52,21 @@ LATTICE_STEP_DEG = 10.0
 LATTICE_MARGIN = 0.1
 #: Arm 1 elevation (deg) of the hub, the boom stretched (every interior angle 180 deg).
 HUB_ELEVATION_DEG = 80.0
-#: Expansions of the guided search (:meth:`PlanarLattice.search`) before the breadth-first
-#: waves take over; an unobstructed chain of 50 steps takes 50.  1 000 sent a power-line goal
-#: with 1 000-4 000 to the waves: 0.7 -> 2.0 s.
-GUIDED_EXPANSIONS = 4000
+#: A search (:meth:`PlanarLattice._guided`) expands one node at a time at first and then one
+#: more at a time for every this many nodes it has expanded.  The lattice queries of the seven
+#: slowest scene goals took 0.85, 0.82, 0.88 and 1.22 s with 8, 16, 32 and 128.
+BATCH_GROWTH = 16
 #: Times a chain is searched again without the node a failed leg led to.
 REPAIRS = 12
 #: Lattice nodes checked per batch while building (``cancelled`` is polled between batches).
 #: 200 000 took 4.2 s and up to 1 s between polls, which a goal arriving during
 #: ``Planner.warm_up`` waited for; 10 000 took 2.8 s, 16 ms between polls.
 BUILD_BATCH = 10_000
+
+#: More than any node's step distance (the keys of :meth:`PlanarLattice._guided`'s groups).
+KEY_SPAN = 1 << 20
+#: Steps of a node no search has reached.
+UNREACHED = np.iinfo(np.int32).max
 
 _CACHE: dict[tuple, "PlanarLattice"] = {}
 
@@ -69,8 +78,14 @@ class PlanarLattice:
         self.axes = axes
         self.shape = tuple(len(a) for a in axes)
         self.strides = np.array([int(np.prod(self.shape[d + 1:])) for d in range(len(axes))])
+        self._offsets = np.concatenate((self.strides, -self.strides))   # one step up, down
         self.free = free
         self._distances: dict[int, np.ndarray] = {}
+        # Steps and parents of a search, UNREACHED again after each (allocating them took
+        # ~4 ms a search); one search at a time.
+        self._steps = np.full(free.size, UNREACHED, dtype=np.int32)
+        self._parent = np.zeros(free.size, dtype=np.int32)
+        self._scratch_lock = threading.Lock()
         hub = np.full(len(axes) + 1, math.pi)
         hub[1] = math.radians(HUB_ELEVATION_DEG)
         self.hub = self.nearest(hub)
@@ -109,166 +124,199 @@ class PlanarLattice:
     def search(self, sources: np.ndarray, target: int,
                avoid: set[int] | frozenset[int] = frozenset(),
                admissible: Callable[[np.ndarray], np.ndarray] | None = None,
-               leg_clear: Callable[[int, int], bool] | None = None) -> np.ndarray | None:
-        """Fewest-step chain of free nodes from one of ``sources`` to ``target`` (both ends
-        included), not through ``avoid`` and only through nodes ``admissible(nodes)`` (a mask:
-        the caller's obstacles at its slew) accepts; None when there is none.
+               first_blocked: Callable[[list[tuple[int, int]]], int | None] | None = None
+               ) -> np.ndarray | None:
+        """A chain of free nodes from one of ``sources`` to ``target`` (both ends included),
+        not through ``avoid`` and only through nodes ``admissible(nodes)`` (a mask: the caller's
+        obstacles at its slew) accepts, of the fewest steps unless a leg was blocked; None when
+        there is none.  ``admissible`` is asked about each node once per call.
 
-        ``leg_clear(a, b)``, when given, verifies the chain's legs (the lattice's own edges are
-        not checked, see the module docstring): a chain with a failed leg is searched again
-        without the node that leg led to, up to :data:`REPAIRS` times; each leg is verified
-        once, so a repaired chain pays only for its new legs.
-
-        Each search is A* guided by the lattice's own step distances to ``target``
-        (:meth:`distances_to`: exact where ``avoid`` and ``admissible`` take nothing away,
-        never too long where they do), deeper nodes first among equals, so an unobstructed
-        chain costs its own length in expansions and ``admissible`` is asked only about the
-        neighbours of expanded nodes.  Past :data:`GUIDED_EXPANSIONS` expansions (obstacles
-        wall off much of the lattice) the breadth-first waves of :meth:`_waves`, which pay per
-        step rather than per node, take over for this and every repaired search.
+        ``first_blocked(legs)``, when given, checks a chain's legs (the lattice's own edges are
+        not checked, see the module docstring): it gets the legs ``(a, b)`` not yet found clear,
+        in chain order (in one call, so that it can screen them as one batch), and says which
+        is the first that is not clear (None: all are).  A chain with a blocked leg ``(a, b)``
+        keeps its part up to ``a`` and is searched on from ``a`` without ``b`` (from all
+        ``sources`` again when nothing is found from ``a``); when a second leg out of ``a`` is
+        blocked, ``a`` is left out too and the search goes on from the node before it.  After
+        :data:`REPAIRS` such repairs, as many more from all ``sources`` without every node left
+        out so far.  A repaired chain's check gets only the legs not already found clear.  On
+        the power-line goals nearly all blocked legs were arm crossings mid-step; searching each
+        repair from the sources took ~14 ms, as long as the first search.  Walled in by two
+        boxes, the repairs from ``a`` crept along the side of one, one step each, and only
+        searches from the sources got out.
         """
         sources = np.asarray(sources, dtype=np.int64)
-        sources = sources[self.free[sources] & (self.distances_to(target)[sources] >= 0)]
-        avoid = set(avoid)
-        if not sources.size or target in avoid or (
+        sources = np.unique(sources[self.free[sources] & (self.distances_to(target)[sources] >= 0)])
+        verdict = np.zeros(self.size, dtype=np.int8)    # admissible 1, refused or avoided -1
+        verdict[np.array(sorted(avoid), dtype=np.int64)] = -1
+        if not sources.size or verdict[target] < 0 or (
                 admissible is not None and not admissible(np.array([target]))[0]):
             return None         # (an inadmissible target would be found so only after all)
-        known: dict[int, bool] = {}              # admissible or not, per node asked about
-        legs: dict[tuple[int, int], bool] = {}
-        guided = True
-        for _ in range(REPAIRS + 1):
-            chain = None
-            if guided:
-                chain, guided = self._guided(sources, target, avoid, admissible, known)
-                if guided and chain is None:
-                    return None                  # searched to the end: not connected
-            if not guided:
-                chain = self._breadth_first(sources, target, avoid, admissible, known)
-                if chain is None:
-                    return None
-            if leg_clear is None:
+        proven: set[tuple[int, int]] = set()     # legs found clear
+        kept: list[int] = []                     # the chain up to the blocked leg
+        stuck: set[int] = set()                  # nodes a blocked leg started from
+        for repair in range(2 * REPAIRS + 1):
+            found = None
+            if kept:
+                found = self._guided(np.array(kept[-1:]), target, verdict, admissible)
+            if found is None:
+                kept, found = [], self._guided(sources, target, verdict, admissible)
+            if found is None:
+                return None
+            chain = _without_loops(kept[:-1] + found.tolist())
+            if first_blocked is None:
                 return chain
-            failed = None
-            for k, leg in enumerate(zip(chain[:-1].tolist(), chain[1:].tolist())):
-                if leg not in legs:
-                    legs[leg] = leg_clear(*leg)
-                if not legs[leg]:
-                    failed = k
-                    break
-            if failed is None:
+            legs = list(zip(chain[:-1].tolist(), chain[1:].tolist()))
+            todo = [k for k, leg in enumerate(legs) if leg not in proven]
+            hit = first_blocked([legs[k] for k in todo]) if todo else None
+            proven.update(legs[k] for k in todo[:len(todo) if hit is None else hit])
+            if hit is None:
                 return chain
-            blocked = int(chain[failed + 1])
+            k = todo[hit]
+            at, blocked = legs[k]
             if blocked == target:
                 return None
-            avoid.add(blocked)
+            verdict[blocked] = -1
+            kept = chain[:k + 1].tolist() if repair < REPAIRS else []
+            if at in stuck:               # a second leg out of it blocked: back off from it
+                verdict[at] = -1
+                kept.pop()
+            stuck.add(at)
         return None
 
-    def _guided(self, sources: np.ndarray, target: int, avoid: set[int],
-                admissible: Callable[[np.ndarray], np.ndarray] | None,
-                known: dict[int, bool]) -> tuple[np.ndarray | None, bool]:
-        """A* towards ``target`` (see :meth:`search`): (chain or None, whether it finished
-        within :data:`GUIDED_EXPANSIONS`); ``known`` keeps the admissibility answers."""
-        distance = self.distances_to(target)
-        sources = [int(n) for n in sources if int(n) not in avoid]
-        steps = {n: 0 for n in sources}
-        parent: dict[int, int] = {}
-        heap = [(int(distance[n]), 0, n) for n in sources]
-        heapq.heapify(heap)
-        for _ in range(GUIDED_EXPANSIONS):
-            if not heap:
-                return None, True
-            _, depth, node = heapq.heappop(heap)
-            depth = -depth
-            if depth > steps[node]:
-                continue                                     # a stale entry
-            if node == target:
-                chain = [node]
-                while chain[-1] in parent:
-                    chain.append(parent[chain[-1]])
-                return np.array(chain[::-1], dtype=np.int64), True
-            candidates = [n for n in self.neighbours(node) if distance[n] >= 0
-                          and n not in avoid and depth + 1 < steps.get(n, 1 << 30)]
-            unknown = [n for n in candidates if n not in known]
-            if unknown:
-                verdicts = (admissible(np.array(unknown, dtype=np.int64)) if admissible
-                            else np.ones(len(unknown), dtype=bool))
-                known.update(zip(unknown, (bool(v) for v in verdicts)))
-            for n in candidates:
-                if known[n]:
-                    steps[n] = depth + 1
-                    parent[n] = node
-                    heapq.heappush(heap, (depth + 1 + int(distance[n]), -(depth + 1), n))
-        return None, False
+    def _guided(self, sources: np.ndarray, target: int, verdict: np.ndarray,
+                admissible: Callable[[np.ndarray], np.ndarray] | None) -> np.ndarray | None:
+        """A* from ``sources`` to ``target`` over nodes whose ``verdict`` is not -1 (0: ask
+        ``admissible``, the answer kept in ``verdict``), in batches of nodes.
 
-    def _breadth_first(self, sources: np.ndarray, target: int, avoid: set[int],
-                       admissible: Callable[[np.ndarray], np.ndarray] | None,
-                       known: dict[int, bool]) -> np.ndarray | None:
-        """The waves of :meth:`_waves` from ``sources`` to ``target`` (see :meth:`search`)."""
-        usable = self.free.copy()
-        refused = [n for n, ok in known.items() if not ok] + list(avoid)
-        if refused:
-            usable[np.array(refused, dtype=np.int64)] = False
-        parent, _ = self._waves(sources[usable[sources]], usable, target, admissible)
-        if parent[target] == -2:
-            return None
-        chain = [target]
-        while parent[chain[-1]] >= 0:
-            chain.append(int(parent[chain[-1]]))
-        return np.array(chain[::-1], dtype=np.int64)
+        The heuristic is the lattice's own step distance to ``target`` (:meth:`distances_to`:
+        exact where nothing is refused, never too long where something is; consistent, so a
+        node's steps are fewest when it is expanded and the first chain that reaches ``target``
+        is a fewest-step one).  Open nodes are grouped by (steps + distance, distance); of the
+        least steps + distance, those nearest the target are expanded first, so an unobstructed
+        search dives straight at it, one more node at a time for every :data:`BATCH_GROWTH`
+        expanded so far: an unobstructed chain costs about its own length in expansions, and
+        where obstacles wall off much of the lattice (thousands of expansions) the expansions,
+        and the ``admissible`` questions about their neighbours, go in numpy batches, as
+        breadth-first waves would (one node at a time, a walled-in search took 0.4 s of the
+        0.55 s its ``admissible`` calls cost, 0.35 ms each).
+        """
+        distance = self.distances_to(target)
+        sources = sources[verdict[sources] >= 0]
+        if (sources == target).any():
+            return np.array([target], dtype=np.int64)
+        with self._scratch_lock:
+            steps, parent = self._steps, self._parent
+            touched = [sources]
+            steps[sources] = 0
+            groups: dict[tuple[int, int], list[np.ndarray]] = {}
+            heap: list[tuple[int, int]] = []
+
+            def push(nodes: np.ndarray) -> None:
+                h = distance[nodes].astype(np.int64)
+                keys = (steps[nodes] + h) * KEY_SPAN + h
+                for code in np.unique(keys).tolist():
+                    key = divmod(code, KEY_SPAN)
+                    if key not in groups:
+                        groups[key] = []
+                        heapq.heappush(heap, key)
+                    groups[key].append(nodes[keys == code])
+
+            try:
+                push(sources)
+                expanded = 0
+                while heap:
+                    total = heap[0][0]
+                    batch = 1 + expanded // BATCH_GROWTH
+                    parts: list[np.ndarray] = []
+                    while heap and heap[0][0] == total and sum(map(len, parts)) < batch:
+                        key = heapq.heappop(heap)
+                        nodes = np.concatenate(groups.pop(key))
+                        parts.append(nodes[steps[nodes] == total - key[1]])   # (not stale)
+                    nodes = np.concatenate(parts)
+                    if nodes.size > batch:            # the rest of the last group waits
+                        groups[key] = [nodes[batch:]]
+                        heapq.heappush(heap, key)
+                        nodes = nodes[:batch]
+                    expanded += nodes.size
+                    reached, origin = self._step(nodes)
+                    depth = steps[origin] + 1
+                    new = (distance[reached] >= 0) & (verdict[reached] >= 0) & (
+                        steps[reached] > depth)
+                    order = np.lexsort((depth[new], reached[new]))   # fewest steps first
+                    reached, origin, depth = (reached[new][order], origin[new][order],
+                                              depth[new][order])
+                    reached, first = np.unique(reached, return_index=True)
+                    origin, depth = origin[first], depth[first]
+                    if admissible is not None and reached.size:
+                        unknown = reached[verdict[reached] == 0]
+                        if unknown.size:
+                            verdict[unknown] = np.where(admissible(unknown), 1, -1)
+                        keep = verdict[reached] > 0
+                        reached, origin, depth = reached[keep], origin[keep], depth[keep]
+                    steps[reached] = depth
+                    parent[reached] = origin
+                    touched.append(reached)
+                    if steps[target] != UNREACHED:
+                        chain = [target]
+                        while steps[chain[-1]] > 0:
+                            chain.append(int(parent[chain[-1]]))
+                        return np.array(chain[::-1], dtype=np.int64)
+                    if reached.size:
+                        push(reached)
+                return None
+            finally:
+                steps[np.concatenate(touched)] = UNREACHED
+
+    def _step(self, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The free nodes one step of one joint from ``nodes``, and the node each came from."""
+        coordinates = (nodes[:, None] // self.strides) % self.shape          # (n, joints)
+        inside = np.concatenate((coordinates + 1 < self.shape, coordinates > 0), axis=1)
+        reached = nodes[:, None] + self._offsets
+        origin = np.broadcast_to(nodes[:, None], reached.shape)[inside]
+        reached = reached[inside]
+        free = self.free[reached]
+        return reached[free], origin[free]
 
     def neighbours(self, node: int) -> list[int]:
         """The nodes one step of one joint away from ``node`` that are free."""
-        out = []
-        for d, stride in enumerate(self.strides):
-            coordinate = (node // int(stride)) % self.shape[d]
-            if coordinate > 0 and self.free[node - stride]:
-                out.append(node - int(stride))
-            if coordinate + 1 < self.shape[d] and self.free[node + stride]:
-                out.append(node + int(stride))
-        return out
+        return self._step(np.array([node], dtype=np.int64))[0].tolist()
 
     def distances_to(self, target: int) -> np.ndarray:
         """Steps from every free node to ``target`` over free nodes (-1: not connected),
         computed on first use (one breadth-first pass, ~0.1 s) and kept."""
         if target not in self._distances:
-            _, depth = self._waves(np.array([target], dtype=np.int64), self.free)
-            self._distances[target] = depth
+            self._distances[target] = self.waves(np.array([target], dtype=np.int64), self.free)
         return self._distances[target]
 
-    def _waves(self, sources: np.ndarray, usable: np.ndarray, target: int | None = None,
-               admissible: Callable[[np.ndarray], np.ndarray] | None = None
-               ) -> tuple[np.ndarray, np.ndarray]:
-        """Breadth-first from ``sources`` over ``usable`` nodes, one numpy wave per step: the
-        frontier's neighbours along each joint, both ways, that are usable and not yet reached
-        (and ``admissible``, when given), until ``target`` is reached or nothing is left.
-        Parents (-1: a source, -2: not reached) and steps (-1: not reached) of every node;
-        ``usable`` loses the nodes ``admissible`` refuses."""
-        parent = np.full(self.size, -2, dtype=np.int64)
+    def waves(self, sources: np.ndarray, usable: np.ndarray) -> np.ndarray:
+        """Breadth-first steps from ``sources`` to every ``usable`` node (-1: not reached), one
+        numpy wave per step."""
         depth = np.full(self.size, -1, dtype=np.int32)
         frontier = np.unique(sources)
-        parent[frontier] = -1
         depth[frontier] = 0
         step = 0
-        while frontier.size and (target is None or parent[target] == -2):
+        while frontier.size:
             step += 1
-            reached, origins = [], []
-            for d, stride in enumerate(self.strides):
-                coordinate = (frontier // stride) % self.shape[d]
-                for sign in (1, -1):
-                    inside = (coordinate + sign >= 0) & (coordinate + sign < self.shape[d])
-                    neighbour = frontier[inside] + sign * stride
-                    new = usable[neighbour] & (parent[neighbour] == -2)
-                    reached.append(neighbour[new])
-                    origins.append(frontier[inside][new])
-            frontier, first = np.unique(np.concatenate(reached), return_index=True)
-            origin = np.concatenate(origins)[first]
-            if admissible is not None and frontier.size:
-                keep = admissible(frontier)
-                usable[frontier[~keep]] = False
-                frontier, origin = frontier[keep], origin[keep]
-            parent[frontier] = origin
+            reached, _ = self._step(frontier)
+            frontier = np.unique(reached[usable[reached] & (depth[reached] < 0)])
             depth[frontier] = step
-        return parent, depth
+        return depth
+
+
+def _without_loops(chain: list[int]) -> np.ndarray:
+    """``chain`` with every stretch that returns to a node it passed cut out."""
+    out: list[int] = []
+    seen: dict[int, int] = {}
+    for node in chain:
+        if node in seen:
+            for dropped in out[seen[node] + 1:]:
+                del seen[dropped]
+            del out[seen[node] + 1:]
+        else:
+            seen[node] = len(out)
+            out.append(node)
+    return np.array(out, dtype=np.int64)
 
 
 def planar_lattice(boom: BoomGeometry, settings: CollisionSettings, scene: Scene,

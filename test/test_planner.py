@@ -272,3 +272,27 @@ def test_unwinds_a_boom_wound_round_its_base(config, scene, start_deg, goal):
     assert_valid_plan(planner, result, goal)
     assert len(result.trajectory.waypoints) > 2
     assert result.min_clearance >= 0.5
+
+
+def test_a_lattice_path_the_final_check_refuses_is_searched_again_on_verified_legs(
+        monkeypatch):
+    """Lattice and shortcut legs are taken on the numpy screen's verdict (``exact`` False) and
+    the path they make is verified; where that fails (here: the screened search returns a
+    path through the start's own folded arms) the search runs again with every leg verified."""
+    planner = Planner(CONFIG46, load_scene("config/scenes/power_line.yaml", 0.5, "industry"))
+    searched = Planner.lattice_path
+    modes = []
+
+    def misled_first(self, start, goal_q, cancelled, exact=True):
+        modes.append(exact)
+        if not exact:
+            return np.vstack((start, goal_q))
+        return searched(self, start, goal_q, cancelled, exact)
+
+    monkeypatch.setattr(Planner, "lattice_path", misled_first)
+    goal = np.array((-37.006, -1.018, 0.187))
+    start = np.deg2rad((268.22, 43.7, 15.42, 120.67, 80.6, 106.37))
+    result = planner.plan(start, goal, seed=1)
+    assert_valid_plan(planner, result, goal)
+    assert len(result.trajectory.waypoints) > 2
+    assert modes[:2] == [False, True]

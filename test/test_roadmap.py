@@ -1,5 +1,4 @@
-"""The arm-joint lattice: free nodes, shortest chains (guided and breadth-first), repairs of
-failed legs."""
+"""The arm-joint lattice: free nodes, fewest-step chains, repairs of blocked legs."""
 
 import numpy as np
 import pytest
@@ -118,47 +117,69 @@ def test_distances_to_the_hub_are_breadth_first_steps(lattice, rng=np.random.def
 
 
 @pytest.mark.parametrize("walled", [False, True])
-def test_guided_chains_are_as_short_as_breadth_first_ones(lattice, walled, monkeypatch):
-    """A* with the lattice distances finds chains of the fewest steps, like the waves it falls
-    back to; with arm 1 kept below 80 deg (the hub at 80) the distances underestimate."""
+def test_chains_have_the_fewest_steps_breadth_first_waves_find(lattice, walled):
+    """A* with the lattice distances, in batches, finds chains as short as breadth-first waves
+    over the admissible nodes; with arm 1 kept below 80 deg (the hub at 80) the distances
+    underestimate."""
+    arm1 = lattice.axes[0]
+
     def below_80(nodes):
-        low = lattice.configurations(nodes, 0.0)[:, 1] < np.deg2rad(80.0) - 1e-9
+        low = arm1[(nodes // lattice.strides[0]) % lattice.shape[0]] < np.deg2rad(80.0) - 1e-9
         return low | (nodes == lattice.hub)
 
     admissible = below_80 if walled else None
+    usable = lattice.free & below_80(np.arange(lattice.size)) if walled else lattice.free
     rng = np.random.default_rng(9)
     connected = np.flatnonzero(lattice.distances_to(lattice.hub) > 0)
-    starts = lattice.configurations(rng.choice(connected, 6, replace=False), 0.0)
-    guided = [lattice.search(lattice.cell_corners(q), lattice.hub, admissible=admissible)
-              for q in starts]
-    monkeypatch.setattr(roadmap, "GUIDED_EXPANSIONS", 0)
-    waves = [lattice.search(lattice.cell_corners(q), lattice.hub, admissible=admissible)
-             for q in starts]
-    assert [len(c) for c in guided] == [len(c) for c in waves]
-    for chain in guided:         # (sources are the caller's: it verified the legs to them)
-        if walled:
+    for q in lattice.configurations(rng.choice(connected, 6, replace=False), 0.0):
+        sources = lattice.cell_corners(q)
+        chain = lattice.search(sources, lattice.hub, admissible=admissible)
+        fewest = lattice.waves(sources, usable)[lattice.hub]
+        assert fewest > 0 and len(chain) - 1 == fewest
+        assert chain[0] in sources and lattice.free[chain].all()
+        if walled:       # (sources are the caller's: it verified the legs to them)
             assert below_80(chain[1:]).all()
 
 
-@pytest.mark.parametrize("expansions", [roadmap.GUIDED_EXPANSIONS, 0])
-def test_a_failed_leg_is_searched_round_and_each_leg_verified_once(lattice, expansions,
-                                                                  monkeypatch):
-    monkeypatch.setattr(roadmap, "GUIDED_EXPANSIONS", expansions)
+def test_a_blocked_leg_is_searched_round_from_where_it_began(lattice):
     start = np.deg2rad([0, 40, 20, 120, 80, 110])
     sources = lattice.cell_corners(start)
     plain = lattice.search(sources, lattice.hub)
-    blocked = {int(plain[len(plain) // 3]), int(plain[2 * len(plain) // 3])}
-    asked = []
+    first, second = len(plain) // 3, 2 * len(plain) // 3
+    blocked = {int(plain[first]), int(plain[second])}
+    found_clear = set()
 
-    def leg_clear(a, b):
-        asked.append((a, b))
-        return b not in blocked
+    def first_blocked(legs):
+        assert not found_clear & set(legs)      # a leg found clear is not asked about again
+        for k, (a, b) in enumerate(legs):
+            if b in blocked:
+                return k
+            found_clear.add((a, b))
+        return None
 
-    chain = lattice.search(sources, lattice.hub, leg_clear=leg_clear)
+    chain = lattice.search(sources, lattice.hub, first_blocked=first_blocked)
     assert chain is not None and not blocked & set(chain.tolist())
-    assert len(asked) == len(set(asked))
-    assert set(zip(chain[:-1].tolist(), chain[1:].tolist())) <= set(asked)
-    assert lattice.search(sources, lattice.hub, leg_clear=lambda a, b: False) is None
+    np.testing.assert_array_equal(chain[:first - 1], plain[:first - 1])    # kept up to there
+    steps = np.diff(np.rad2deg(lattice.configurations(chain, 0.0)), axis=0)
+    assert ((np.abs(steps) > 1e-9).sum(axis=1) == 1).all()                # lattice steps
+    assert set(zip(chain[:-1].tolist(), chain[1:].tolist())) <= found_clear
+    assert lattice.search(sources, lattice.hub, first_blocked=lambda legs: 0) is None
+
+
+def test_a_node_every_leg_out_of_is_blocked_is_left_out_after_two(lattice):
+    start = np.deg2rad([0, 40, 20, 120, 80, 110])
+    sources = lattice.cell_corners(start)
+    plain = lattice.search(sources, lattice.hub)
+    trap = int(plain[len(plain) // 2])
+    calls = []
+
+    def first_blocked(legs):
+        calls.append(len(legs))
+        return next((k for k, (a, _) in enumerate(legs) if a == trap), None)
+
+    chain = lattice.search(sources, lattice.hub, first_blocked=first_blocked)
+    assert chain is not None and trap not in chain.tolist()
+    assert len(calls) == 3             # blocked, blocked again, then round it
 
 
 def test_warm_up_builds_the_lattice_a_later_plan_finds_built():
