@@ -78,6 +78,8 @@ VIA_CANDIDATES = 2
 SAME_POSE = 1e-9
 #: Hub and lift paths screened together (numpy) before their full checks, in order.
 SCREEN_BATCH = 8
+#: The ways :meth:`Planner.find_path` looks for a path, in its order.
+PATH_WAYS = ("direct", "cheap", "lattice", "sampling")
 
 
 class GoalRejected(ValueError):
@@ -381,19 +383,17 @@ class Planner:
         # Direct legs to every candidate, then cheap paths (staged, hub, lift), then the same
         # to other configurations on the goal (a candidate can sit where no motion gets out,
         # e.g. an arm just above the ground), then via-point searches to the best candidates.
-        verification = None
-        for configurations, distances, scores, choices, reach in self._path_attempts(
+        for configurations, distances, scores, choices, ways in self._path_attempts(
                 start, goal, fitness, rng, refined, errors, evaluation, goals):
-            if reach == "direct":       # the direct legs screened in one numpy batch first
+            if ways == ("direct",):     # the direct legs screened in one numpy batch first
                 choices = list(choices)
                 refused = self.collision.coarsely_refused(
                     [np.vstack((start, configurations[i])) for i in choices],
                     self.config.trajectory.check_step)
                 choices = [i for i, out in zip(choices, refused) if not out]
             for index in choices:
-                path, verification = self.find_path(start, configurations[index], rng,
-                                                    reach == "search", cancelled,
-                                                    direct_only=reach == "direct")
+                path, verification = self.find_path(start, configurations[index], rng, ways,
+                                                    cancelled)
                 if path is None:
                     continue
                 self._describe(base, configurations[index], scores, index, distances[index])
@@ -408,7 +408,9 @@ class Planner:
                 return base
         self._describe(base, refined[goals[0]], evaluation, goals[0], errors[goals[0]])
         base.evaluations = fitness.evaluations
-        base.message = f"no collision-free path to the goal: {verification.reason}"
+        verification = self.verify_path(np.vstack((start, refined[goals[0]])))
+        base.message = (f"no collision-free path to the goal (the direct motion to the best "
+                        f"configuration: {verification.reason})")
         base.min_clearance = verification.min_clearance
         return base
 
@@ -445,8 +447,8 @@ class Planner:
                        rng: np.random.Generator, refined: np.ndarray, errors: np.ndarray,
                        evaluation: Evaluation, goals: list[int]
                        ) -> Iterator[tuple[np.ndarray, np.ndarray, Evaluation, Iterator[int],
-                                           str]]:
-        """(configurations, errors, evaluation, indices to try, paths to try) in order.
+                                           tuple[str, ...]]]:
+        """(configurations, errors, evaluation, indices to try, ways to try) in order.
 
         The refined candidates with a direct leg, then with cheap paths (the staged, hub and
         lift paths of one candidate are ~70 path checks, ~8 ms on the 46 m boom with the legs
@@ -455,18 +457,27 @@ class Planner:
         Eq. 14 first; drawn only when reached, so plans that need none cost nothing more) the
         same way, the best :data:`ALTERNATIVE_CHEAP` of them with cheap paths; then the best
         :data:`VIA_CANDIDATES` candidates with the lattice and via-point searches.  Measured on
-        the 13 of 50 two-box goals that failed: 5 of the first 8 found this way.
+        the 13 of 50 two-box goals that failed: 5 of the first 8 found this way.  A start
+        :meth:`wound_in` goes from the direct legs to the lattice before any cheap path (on the
+        scene goals that needed the lattice, ~50 ms of cheap paths that all failed).
         """
-        yield refined, errors, evaluation, iter(goals), "direct"
-        yield refined, errors, evaluation, iter(goals), "cheap"
+        direct, cheap = ("direct",), ("cheap",)
+        yield refined, errors, evaluation, iter(goals), direct
+        wound = self.wound_in(start)
+        if not wound:
+            yield refined, errors, evaluation, iter(goals), cheap
         poses, distances, scores = self._random_goal_poses(start, goal, fitness, rng)
         usable = np.flatnonzero((distances <= POSITION_TOLERANCE) & scores.feasible)
         ranked = usable[np.argsort(scores.fitness[usable])]
         clear = [int(i) for i in ranked[:ALTERNATIVE_CANDIDATES]
                  if self.collision.verify(poses[i][None, :]).collision_free]
-        yield poses, distances, scores, iter(clear), "direct"
-        yield poses, distances, scores, iter(clear[:ALTERNATIVE_CHEAP]), "cheap"
-        yield refined, errors, evaluation, iter(goals[:VIA_CANDIDATES]), "search"
+        yield poses, distances, scores, iter(clear), direct
+        if wound:
+            yield refined, errors, evaluation, iter(goals[:VIA_CANDIDATES]), ("lattice",)
+            yield refined, errors, evaluation, iter(goals), cheap
+        yield poses, distances, scores, iter(clear[:ALTERNATIVE_CHEAP]), cheap
+        yield refined, errors, evaluation, iter(goals[:VIA_CANDIDATES]), (
+            ("sampling",) if wound else ("lattice", "sampling"))
 
     def _describe(self, result: PlanResult, q: np.ndarray, evaluation: Evaluation, index: int,
                   error: float) -> None:
@@ -513,54 +524,80 @@ class Planner:
         return self.first_blocked([waypoints], exact) is None
 
     def find_path(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
-                  search: bool = True, cancelled: Callable[[], bool] | None = None,
-                  direct_only: bool = False) -> tuple[np.ndarray | None, Verification]:
-        """Waypoints from ``start`` to ``goal_q`` whose legs are collision-free, or None.
+                  ways: tuple[str, ...] = PATH_WAYS, cancelled: Callable[[], bool] | None = None
+                  ) -> tuple[np.ndarray | None, Verification | None]:
+        """Waypoints from ``start`` to ``goal_q`` whose legs are collision-free and their
+        verification, or (None, None).
 
-        Tried in order: the direct leg; the staged motions an operator uses to unfold (slew and
-        arm 1 first, then one joint after the other, outwards or inwards), the same through the
+        Tried in this order, as far as ``ways`` (of :data:`PATH_WAYS`) has them: ``direct``, the
+        direct leg; ``cheap``, the staged motions an operator uses to unfold (slew and arm 1
+        first, then one joint after the other, outwards or inwards), the same through the
         stretched boom (:meth:`hub_paths`), and the lift over (arm 1 raised, then the slew and
         the other joints, then arm 1 lowered), with every waypoint that is not needed cut out
-        again; then (when ``search``) the lattice path through the raised stretched boom
-        (:meth:`lattice_path`) and via-points found by a sampling search (:mod:`.path_search`),
-        each shortcut the same way; ``direct_only``: the direct leg alone.  Raises
-        :class:`PlanCancelled` as soon as ``cancelled()`` is true.
+        again; ``lattice``, the lattice path through the raised stretched boom
+        (:meth:`lattice_path`), and ``sampling``, via-points found by a sampling search
+        (:mod:`.path_search`), each shortcut the same way.  Raises :class:`PlanCancelled` as
+        soon as ``cancelled()`` is true.  A direct leg the coarse screen refuses is not
+        explained (~1.7 ms a candidate, for a reason the plan reports only when every candidate
+        fails).
         """
         stop = cancelled or (lambda: False)
-        direct = np.vstack((start, goal_q))
-        verification = self.verify_path(direct)
-        if verification.collision_free or direct_only:
-            return (direct if verification.collision_free else None), verification
-        staged = [self.staged_path(start, goal_q, outwards) for outwards in (True, False)]
-        # The staged paths first (what most plans take), then the few dozen hub and lift paths,
-        # each batch screened in one numpy pass (:meth:`.CollisionModel.coarsely_refused`).
-        others = itertools.chain(self.hub_paths(start, goal_q), self.lift_paths(start, goal_q))
-        for batch in itertools.chain([staged], iter(lambda: list(itertools.islice(
-                others, SCREEN_BATCH)), [])):
-            refused = self.collision.coarsely_refused(batch, self.config.trajectory.check_step)
-            for candidate in itertools.compress(batch, ~refused):
-                if stop():
-                    raise PlanCancelled
-                if self.verify_path(candidate).collision_free:      # (screened just above)
-                    return self.shortened(candidate)
-        if not search:
-            return None, verification
-        for exact in (False, True):     # legs on the screen's verdict, verified when it misled
-            wound = self.lattice_path(start, goal_q, stop, exact)
-            if wound is None:
-                break
-            path, check = self.shortened(wound)
-            if check.collision_free:
-                return path, check
-        settings = self.config.trajectory
-        found = PathSearch(self.boom, self.collision, settings.check_step).search(
-            start, goal_q, rng, settings.path_search_extensions, stop)
-        if stop():
-            raise PlanCancelled
-        if found is None:
-            return None, verification
-        path, check = self.shortened(found)
-        return (path, check) if check.collision_free else (None, check)
+        step = self.config.trajectory.check_step
+        if "direct" in ways:
+            direct = np.vstack((start, goal_q))
+            if not self.collision.coarsely_refused([direct], step)[0]:
+                verification = self.verify_path(direct)
+                if verification.collision_free:
+                    return direct, verification
+        if "cheap" in ways:
+            staged = [self.staged_path(start, goal_q, outwards) for outwards in (True, False)]
+            # The staged paths first (what most plans take), then the few dozen hub and lift
+            # paths, each batch screened in one numpy pass (:meth:`.CollisionModel.coarsely_refused`).
+            others = itertools.chain(self.hub_paths(start, goal_q),
+                                     self.lift_paths(start, goal_q))
+            for batch in itertools.chain([staged], iter(lambda: list(itertools.islice(
+                    others, SCREEN_BATCH)), [])):
+                refused = self.collision.coarsely_refused(batch, step)
+                for candidate in itertools.compress(batch, ~refused):
+                    if stop():
+                        raise PlanCancelled
+                    if self.verify_path(candidate).collision_free:    # (screened just above)
+                        return self.shortened(candidate)
+        if "lattice" in ways:
+            for exact in (False, True):     # legs on the screen's verdict, verified if it misled
+                wound = self.lattice_path(start, goal_q, stop, exact)
+                if wound is None:
+                    break
+                path, check = self.shortened(wound)
+                if check.collision_free:
+                    return path, check
+        if "sampling" in ways:
+            settings = self.config.trajectory
+            found = PathSearch(self.boom, self.collision, step).search(
+                start, goal_q, rng, settings.path_search_extensions, stop)
+            if stop():
+                raise PlanCancelled
+            if found is not None:
+                path, check = self.shortened(found)
+                if check.collision_free:
+                    return path, check
+        return None, None
+
+    def wound_in(self, start: np.ndarray) -> bool:
+        """Whether no staged motion (:meth:`staged_path`, outwards or inwards) takes ``start``
+        to the stretched boom at its own slew, arm 1 at the start's elevation or at any of
+        :data:`HUB_ELEVATIONS`: the first half of every hub path (:meth:`hub_paths`) that turns
+        at the hub.  On the 150 scene goals, 2 of the 58 such starts were planned by cheap
+        paths, 18 by the lattice, the rest by direct legs.
+        """
+        paths = []
+        for elevation in (start[1],) + tuple(np.deg2rad(HUB_ELEVATIONS)):
+            hub = np.clip(np.full(self.boom.n_joints, math.pi), self.boom.joint_min,
+                          self.boom.joint_max)
+            hub[0] = start[0]
+            hub[1] = np.clip(elevation, self.boom.joint_min[1], self.boom.joint_max[1])
+            paths.extend(self.staged_path(start, hub, outwards) for outwards in (True, False))
+        return not any(self.path_clear(path) for path in paths)
 
     def lattice_path(self, start: np.ndarray, goal_q: np.ndarray,
                      cancelled: Callable[[], bool], exact: bool = True) -> np.ndarray | None:

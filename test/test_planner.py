@@ -133,7 +133,7 @@ def test_via_points_when_the_direct_leg_collides():
     assert ends.collision_free, "both ends must be clear for this test to mean anything"
     assert not planner.verify_path(np.vstack((q_a, q_b))).collision_free
     path, verdict = planner.find_path(q_a, q_b, np.random.default_rng(0))
-    assert path is not None, verdict.reason
+    assert path is not None and verdict.collision_free
     assert len(path) >= 3
     np.testing.assert_allclose(path[[0, -1]], np.vstack((q_a, q_b)))
     samples = np.vstack([check_samples(planner.boom, a, b, 0.02) for a, b in zip(path, path[1:])])
@@ -272,6 +272,27 @@ def test_unwinds_a_boom_wound_round_its_base(config, scene, start_deg, goal):
     assert_valid_plan(planner, result, goal)
     assert len(result.trajectory.waypoints) > 2
     assert result.min_clearance >= 0.5
+
+
+def test_a_wound_in_start_goes_from_direct_legs_to_the_lattice(monkeypatch):
+    """From a start no staged motion unfolds to the stretched boom, the cheap paths (which
+    unfold it the same ways) are left until the lattice has been tried."""
+    planner = Planner(CONFIG46, load_scene("config/scenes/power_line.yaml", 0.5, "industry"))
+    start = np.deg2rad((268.22, 43.7, 15.42, 120.67, 80.6, 106.37))
+    assert planner.wound_in(start)
+    assert not planner.wound_in(CONFIG46.boom.transport_pose)
+    asked = []
+    find_path = Planner.find_path
+
+    def watched(self, start, goal_q, rng, ways, cancelled=None):
+        asked.append(ways)
+        return find_path(self, start, goal_q, rng, ways, cancelled)
+
+    monkeypatch.setattr(Planner, "find_path", watched)
+    goal = np.array((-37.006, -1.018, 0.187))
+    result = planner.plan(start, goal, seed=1)
+    assert_valid_plan(planner, result, goal)
+    assert asked[-1] == ("lattice",) and ("cheap",) not in asked
 
 
 def test_a_lattice_path_the_final_check_refuses_is_searched_again_on_verified_legs(
