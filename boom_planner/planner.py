@@ -59,8 +59,11 @@ BEHIND_REACH_SHARE = 0.8
 #: Candidates (best personal bests) refined after the swarm, besides the best.  6 -> 3 cost no
 #: success on 400 random goals or the three scenes (50 goals each) and 2-3 ms per plan.
 REFINED_CANDIDATES = 3
-#: Random poses refined when no swarm candidate reaches the goal feasibly.
+#: Random poses refined when no swarm candidate reaches the goal feasibly ...
 RESTART_SEEDS = 256
+#: ... in this many damped-least-squares steps.  On 20 power-line goals 40 steps brought 135
+#: of the 256 onto the goal in 22 ms, 15 steps 127 in 9 ms (the rest make no headway).
+RESTART_ITERATIONS = 15
 #: Candidates closer than this (rad, every joint) count as one.
 DUPLICATE_TOLERANCE = 1e-3
 #: Elevations of arm 1 (deg) of the stretched boom when the goal's own elevation does not do.
@@ -422,7 +425,8 @@ class Planner:
         seeds = lower + rng.random((RESTART_SEEDS, self.boom.n_joints)) * (upper - lower)
         seeds[:, 0] = self.goal_slews(start, goal, RESTART_SEEDS)
         refined, errors = refine_position(self.boom, seeds, goal,
-                                          tolerance=POSITION_TOLERANCE / 10.0)
+                                          tolerance=POSITION_TOLERANCE / 10.0,
+                                          iterations=RESTART_ITERATIONS)
         return refined, errors, fitness.evaluate(refined)
 
     def _restart(self, start: np.ndarray, goal: np.ndarray, fitness: Fitness,
