@@ -249,6 +249,14 @@ class CollisionModel:
         self.clearances = np.array([o.clearance for o in scene.obstacles], dtype=float)
         self._centres = np.array([o.position for o in scene.obstacles]).reshape(-1, 3)
         self._bounds = np.array([o.bounding_radius for o in scene.obstacles], dtype=float)
+        # Boxes stacked (indices, rotations, centres and half extents in their own frames), so
+        # that their bounds and distances go in one numpy pass however many a scene has.
+        boxes = [o for o in scene.obstacles if o.kind == "box"]
+        self._boxes = np.array([k for k, o in enumerate(scene.obstacles) if o.kind == "box"],
+                               dtype=int)
+        self._box_rotations = np.array([o.rotation for o in boxes]).reshape(-1, 3, 3)
+        self._box_origins = np.array([o.position @ o.rotation for o in boxes]).reshape(-1, 3)
+        self._box_halves = np.array([o.size / 2.0 for o in boxes]).reshape(-1, 3)
         self._fcl_obstacles = [fcl.CollisionObject(*_fcl_geometry(o)) for o in scene.obstacles]
         self._fcl_arms = [fcl.CollisionObject(fcl.Capsule(boom.link_radius, float(length)))
                           for length in boom.arm_lengths]
@@ -289,14 +297,15 @@ class CollisionModel:
         for k, obstacle in enumerate(self.scene.obstacles):
             if obstacle.kind in UNBOUNDED_KINDS:
                 bounds[:, k] = segment_distance(obstacle, start, end) - self.boom.link_radius
-            elif obstacle.kind == "box":
-                a = (start - obstacle.position) @ obstacle.rotation
-                b = (end - obstacle.position) @ obstacle.rotation
-                half = obstacle.size / 2.0
-                apart = np.maximum(np.maximum(np.minimum(a, b) - half, -half - np.maximum(a, b)),
-                                   0.0)
-                bounds[:, k] = np.maximum(bounds[:, k], np.linalg.norm(apart, axis=-1)
-                                          - self.boom.link_radius)
+        if self._boxes.size:                     # (boxes, M, 3) in each box's frame
+            a = start @ self._box_rotations - self._box_origins[:, None, :]
+            b = end @ self._box_rotations - self._box_origins[:, None, :]
+            half = self._box_halves[:, None, :]
+            apart = np.maximum(np.maximum(np.minimum(a, b) - half, -half - np.maximum(a, b)),
+                               0.0)
+            bounds[:, self._boxes] = np.maximum(bounds[:, self._boxes],
+                                                np.linalg.norm(apart, axis=-1).T
+                                                - self.boom.link_radius)
         return bounds
 
     def obstacle_distances(self, q: np.ndarray, horizon: float | None = None) -> np.ndarray:
@@ -317,9 +326,17 @@ class CollisionModel:
         near = distance < self.clearances + horizon
         for k, obstacle in enumerate(self.scene.obstacles):
             rows = np.flatnonzero(near[:, k])
-            if rows.size and obstacle.kind not in UNBOUNDED_KINDS:
+            if rows.size and obstacle.kind not in UNBOUNDED_KINDS and obstacle.kind != "box":
                 distance[rows, k] = (segment_distance(obstacle, start[rows], end[rows])
                                      - self.boom.link_radius)
+        rows, box = np.nonzero(near[:, self._boxes])     # every box's near arms in one call
+        if rows.size:
+            rotation = self._box_rotations[box]
+            local = np.einsum("pi,pij->pj", start[rows], rotation) - self._box_origins[box]
+            along = np.einsum("pi,pij->pj", end[rows] - start[rows], rotation)
+            distance[rows, self._boxes[box]] = (
+                box_segment_distance(local, along, self._box_halves[box])
+                - self.boom.link_radius)
         return distance.reshape(n, n_arms, -1).min(axis=1)
 
     def self_collisions(self, q: np.ndarray) -> np.ndarray:

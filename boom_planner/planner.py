@@ -468,20 +468,26 @@ class Planner:
         direct, cheap = ("direct",), ("cheap",)
         yield refined, errors, evaluation, iter(goals), direct
         wound = self.wound_in(start)
-        if not wound:
-            yield refined, errors, evaluation, iter(goals), cheap
+
+        def promising(configurations: np.ndarray, indices: list[int]) -> list[int]:
+            return [] if wound else [i for i in indices
+                                     if not self.wound_in(configurations[i], into=True)]
+
+        hopeful = promising(refined, goals)
+        yield refined, errors, evaluation, iter(hopeful), cheap
         poses, distances, scores = self._random_goal_poses(start, goal, fitness, rng)
         usable = np.flatnonzero((distances <= POSITION_TOLERANCE) & scores.feasible)
         ranked = usable[np.argsort(scores.fitness[usable])]
         clear = [int(i) for i in ranked[:ALTERNATIVE_CANDIDATES]
                  if self.collision.verify(poses[i][None, :]).collision_free]
         yield poses, distances, scores, iter(clear), direct
-        if wound:
-            yield refined, errors, evaluation, iter(goals[:VIA_CANDIDATES]), ("lattice",)
-            yield refined, errors, evaluation, iter(goals), cheap
-        yield poses, distances, scores, iter(clear[:ALTERNATIVE_CHEAP]), cheap
-        yield refined, errors, evaluation, iter(goals[:VIA_CANDIDATES]), (
-            ("sampling",) if wound else ("lattice", "sampling"))
+        others = clear[:ALTERNATIVE_CHEAP]
+        hopeful_others = promising(poses, others)
+        yield poses, distances, scores, iter(hopeful_others), cheap
+        yield refined, errors, evaluation, iter(goals[:VIA_CANDIDATES]), ("lattice",)
+        yield refined, errors, evaluation, iter(i for i in goals if i not in hopeful), cheap
+        yield poses, distances, scores, iter(i for i in others if i not in hopeful_others), cheap
+        yield refined, errors, evaluation, iter(goals[:VIA_CANDIDATES]), ("sampling",)
 
     def _describe(self, result: PlanResult, q: np.ndarray, evaluation: Evaluation, index: int,
                   error: float) -> None:
@@ -587,21 +593,24 @@ class Planner:
                     return path, check
         return None, None
 
-    def wound_in(self, start: np.ndarray) -> bool:
-        """Whether no staged motion (:meth:`staged_path`, outwards or inwards) takes ``start``
-        to the stretched boom at its own slew, arm 1 at the start's elevation or at any of
-        :data:`HUB_ELEVATIONS`: the first half of every hub path (:meth:`hub_paths`) that turns
-        at the hub.  On the 150 scene goals, 2 of the 58 such starts were planned by cheap
-        paths, 18 by the lattice, the rest by direct legs.
+    def wound_in(self, q: np.ndarray, into: bool = False) -> bool:
+        """Whether no staged motion (:meth:`staged_path`, outwards or inwards) takes ``q`` to
+        the stretched boom at its own slew (``into``: from there into ``q``), arm 1 at ``q``'s
+        elevation or at any of :data:`HUB_ELEVATIONS`: what every hub path (:meth:`hub_paths`)
+        that turns at the hub starts (ends) with.  On the 150 scene goals, 2 of the 58 starts
+        wound in so were planned by cheap paths, 18 by the lattice, the rest by direct legs.
         """
         paths = []
-        for elevation in (start[1],) + tuple(np.deg2rad(HUB_ELEVATIONS)):
+        for elevation in (q[1],) + tuple(np.deg2rad(HUB_ELEVATIONS)):
             hub = np.clip(np.full(self.boom.n_joints, math.pi), self.boom.joint_min,
                           self.boom.joint_max)
-            hub[0] = start[0]
+            hub[0] = q[0]
             hub[1] = np.clip(elevation, self.boom.joint_min[1], self.boom.joint_max[1])
-            paths.extend(self.staged_path(start, hub, outwards) for outwards in (True, False))
-        return not any(self.path_clear(path) for path in paths)
+            paths.extend(self.staged_path(hub, q, outwards) if into else
+                         self.staged_path(q, hub, outwards) for outwards in (True, False))
+        step = self.config.trajectory.check_step
+        return not any(self.verify_path(path).collision_free for path in
+                       itertools.compress(paths, ~self.collision.coarsely_refused(paths, step)))
 
     def lattice_path(self, start: np.ndarray, goal_q: np.ndarray,
                      cancelled: Callable[[], bool], exact: bool = True) -> np.ndarray | None:
