@@ -460,10 +460,12 @@ class Planner:
         other poses on the goal (random poses refined onto it, feasible and FCL-clear, best
         Eq. 14 first; drawn only when reached, so plans that need none cost nothing more) the
         same way, the best :data:`ALTERNATIVE_CHEAP` of them with cheap paths; then the best
-        :data:`VIA_CANDIDATES` candidates with the lattice and via-point searches.  Measured on
-        the 13 of 50 two-box goals that failed: 5 of the first 8 found this way.  A start
-        :meth:`wound_in` goes from the direct legs to the lattice before any cheap path (on the
-        scene goals that needed the lattice, ~50 ms of cheap paths that all failed).
+        :data:`VIA_CANDIDATES` candidates with the lattice; then cheap paths for the
+        candidates left out before; then the sampling search.  Measured on the 13 of 50
+        two-box goals that failed: 5 of the first 8 found by the alternatives.  Cheap paths
+        are left until after the lattice when the start is :meth:`wound_in`, or the candidate
+        ``wound_in(into=True)``: they unfold (fold) it the same ways and all failed on the
+        scene goals that needed the lattice (~50-80 ms of them a plan).
         """
         direct, cheap = ("direct",), ("cheap",)
         yield refined, errors, evaluation, iter(goals), direct

@@ -279,8 +279,10 @@ def test_a_wound_in_start_goes_from_direct_legs_to_the_lattice(monkeypatch):
     unfold it the same ways) are left until the lattice has been tried."""
     planner = Planner(CONFIG46, load_scene("config/scenes/power_line.yaml", 0.5, "industry"))
     start = np.deg2rad((268.22, 43.7, 15.42, 120.67, 80.6, 106.37))
-    assert planner.wound_in(start)
-    assert not planner.wound_in(CONFIG46.boom.transport_pose)
+    assert planner.wound_in(start) and planner.wound_in(start, into=True)
+    unfolded = np.deg2rad([90, 50, 150, 160, 170, 175])
+    assert not planner.wound_in(unfolded) and not planner.wound_in(unfolded, into=True)
+    assert not planner.wound_in(CONFIG46.boom.transport_pose)   # it unfolds stage by stage
     asked = []
     find_path = Planner.find_path
 
