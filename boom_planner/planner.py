@@ -81,6 +81,11 @@ VIA_CANDIDATES = 2
 SAME_POSE = 1e-9
 #: Hub and lift paths screened together (numpy) before their full checks, in order.
 SCREEN_BATCH = 8
+#: Arm crossings of the legs :meth:`Planner.first_blocked` screens without ``exact`` are
+#: checked this many ``check_step`` apart.  At the coarse screen's 20, lattice legs let
+#: crossings midway through; at 10 and 4 none of the 3 800 legs that passed on the scene goals
+#: crossed, and 4 costs a quarter of 1 (which took half the time of a screened leg).
+SCREEN_CROSSING_STEPS = 4
 #: The ways :meth:`Planner.find_path` looks for a path, in its order.
 PATH_WAYS = ("direct", "cheap", "lattice", "sampling")
 
@@ -513,19 +518,20 @@ class Planner:
         All are screened in one numpy batch (:meth:`.CollisionModel.coarsely_refused`; a path
         it refuses costs no explanation); with ``exact`` each path the screen lets through is
         then verified (:meth:`verify_path`), in order, up to the first that fails.  Without it
-        the screen's verdict stands, with arm crossings checked as finely as the verification
-        does (:meth:`.CollisionModel.crossing_paths`, one batch: the coarse samples let
-        crossings midway along a lattice step through).  The lattice and shortcut legs ask this
-        hundreds of times per plan, ~1.3 ms a leg verified; on the benchmark's 150 scene goals
-        FCL refused 1 of the 3 600 legs the screen let through, and their callers verify the
-        path they end with and ask again with ``exact`` when that fails (:meth:`find_path`,
-        :meth:`shortened`).
+        the screen's verdict stands, with arm crossings checked at
+        :data:`SCREEN_CROSSING_STEPS` (:meth:`.CollisionModel.crossing_paths`, one batch: the
+        coarse samples let crossings midway along a lattice step through).  The lattice and
+        shortcut legs ask this hundreds of times per plan, ~1.3 ms a leg verified; on the
+        benchmark's 150 scene goals the verification refused 1 of the 3 800 legs the screen let
+        through, and their callers verify the path they end with and ask again with ``exact``
+        when that fails (:meth:`find_path`, :meth:`shortened`).
         """
         step = self.config.trajectory.check_step
         refused = self.collision.coarsely_refused(paths, step)
         if not exact and not refused.all():
             standing = np.flatnonzero(~refused)
-            refused[standing] = self.collision.crossing_paths([paths[i] for i in standing], step)
+            refused[standing] = self.collision.crossing_paths(
+                [paths[i] for i in standing], SCREEN_CROSSING_STEPS * step)
         for k, path in enumerate(paths):
             if refused[k] or (exact and not self.verify_path(path).collision_free):
                 return k
