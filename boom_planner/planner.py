@@ -477,8 +477,10 @@ class Planner:
         wound = self.wound_in(start)
 
         def promising(configurations: np.ndarray, indices: list[int]) -> list[int]:
-            return [] if wound else [i for i in indices
-                                     if not self.wound_in(configurations[i], into=True)]
+            if wound or not indices:
+                return []
+            return list(itertools.compress(indices, ~self.wound_in(configurations[indices],
+                                                                   into=True)))
 
         hopeful = promising(refined, goals)
         yield refined, errors, evaluation, iter(hopeful), cheap
@@ -601,24 +603,33 @@ class Planner:
                     return path, check
         return None, None
 
-    def wound_in(self, q: np.ndarray, into: bool = False) -> bool:
-        """Whether no staged motion (:meth:`staged_path`, outwards or inwards) takes ``q`` to
-        the stretched boom at its own slew (``into``: from there into ``q``), arm 1 at ``q``'s
-        elevation or at any of :data:`HUB_ELEVATIONS`: what every hub path (:meth:`hub_paths`)
-        that turns at the hub starts (ends) with.  On the 150 scene goals, 2 of the 58 starts
-        wound in so were planned by cheap paths, 18 by the lattice, the rest by direct legs.
+    def wound_in(self, q: np.ndarray, into: bool = False) -> np.ndarray | bool:
+        """Whether no staged motion (:meth:`staged_path`, outwards or inwards) takes each of
+        the configurations ``q`` (``(n_joints,)`` or ``(k, n_joints)``) to the stretched boom
+        at its own slew (``into``: from there into it), arm 1 at its elevation or at any of
+        :data:`HUB_ELEVATIONS`: what every hub path (:meth:`hub_paths`) that turns at the hub
+        starts (ends) with.  All their paths are screened in one batch.  On the 150 scene
+        goals, 2 of the 58 starts wound in so were planned by cheap paths, 18 by the lattice,
+        the rest by direct legs.
         """
-        paths = []
-        for elevation in (q[1],) + tuple(np.deg2rad(HUB_ELEVATIONS)):
-            hub = np.clip(np.full(self.boom.n_joints, math.pi), self.boom.joint_min,
-                          self.boom.joint_max)
-            hub[0] = q[0]
-            hub[1] = np.clip(elevation, self.boom.joint_min[1], self.boom.joint_max[1])
-            paths.extend(self.staged_path(hub, q, outwards) if into else
-                         self.staged_path(q, hub, outwards) for outwards in (True, False))
-        step = self.config.trajectory.check_step
-        return not any(self.verify_path(path).collision_free for path in
-                       itertools.compress(paths, ~self.collision.coarsely_refused(paths, step)))
+        rows = np.atleast_2d(q)
+        paths, owner = [], []
+        for k, row in enumerate(rows):
+            for elevation in (row[1],) + tuple(np.deg2rad(HUB_ELEVATIONS)):
+                hub = np.clip(np.full(self.boom.n_joints, math.pi), self.boom.joint_min,
+                              self.boom.joint_max)
+                hub[0] = row[0]
+                hub[1] = np.clip(elevation, self.boom.joint_min[1], self.boom.joint_max[1])
+                for outwards in (True, False):
+                    paths.append(self.staged_path(hub, row, outwards) if into else
+                                 self.staged_path(row, hub, outwards))
+                    owner.append(k)
+        wound = np.ones(len(rows), dtype=bool)
+        refused = self.collision.coarsely_refused(paths, self.config.trajectory.check_step)
+        for path, k, out in zip(paths, owner, refused):
+            if wound[k] and not out and self.verify_path(path).collision_free:
+                wound[k] = False
+        return wound if np.ndim(q) == 2 else bool(wound[0])
 
     def lattice_path(self, start: np.ndarray, goal_q: np.ndarray,
                      cancelled: Callable[[], bool], exact: bool = True) -> np.ndarray | None:
