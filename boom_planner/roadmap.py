@@ -196,13 +196,15 @@ class PlanarLattice:
         least steps + distance, those nearest the target are expanded first, so an unobstructed
         search dives straight at it, one more node at a time for every :data:`BATCH_GROWTH`
         expanded so far: an unobstructed chain costs about its own length in expansions, and
-        where obstacles wall off much of the lattice (thousands of expansions) the expansions,
-        and the ``admissible`` questions about their neighbours, go in numpy batches, as
-        breadth-first waves would (one node at a time, a walled-in search took 0.4 s of the
-        0.55 s its ``admissible`` calls cost, 0.35 ms each).
+        where obstacles wall off much of the lattice (thousands of expansions) the expansions
+        go in numpy batches, as breadth-first waves would (one node at a time, a walled-in
+        search took 0.4 s of the 0.55 s its ``admissible`` calls cost, 0.35 ms each).
+        ``admissible`` is asked about the nodes to expand, not about every node reached (each
+        expansion reaches up to ten): the seven slowest scene goals' queries, 0.82 -> 0.70 s.
         """
         distance = self.distances_to(target)
         sources = sources[verdict[sources] >= 0]
+        verdict[sources] = 1                # (the caller's: it checks the legs to them)
         if (sources == target).any():
             return np.array([target], dtype=np.int64)
         with self._scratch_lock:
@@ -238,6 +240,11 @@ class PlanarLattice:
                         groups[key] = [nodes[batch:]]
                         heapq.heappush(heap, key)
                         nodes = nodes[:batch]
+                    if admissible is not None:      # asked about when expanded, not reached
+                        unknown = nodes[verdict[nodes] == 0]
+                        if unknown.size:
+                            verdict[unknown] = np.where(admissible(unknown), 1, -1)
+                        nodes = nodes[verdict[nodes] > 0]
                     expanded += nodes.size
                     reached, origin = self._step(nodes)
                     depth = steps[origin] + 1
@@ -248,12 +255,6 @@ class PlanarLattice:
                                               depth[new][order])
                     reached, first = np.unique(reached, return_index=True)
                     origin, depth = origin[first], depth[first]
-                    if admissible is not None and reached.size:
-                        unknown = reached[verdict[reached] == 0]
-                        if unknown.size:
-                            verdict[unknown] = np.where(admissible(unknown), 1, -1)
-                        keep = verdict[reached] > 0
-                        reached, origin, depth = reached[keep], origin[keep], depth[keep]
                     steps[reached] = depth
                     parent[reached] = origin
                     touched.append(reached)
