@@ -528,16 +528,23 @@ class Planner:
         through, and their callers verify the path they end with and ask again with ``exact``
         when that fails (:meth:`find_path`, :meth:`shortened`).
         """
-        step = self.config.trajectory.check_step
-        refused = self.collision.coarsely_refused(paths, step)
-        if not exact and not refused.all():
-            standing = np.flatnonzero(~refused)
-            refused[standing] = self.collision.crossing_paths(
-                [paths[i] for i in standing], SCREEN_CROSSING_STEPS * step)
+        refused = (self.collision.coarsely_refused(paths, self.config.trajectory.check_step)
+                   if exact else self.screened(paths))
         for k, path in enumerate(paths):
             if refused[k] or (exact and not self.verify_path(path).collision_free):
                 return k
         return None
+
+    def screened(self, paths: list[np.ndarray]) -> np.ndarray:
+        """Which ``paths`` the coarse screen refuses or whose arms cross at
+        :data:`SCREEN_CROSSING_STEPS` (see :meth:`first_blocked`), in one batch each."""
+        step = self.config.trajectory.check_step
+        refused = self.collision.coarsely_refused(paths, step)
+        standing = np.flatnonzero(~refused)
+        if standing.size:
+            refused[standing] = self.collision.crossing_paths(
+                [paths[i] for i in standing], SCREEN_CROSSING_STEPS * step)
+        return refused
 
     def path_clear(self, waypoints: np.ndarray, exact: bool = True) -> bool:
         """Whether one path is clear (:meth:`first_blocked`)."""
@@ -608,9 +615,12 @@ class Planner:
         the configurations ``q`` (``(n_joints,)`` or ``(k, n_joints)``) to the stretched boom
         at its own slew (``into``: from there into it), arm 1 at its elevation or at any of
         :data:`HUB_ELEVATIONS`: what every hub path (:meth:`hub_paths`) that turns at the hub
-        starts (ends) with.  All their paths are screened in one batch.  On the 150 scene
-        goals, 2 of the 58 starts wound in so were planned by cheap paths, 18 by the lattice,
-        the rest by direct legs.
+        starts (ends) with.  On the coarse screen's verdict alone (all paths in one batch,
+        :meth:`.CollisionModel.coarsely_refused`): it orders the attempts of
+        :meth:`_path_attempts` and proves nothing, and checking the crossings of the paths the
+        screen passed at :data:`SCREEN_CROSSING_STEPS` cost ~14 ms a plan on the Section 6
+        unfolding.  On the 150 scene goals, 2 of the 58 starts wound in so were planned by
+        cheap paths, 18 by the lattice, the rest by direct legs.
         """
         rows = np.atleast_2d(q)
         paths, owner = [], []
@@ -624,12 +634,9 @@ class Planner:
                     paths.append(self.staged_path(hub, row, outwards) if into else
                                  self.staged_path(row, hub, outwards))
                     owner.append(k)
-        wound = np.ones(len(rows), dtype=bool)
         refused = self.collision.coarsely_refused(paths, self.config.trajectory.check_step)
-        for path, k, out in zip(paths, owner, refused):
-            if wound[k] and not out and self.verify_path(path).collision_free:
-                wound[k] = False
-        return wound if np.ndim(q) == 2 else bool(wound[0])
+        clear = np.bincount(np.array(owner)[~refused], minlength=len(rows)) > 0
+        return ~clear if np.ndim(q) == 2 else not clear[0]
 
     def lattice_path(self, start: np.ndarray, goal_q: np.ndarray,
                      cancelled: Callable[[], bool], exact: bool = True) -> np.ndarray | None:
