@@ -270,9 +270,11 @@ class CollisionModel:
         self._stack_angle = np.deg2rad(settings.stack_angle_deg)
         self._stack_sine = np.sin(self._stack_angle)
         # Joint indices (into q) between arm i and arm j: theta of joints i+2 .. j+1.
-        self._between = np.zeros((len(self._pairs), boom.n_joints), dtype=bool)
+        self._between = np.zeros((len(self._pairs), boom.n_joints))
         for k, (i, j) in enumerate(self._pairs):
-            self._between[k, i + 2:j + 2] = True
+            self._between[k, i + 2:j + 2] = 1.0
+        self._pair_lengths = (np.asarray(boom.arm_lengths, dtype=float)[self._pairs[:, 0]],
+                              np.asarray(boom.arm_lengths, dtype=float)[self._pairs[:, 1]])
 
     @property
     def has_obstacles(self) -> bool:
@@ -360,22 +362,27 @@ class CollisionModel:
         if not len(self._pairs):
             return np.zeros(q.shape[0])
         points = planar_points(self.boom, q)
-        a0, a1 = points[:, self._pairs[:, 0]], points[:, self._pairs[:, 0] + 1]
-        b0, b1 = points[:, self._pairs[:, 1]], points[:, self._pairs[:, 1] + 1]
-        u, v = a1 - a0, b1 - b0
-        len_u = np.linalg.norm(u, axis=-1)
-        len_v = np.linalg.norm(v, axis=-1)
-        # Signed distances (m) of each arm's ends from the other arm's centre line.
-        a_side0, a_side1 = _cross(v, a0 - b0) / len_v, _cross(v, a1 - b0) / len_v
-        b_side0, b_side1 = _cross(u, b0 - a0) / len_u, _cross(u, b1 - a0) / len_u
+        x, z = points[..., 0], points[..., 1]                   # (N, n_arms + 1) each
+        i, j = self._pairs[:, 0], self._pairs[:, 1]             # arm i's ends: points i, i + 1
+        ax0, az0, bx0, bz0 = x[:, i], z[:, i], x[:, j], z[:, j]
+        ux, uz = x[:, i + 1] - ax0, z[:, i + 1] - az0           # the arms as vectors, (N, pairs)
+        vx, vz = x[:, j + 1] - bx0, z[:, j + 1] - bz0
+        len_u, len_v = self._pair_lengths
+        # Signed distances (m) of each arm's ends from the other arm's centre line (2-D cross
+        # products, component by component: ~2x faster than on stacked (N, pairs, 2) arrays).
+        dx, dz = ax0 - bx0, az0 - bz0
+        a_side0 = (vx * dz - vz * dx) / len_v
+        a_side1 = (vx * (dz + uz) - vz * (dx + ux)) / len_v
+        b_side0 = (uz * dx - ux * dz) / len_u
+        b_side1 = (ux * (vz - dz) - uz * (vx - dx)) / len_u
         straddle_a = np.minimum(np.maximum(a_side0, a_side1), -np.minimum(a_side0, a_side1))
         straddle_b = np.minimum(np.maximum(b_side0, b_side1), -np.minimum(b_side0, b_side1))
         margin = self.settings.self_clearance if strict else -CROSSING_TOLERANCE
         depth = np.minimum(straddle_a, straddle_b) + margin
         if not strict:
-            folded = q[:, None, :] < self._stack_angle                    # (N, 1, n_joints)
-            fold_between = np.any(folded & self._between[None], axis=-1)  # (N, pairs)
-            sine = np.abs(_cross(u, v)) / (len_u * len_v)
+            folded = (q < self._stack_angle).astype(float)                # (N, n_joints)
+            fold_between = folded @ self._between.T > 0.0                 # (N, pairs)
+            sine = np.abs(ux * vz - uz * vx) / (len_u * len_v)
             parallel = sine < self._stack_sine
             # Beyond the stack angle the tolerated depth fades from STACK_LAYER_DEPTH to zero at
             # twice the angle, so the rule has no sliver at the threshold.
@@ -593,10 +600,6 @@ class CollisionModel:
 def _batch(blocks: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """The rows of ``blocks`` stacked, and the block each row came from."""
     return np.vstack(blocks), np.repeat(np.arange(len(blocks)), [len(b) for b in blocks])
-
-
-def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
 
 def _arm_rotations(start: np.ndarray, end: np.ndarray) -> np.ndarray:
