@@ -310,17 +310,20 @@ class CollisionModel:
                                                 - self.boom.link_radius)
         return bounds
 
-    def obstacle_distances(self, q: np.ndarray, horizon: float | None = None) -> np.ndarray:
+    def obstacle_distances(self, q: np.ndarray, horizon: float | None = None,
+                           points: np.ndarray | None = None) -> np.ndarray:
         """Surface distance from the boom to each obstacle, ``(N, n_obstacles)`` (numpy layer).
 
         Pairs whose lower bound is beyond ``clearance + horizon`` keep the bound (it is all the
-        objective needs there); the rest get :func:`segment_distance`.
+        objective needs there); the rest get :func:`segment_distance`.  ``points``: the joint
+        points of ``q`` (:func:`.joint_points`) when the caller has them already.
         """
         q = np.atleast_2d(q)
         n, n_arms = q.shape[0], self.boom.n_arms
         if not self.has_obstacles or n == 0:
             return np.zeros((n, len(self.scene.obstacles)))
-        start, end = arm_segments(self.boom, q)
+        points = joint_points(self.boom, q) if points is None else points
+        start, end = points[:, :-1, :], points[:, 1:, :]
         start = start.reshape(-1, 3)
         end = end.reshape(-1, 3)
         horizon = self.settings.influence_distance if horizon is None else horizon
@@ -345,7 +348,8 @@ class CollisionModel:
         """True where two non-adjacent arms cross in the boom plane, ``(N,)``."""
         return self.crossing_depth(q) > 0.0
 
-    def crossing_depth(self, q: np.ndarray, strict: bool = False) -> np.ndarray:
+    def crossing_depth(self, q: np.ndarray, strict: bool = False,
+                       planar: np.ndarray | None = None) -> np.ndarray:
         """How deep non-adjacent arms cross in the boom plane (m, summed over pairs), ``(N,)``.
 
         For each pair, the *straddle* of an arm is how far its ends reach across the other arm's
@@ -356,12 +360,13 @@ class CollisionModel:
         The default is the path rule of the module docstring (folded stacks pass).  ``strict``
         is the rule for goal configurations: arms in a folded stack count, and so does coming
         within ``collision.self_clearance`` of a crossing, so that a goal never sits folded or on
-        the edge of a crossing, from where nearly every motion would cross.
+        the edge of a crossing, from where nearly every motion would cross.  ``planar``: the
+        planar points of ``q`` (:func:`.planar_points`) when the caller has them already.
         """
         q = np.atleast_2d(q)
         if not len(self._pairs):
             return np.zeros(q.shape[0])
-        points = planar_points(self.boom, q)
+        points = planar_points(self.boom, q) if planar is None else planar
         x, z = points[..., 0], points[..., 1]                   # (N, n_arms + 1) each
         i, j = self._pairs[:, 0], self._pairs[:, 1]             # arm i's ends: points i, i + 1
         ax0, az0, bx0, bz0 = x[:, i], z[:, i], x[:, j], z[:, j]

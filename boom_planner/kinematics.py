@@ -108,13 +108,14 @@ def outlet_and_jacobian(boom: BoomGeometry, q: np.ndarray) -> tuple[np.ndarray, 
     return tip, jac
 
 
-def centre_of_gravity_radius(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:
+def centre_of_gravity_radius(boom: BoomGeometry, q: np.ndarray,
+                             planar: np.ndarray | None = None) -> np.ndarray:
     """Horizontal distance of the boom's centre of gravity from the slewing axis (m).
 
     The physical quantity behind f3 (Eq. 11): each arm's mass sits at its midpoint.  Shape
-    ``(...,)``.
+    ``(...,)``.  ``planar``: :func:`planar_points` of ``q`` when the caller has them already.
     """
-    points = planar_points(boom, q)
+    points = planar_points(boom, q) if planar is None else planar
     mid_r = 0.5 * (points[..., 1:, 0] + points[..., :-1, 0])
     total = boom.arm_masses.sum()
     if total <= 0.0:

@@ -33,7 +33,7 @@ import numpy as np
 
 from .collision import CollisionModel
 from .config import BoomGeometry, Weights
-from .kinematics import centre_of_gravity_radius, outlet
+from .kinematics import centre_of_gravity_radius, planar_points, to_base_frame
 
 #: Added to the fitness of a configuration that breaks a clearance or crosses two arms.
 INFEASIBLE_PENALTY = 1.0e3
@@ -108,13 +108,15 @@ class Fitness:
     def evaluate(self, q: np.ndarray) -> Evaluation:
         q = np.atleast_2d(q)
         self.evaluations += q.shape[0]
-        error = np.linalg.norm(outlet(self.boom, q) - self.goal, axis=-1)
+        planar = planar_points(self.boom, q)        # one forward kinematics for every term
+        points = to_base_frame(q, planar)
+        error = np.linalg.norm(points[:, -1, :] - self.goal, axis=-1)
         f1 = self.energy_measure(self.q_start, q)
         f2 = flexibility(self.q_start, q, self.weights.discord_factor)
-        f3 = centre_of_gravity_radius(self.boom, q)
-        violation = self.collision.crossing_depth(q, strict=True)
+        f3 = centre_of_gravity_radius(self.boom, q, planar)
+        violation = self.collision.crossing_depth(q, strict=True, planar=planar)
         if self.collision.has_obstacles:
-            distances = self.collision.obstacle_distances(q)
+            distances = self.collision.obstacle_distances(q, points=points)
             clearances = self.collision.clearances
             f4 = obstacle_cost(distances, clearances,
                                self.collision.settings.influence_distance)
