@@ -6,7 +6,9 @@ where a plan's time goes, and writes ``bench/results.json`` and ``bench/results.
 records go to ``bench/out/records.json``).  Everything is seeded.  Goal sets run in ``--jobs``
 worker processes (default 1, so that plans are timed on an otherwise idle machine; 2 is one per
 core of the 2-core target machine; each set runs its plans one at a time), so a plan's time is
-one core's, shared with whatever else the machine runs.
+one core's, shared with whatever else the machine runs.  Every plan of every solver runs
+:data:`TIMED_RUNS` times (our planners' collision caches cleared before each) and keeps its
+fastest time: the speed of this shared machine varies from second to second.
 Each set's planners are warmed up first (``Planner.warm_up``: the lattice for wound-in starts),
 as ``planner_node`` does before its first goal.
 """
@@ -19,7 +21,7 @@ import multiprocessing
 import math
 import sys
 import time
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -51,6 +53,11 @@ VARIANTS = {"improved": ("improved", "half_cosine", "balanced"),
             "improved_paper": ("improved", "paper", "balanced"),
             "standard": ("standard", "half_cosine", "balanced"),
             "improved_energy": ("improved", "half_cosine", "energy")}
+#: Runs of each plan, of which the fastest is timed (every solver alike).  The same ten
+#: power-line plans, run again and again for a minute on this 2-core machine, took 373-680 ms;
+#: a single run put that noise into every percentile (benchmark runs ten minutes apart: median
+#: 47 vs 74 ms in the building scene).  Noise only ever adds time.
+TIMED_RUNS = 2
 NO_OBSTACLE_SETS = ("paper_s5", "paper_s6", "random_paper_sim", "random_46m")
 RANDOM_SETS = ("random_paper_sim", "random_46m")
 SCENE_SETS = ("scene_two_boxes", "scene_power_line", "scene_building")
@@ -79,11 +86,27 @@ def run_set(goal_set: goals.GoalSet, variant_cases: int) -> dict[str, list[solve
         cases = goal_set.cases
         if goal_set.scene_path is not None and name in SCENE_SUBSET_VARIANTS:
             cases = cases[:variant_cases]
-        records[name] = [solve(planner, case) for case in cases]
+        records[name] = [timed(solve, planner, case) for case in cases]
         ok = np.mean([r.success for r in records[name]])
         log(f"  {goal_set.name:18s} {name:15s} {len(cases):4d} cases, {100 * ok:5.1f} % in "
             f"{time.perf_counter() - began:6.1f} s")
     return records
+
+
+def timed(solve: Callable[[Planner, goals.Case], solvers.Record], planner: Planner,
+          case: goals.Case) -> solvers.Record:
+    """``case`` solved :data:`TIMED_RUNS` times, each from the same state (the coarse leg
+    verdicts ``planner`` kept from earlier plans forgotten, so a repeat gains nothing from the
+    run before): the first run's record with the fastest run's time."""
+    runs = []
+    for _ in range(TIMED_RUNS):
+        planner.collision.forget()
+        runs.append(solve(planner, case))
+    first = runs[0]
+    if any(r.joints != first.joints or r.success != first.success for r in runs[1:]):
+        log(f"  {case.set_name} seed {case.seed}: {first.solver} answered differently when run "
+            "again")
+    return replace(first, time=min(r.time for r in runs))
 
 
 def pooled(records: dict[str, dict[str, list[solvers.Record]]], sets: tuple[str, ...],

@@ -492,6 +492,12 @@ class CollisionModel:
             offset += count
         return Verification(True, min_clearance, None, "")
 
+    def forget(self) -> None:
+        """Drop the coarse leg verdicts kept from earlier calls (:meth:`coarsely_refused`): a
+        benchmark times each plan from the same state.  Planning never needs it: a verdict
+        depends on nothing but its leg."""
+        self._coarse_verdicts.clear()
+
     def coarsely_refused(self, paths: list[np.ndarray], check_step: float) -> np.ndarray:
         """For each path (waypoints), whether :meth:`verify_legs` refuses it on its coarse
         numpy pass alone, ``(len(paths),)``.
