@@ -249,6 +249,8 @@ class CollisionModel:
         self.clearances = np.array([o.clearance for o in scene.obstacles], dtype=float)
         self._centres = np.array([o.position for o in scene.obstacles]).reshape(-1, 3)
         self._bounds = np.array([o.bounding_radius for o in scene.obstacles], dtype=float)
+        self._sphere_bounded = np.array([k for k, o in enumerate(scene.obstacles)
+                                         if o.kind not in UNBOUNDED_KINDS], dtype=int)
         # Boxes stacked (indices, rotations, centres and half extents in their own frames), so
         # that their bounds and distances go in one numpy pass however many a scene has.
         boxes = [o for o in scene.obstacles if o.kind == "box"]
@@ -290,12 +292,15 @@ class CollisionModel:
         lines (:data:`UNBOUNDED_KINDS`; no useful enclosing sphere: a conductor spans the site)
         get their exact distance.
         """
-        direction = end - start
-        rel = self._centres[None, :, :] - start[:, None, :]
-        length2 = np.maximum((direction * direction).sum(axis=-1), 1e-12)
-        t = np.clip((rel * direction[:, None, :]).sum(axis=-1) / length2[:, None], 0.0, 1.0)
-        gap = np.linalg.norm(rel - t[..., None] * direction[:, None, :], axis=-1)
-        bounds = gap - self._bounds - self.boom.link_radius
+        bounds = np.empty((start.shape[0], len(self.scene.obstacles)))
+        spheres = self._sphere_bounded
+        if spheres.size:
+            direction = end - start
+            rel = self._centres[None, spheres, :] - start[:, None, :]
+            length2 = np.maximum((direction * direction).sum(axis=-1), 1e-12)
+            t = np.clip((rel * direction[:, None, :]).sum(axis=-1) / length2[:, None], 0.0, 1.0)
+            gap = np.linalg.norm(rel - t[..., None] * direction[:, None, :], axis=-1)
+            bounds[:, spheres] = gap - self._bounds[spheres] - self.boom.link_radius
         for k, obstacle in enumerate(self.scene.obstacles):
             if obstacle.kind in UNBOUNDED_KINDS:
                 bounds[:, k] = segment_distance(obstacle, start, end) - self.boom.link_radius
