@@ -582,6 +582,19 @@ class CollisionModel:
             fractions = np.concatenate((fractions, middle))[order]
             distances = np.concatenate((distances, new))[order]
 
+    def clear(self, q: np.ndarray) -> np.ndarray:
+        """Each configuration's own verdict, ``(N,)``: :meth:`verify`'s rules (no crossing,
+        every clearance kept, obstacles by FCL where the numpy screen finds none broken) for
+        the whole batch in one pass."""
+        q = np.atleast_2d(q)
+        bad = self.self_collisions(q)
+        if self.has_obstacles:
+            bad |= (self.obstacle_distances(q, horizon=0.0) < self.clearances).any(axis=1)
+            rest = np.flatnonzero(~bad)
+            if rest.size:
+                bad[rest] = (self.fcl_distances(q[rest]) < self.clearances).any(axis=1)
+        return ~bad
+
     def verify(self, q: np.ndarray) -> Verification:
         """Check configurations in order: limits are the caller's; clearances and self-collision
         are decided here, obstacle distances by FCL.

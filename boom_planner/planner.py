@@ -487,8 +487,8 @@ class Planner:
         poses, distances, scores = self._random_goal_poses(start, goal, fitness, rng)
         usable = np.flatnonzero((distances <= POSITION_TOLERANCE) & scores.feasible)
         ranked = usable[np.argsort(scores.fitness[usable])]
-        clear = [int(i) for i in ranked[:ALTERNATIVE_CANDIDATES]
-                 if self.collision.verify(poses[i][None, :]).collision_free]
+        best = ranked[:ALTERNATIVE_CANDIDATES]
+        clear = [int(i) for i in best[self.collision.clear(poses[best])]]
         yield poses, distances, scores, iter(clear), direct
         others = clear[:ALTERNATIVE_CHEAP]
         hopeful_others = promising(poses, others)

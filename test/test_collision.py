@@ -98,6 +98,18 @@ def test_numpy_layer_agrees_with_fcl_near_obstacles():
     assert (fast[~outside] <= 1e-3).all()
 
 
+def test_batch_verdicts_are_each_configurations_own_verification():
+    """``clear`` decides a batch at once; each verdict must be what ``verify`` says of that
+    configuration alone (numpy screen, then FCL, crossings), both ways round."""
+    collision = model(BOX_ABOVE, SPHERE_BESIDE, LINE_ABOVE, GROUND, POLE)
+    q = np.random.default_rng(7).uniform(BOOM.joint_min, BOOM.joint_max, (300, 6))
+    q[:, 0] = np.random.default_rng(8).uniform(-0.8, 0.8, 300)
+    batch = collision.clear(q)
+    alone = np.array([collision.verify(row[None, :]).collision_free for row in q])
+    np.testing.assert_array_equal(batch, alone)
+    assert 0.05 < batch.mean() < 0.95                # both verdicts occur
+
+
 def test_transport_pose_and_unfolding_are_free_of_self_collision():
     collision = model()
     assert not collision.self_collisions(BOOM.transport_pose)[0]
