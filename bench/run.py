@@ -7,8 +7,9 @@ records go to ``bench/out/records.json``).  Everything is seeded.  Goal sets run
 worker processes (default 1, so that plans are timed on an otherwise idle machine; 2 is one per
 core of the 2-core target machine; each set runs its plans one at a time), so a plan's time is
 one core's, shared with whatever else the machine runs.  Every plan of every solver runs
-:data:`TIMED_RUNS` times (our planners' collision caches cleared before each) and keeps its
-fastest time: the speed of this shared machine varies from second to second.
+:data:`TIMED_RUNS` times, in separate passes over its set (our planners' collision caches
+cleared before each plan), and keeps its fastest time: the speed of this shared machine varies
+from second to second.
 Each set's planners are warmed up first (``Planner.warm_up``: the lattice for wound-in starts),
 as ``planner_node`` does before its first goal.
 """
@@ -54,9 +55,9 @@ VARIANTS = {"improved": ("improved", "half_cosine", "balanced"),
             "standard": ("standard", "half_cosine", "balanced"),
             "improved_energy": ("improved", "half_cosine", "energy")}
 #: Runs of each plan, of which the fastest is timed (every solver alike).  The same ten
-#: power-line plans, run again and again for a minute on this 2-core machine, took 373-680 ms;
-#: a single run put that noise into every percentile (benchmark runs ten minutes apart: median
-#: 47 vs 74 ms in the building scene).  Noise only ever adds time.
+#: power-line plans, run again and again for a minute on this 2-core machine, took 373-680 ms,
+#: in spells of a second or two; a single run put that noise into every percentile (benchmark
+#: runs ten minutes apart: median 47 vs 74 ms in the building scene).  Noise only adds time.
 TIMED_RUNS = 2
 NO_OBSTACLE_SETS = ("paper_s5", "paper_s6", "random_paper_sim", "random_46m")
 RANDOM_SETS = ("random_paper_sim", "random_46m")
@@ -86,7 +87,7 @@ def run_set(goal_set: goals.GoalSet, variant_cases: int) -> dict[str, list[solve
         cases = goal_set.cases
         if goal_set.scene_path is not None and name in SCENE_SUBSET_VARIANTS:
             cases = cases[:variant_cases]
-        records[name] = [timed(solve, planner, case) for case in cases]
+        records[name] = timed(solve, planner, cases)
         ok = np.mean([r.success for r in records[name]])
         log(f"  {goal_set.name:18s} {name:15s} {len(cases):4d} cases, {100 * ok:5.1f} % in "
             f"{time.perf_counter() - began:6.1f} s")
@@ -94,19 +95,26 @@ def run_set(goal_set: goals.GoalSet, variant_cases: int) -> dict[str, list[solve
 
 
 def timed(solve: Callable[[Planner, goals.Case], solvers.Record], planner: Planner,
-          case: goals.Case) -> solvers.Record:
-    """``case`` solved :data:`TIMED_RUNS` times, each from the same state (the coarse leg
-    verdicts ``planner`` kept from earlier plans forgotten, so a repeat gains nothing from the
-    run before): the first run's record with the fastest run's time."""
-    runs = []
+          cases: list[goals.Case]) -> list[solvers.Record]:
+    """``cases`` solved in :data:`TIMED_RUNS` passes over all of them (so that the runs of a
+    case lie seconds apart, not in one slow spell of the machine), each plan from the same state
+    (the coarse leg verdicts ``planner`` kept from earlier plans forgotten): the first pass's
+    records with each case's fastest time."""
+    passes = []
     for _ in range(TIMED_RUNS):
-        planner.collision.forget()
-        runs.append(solve(planner, case))
-    first = runs[0]
-    if any(r.joints != first.joints or r.success != first.success for r in runs[1:]):
-        log(f"  {case.set_name} seed {case.seed}: {first.solver} answered differently when run "
-            "again")
-    return replace(first, time=min(r.time for r in runs))
+        runs = []
+        for case in cases:
+            planner.collision.forget()
+            runs.append(solve(planner, case))
+        passes.append(runs)
+    records = []
+    for case, runs in zip(cases, zip(*passes)):
+        first = runs[0]
+        if any(r.joints != first.joints or r.success != first.success for r in runs[1:]):
+            log(f"  {case.set_name} seed {case.seed}: {first.solver} answered differently when "
+                "run again")
+        records.append(replace(first, time=min(r.time for r in runs)))
+    return records
 
 
 def pooled(records: dict[str, dict[str, list[solvers.Record]]], sets: tuple[str, ...],
