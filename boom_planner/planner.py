@@ -579,7 +579,8 @@ class Planner:
         if "cheap" in ways:
             staged = [self.staged_path(start, goal_q, outwards) for outwards in (True, False)]
             # The staged paths first (what most plans take), then the few dozen hub and lift
-            # paths, each batch screened in one numpy pass (:meth:`.CollisionModel.coarsely_refused`).
+            # paths, each batch screened in one numpy pass
+            # (:meth:`.CollisionModel.coarsely_refused`).
             others = itertools.chain(self.hub_paths(start, goal_q),
                                      self.lift_paths(start, goal_q))
             for batch in itertools.chain([staged], iter(lambda: list(itertools.islice(
@@ -619,8 +620,9 @@ class Planner:
         :meth:`.CollisionModel.coarsely_refused`): it orders the attempts of
         :meth:`_path_attempts` and proves nothing, and checking the crossings of the paths the
         screen passed at :data:`SCREEN_CROSSING_STEPS` cost ~14 ms a plan on the Section 6
-        unfolding.  On the 150 scene goals, 2 of the 58 starts wound in so were planned by
-        cheap paths, 18 by the lattice, the rest by direct legs.
+        unfolding.  Of the 58 starts wound in so among the 150 scene goals, 2 had been planned
+        by cheap paths, 18 by the lattice and the rest by direct legs while cheap paths still
+        came first for them.
         """
         rows = np.atleast_2d(q)
         paths, owner = [], []

@@ -180,7 +180,7 @@ class PlanarLattice:
             kept = chain[:k + 1].tolist() if repair < REPAIRS else []
             if at in stuck:               # a second leg out of it blocked: back off from it
                 verdict[at] = -1
-                kept.pop()
+                kept = kept[:-1]
             stuck.add(at)
         return None
 

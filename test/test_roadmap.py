@@ -166,7 +166,11 @@ def test_a_blocked_leg_is_searched_round_from_where_it_began(lattice):
     assert lattice.search(sources, lattice.hub, first_blocked=lambda legs: 0) is None
 
 
-def test_a_node_every_leg_out_of_is_blocked_is_left_out_after_two(lattice):
+@pytest.mark.parametrize("repairs", [roadmap.REPAIRS, 1])
+def test_a_node_every_leg_out_of_is_blocked_is_left_out_after_two(lattice, repairs,
+                                                                  monkeypatch):
+    """Also once the repairs search from the sources again (after REPAIRS of them)."""
+    monkeypatch.setattr(roadmap, "REPAIRS", repairs)
     start = np.deg2rad([0, 40, 20, 120, 80, 110])
     sources = lattice.cell_corners(start)
     plain = lattice.search(sources, lattice.hub)
