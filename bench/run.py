@@ -113,7 +113,7 @@ def timed(solve: Callable[[Planner, goals.Case], solvers.Record], planner: Plann
         if any(r.joints != first.joints or r.success != first.success for r in runs[1:]):
             log(f"  {case.set_name} seed {case.seed}: {first.solver} answered differently when "
                 "run again")
-        records.append(replace(first, time=min(r.time for r in runs)))
+        records.append(replace(first, time=min(r.time for r in runs), first_time=first.time))
     return records
 
 
@@ -149,10 +149,14 @@ def targets(records: dict[str, dict[str, list[solvers.Record]]],
                ("scene_two_boxes", "scene_power_line"), 60.0, 150.0),
               ("building scene (5 obstacles incl. ground)", ("scene_building",), 60.0, 150.0))
     for label, sets, median_goal, p95_goal in timing:
-        t = np.array([r.time for r in pooled(records, sets, "improved")]) * 1e3
+        rs = pooled(records, sets, "improved")
+        t = np.array([r.time for r in rs]) * 1e3
+        once = np.array([r.first_time for r in rs]) * 1e3
         med, p95 = float(np.median(t)), float(np.percentile(t, 95))
         add(f"plan time {label}: median <= {median_goal:g} ms, p95 <= {p95_goal:g} ms",
-            f"median {med:.1f} ms, p95 {p95:.1f} ms", med <= median_goal and p95 <= p95_goal)
+            f"median {med:.1f} ms, p95 {p95:.1f} ms (the first pass alone: "
+            f"{np.median(once):.1f} / {np.percentile(once, 95):.1f} ms)",
+            med <= median_goal and p95 <= p95_goal)
     all_sets = tuple(records)
     slsqp = pooled(records, all_sets, "slsqp")
     for solver, label in (("improved_energy", "energy profile (Fig. 4)"),
@@ -224,7 +228,8 @@ def markdown(result: dict[str, Any], descriptions: dict[str, str]) -> str:
              f"Machine: {m['cpu']}, {m['cores']} cores, {m['platform']}; Python {m['python']}, "
              f"numpy {m['numpy']}, scipy {m['scipy']}, python-fcl {m['python-fcl']}, "
              f"pyswarms {m['pyswarms']}, ikpy {m['ikpy']}.  The machine is shared; times are "
-             "wall-clock, one plan at a time.", "",
+             f"wall-clock, one plan at a time, the faster of {TIMED_RUNS} runs in separate "
+             "passes over the set (see `bench/run.py`).", "",
              "Success = outlet error ≤ 1 mm, joints in limits, whole path collision-free.  Our "
              "planner verifies its own path (FCL along the timed trajectory, via-points where "
              "needed); a peer returns a configuration only, so its path is the straight joint "

@@ -63,6 +63,7 @@ class Record:
     min_clearance: float | None
     message: str
     joints: list[float]
+    first_time: float = math.nan    # the first timed run's (``time`` is the fastest run's)
 
 
 def _record(solver: str, planner: Planner, case: Case, q: np.ndarray | None, elapsed: float,
