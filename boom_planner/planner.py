@@ -628,10 +628,7 @@ class Planner:
         paths, owner = [], []
         for k, row in enumerate(rows):
             for elevation in (row[1],) + tuple(np.deg2rad(HUB_ELEVATIONS)):
-                hub = np.clip(np.full(self.boom.n_joints, math.pi), self.boom.joint_min,
-                              self.boom.joint_max)
-                hub[0] = row[0]
-                hub[1] = np.clip(elevation, self.boom.joint_min[1], self.boom.joint_max[1])
+                hub = self.stretched(row[0], elevation)
                 for outwards in (True, False):
                     paths.append(self.staged_path(hub, row, outwards) if into else
                                  self.staged_path(row, hub, outwards))
@@ -711,6 +708,15 @@ class Planner:
         moves = np.abs(np.diff(waypoints, axis=0)).max(axis=1) > SAME_POSE
         return np.vstack((start, waypoints[1:][moves]))
 
+    def stretched(self, slew: float, elevation: float) -> np.ndarray:
+        """The stretched boom (every interior angle 180 deg, within limits) at ``slew``, arm 1
+        at ``elevation`` (clipped to its limits)."""
+        q = np.clip(np.full(self.boom.n_joints, math.pi), self.boom.joint_min,
+                    self.boom.joint_max)
+        q[0] = slew
+        q[1] = np.clip(elevation, self.boom.joint_min[1], self.boom.joint_max[1])
+        return q
+
     def hub_paths(self, start: np.ndarray, goal_q: np.ndarray) -> Iterator[np.ndarray]:
         """Unfold to the stretched boom (interior angles 180 deg), slew it, fold into the goal.
 
@@ -724,10 +730,7 @@ class Planner:
         inwards on each side.
         """
         for elevation in (goal_q[1], start[1]) + tuple(np.deg2rad(HUB_ELEVATIONS)):
-            at_start = np.clip(np.full(self.boom.n_joints, math.pi), self.boom.joint_min,
-                               self.boom.joint_max)
-            at_start[0] = start[0]
-            at_start[1] = np.clip(elevation, self.boom.joint_min[1], self.boom.joint_max[1])
+            at_start = self.stretched(start[0], elevation)
             at_goal = at_start.copy()
             at_goal[0] = goal_q[0]
             turn = [] if _same_pose(at_start, at_goal) else [at_goal]

@@ -279,10 +279,6 @@ class PlanarLattice:
         free = self.free[reached]
         return reached[free], origin[free]
 
-    def neighbours(self, node: int) -> list[int]:
-        """The nodes one step of one joint away from ``node`` that are free."""
-        return self._step(np.array([node], dtype=np.int64))[0].tolist()
-
     def distances_to(self, target: int) -> np.ndarray:
         """Steps from every free node to ``target`` over free nodes (-1: not connected),
         computed on first use (one breadth-first pass, ~0.1 s) and kept."""

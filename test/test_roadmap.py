@@ -107,12 +107,24 @@ def test_an_inadmissible_target_is_refused_before_searching(lattice):
     assert seen == [1]                  # only the target was screened
 
 
+def free_neighbours(lattice, node):
+    """The free nodes one lattice step of one joint from ``node`` (written out here, apart from
+    the search's own stepping)."""
+    out = []
+    for d, stride in enumerate(lattice.strides):
+        coordinate = (node // int(stride)) % lattice.shape[d]
+        for sign in (-1, 1):
+            if 0 <= coordinate + sign < lattice.shape[d] and lattice.free[node + sign * stride]:
+                out.append(node + sign * int(stride))
+    return out
+
+
 def test_distances_to_the_hub_are_breadth_first_steps(lattice, rng=np.random.default_rng(4)):
     distance = lattice.distances_to(lattice.hub)
     assert distance[lattice.hub] == 0 and (distance[~lattice.free] == -1).all()
     nodes = rng.choice(np.flatnonzero(distance > 0), 300, replace=False)
     for node in nodes:           # one neighbour a step nearer, none two steps nearer
-        around = distance[lattice.neighbours(int(node))]
+        around = distance[free_neighbours(lattice, int(node))]
         assert around.min() == distance[node] - 1 and (around >= distance[node] - 1).all()
 
 
