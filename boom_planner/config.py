@@ -15,43 +15,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
+from typing import Any, Mapping
 
 import numpy as np
 import yaml
 
-if TYPE_CHECKING:
-    from .hydraulics import HydraulicsModel
+from .hydraulics import HYDRAULICS_PARAMETERS, HydraulicsModel
+from .schema import ConfigError, Parameter
+
 
 N_JOINTS_PER_ARM_OFFSET = 1  # joints = slew + one per arm
-
-class ConfigError(ValueError):
-    """A configuration value is missing or invalid; ``key`` names the parameter."""
-
-    def __init__(self, key: str, reason: str) -> None:
-        super().__init__(f"{key}: {reason}")
-        self.key = key
-        self.reason = reason
-
-
-@dataclass(frozen=True)
-class Parameter:
-    """Schema entry of one parameter.
-
-    ``kind`` is one of ``float``, ``int``, ``str``, ``float[]``, ``str[]``.  ``low``/``high`` bound
-    every element (inclusive); ``choices`` restricts strings; ``length`` is ``'joints'``,
-    ``'arms'`` or a fixed integer for arrays.
-    """
-
-    name: str
-    kind: str
-    description: str
-    low: float | None = None
-    high: float | None = None
-    choices: tuple[str, ...] = ()
-    length: str | int | None = None
-    required: bool = True
-    default: Any = None
 
 
 def _p(name: str, kind: str, description: str, **kw: Any) -> Parameter:
@@ -126,21 +99,9 @@ PARAMETERS: tuple[Parameter, ...] = (
        low=1e-3, high=360.0, length="joints"),
 )
 
-_EXTRA_SCHEMAS: list[Callable[[], Sequence[Parameter]]] = []
-
-
-def register_schema(provider: Callable[[], Sequence[Parameter]]) -> None:
-    """Let another core module (hydraulics) add its parameters to the schema."""
-    _EXTRA_SCHEMAS.append(provider)
-
-
 def schema() -> tuple[Parameter, ...]:
-    """All parameters: the core's and those registered by other modules."""
-    import boom_planner.hydraulics  # noqa: F401  (registers the hydraulics.* group)
-    extra: list[Parameter] = []
-    for provider in _EXTRA_SCHEMAS:
-        extra.extend(provider())
-    return PARAMETERS + tuple(extra)
+    """All parameters: the core's and the hydraulics model's (``hydraulics.*``)."""
+    return PARAMETERS + HYDRAULICS_PARAMETERS
 
 
 @dataclass(frozen=True)
@@ -226,7 +187,7 @@ class PlannerConfig:
     profiles: Mapping[str, Weights]
     collision: CollisionSettings
     trajectory: TrajectorySettings
-    hydraulics: "HydraulicsModel"
+    hydraulics: HydraulicsModel
     params: Mapping[str, Any] = field(repr=False, default_factory=dict)
 
     def with_profile(self, name: str) -> "PlannerConfig":
@@ -394,7 +355,6 @@ def validate(params: Mapping[str, Any]) -> dict[str, Any]:
 
 def config_from_params(params: Mapping[str, Any]) -> PlannerConfig:
     """Build a :class:`PlannerConfig` from flat parameters (validated here)."""
-    from .hydraulics import HydraulicsModel
     p = validate(params)
     rad = np.deg2rad
     boom = BoomGeometry(

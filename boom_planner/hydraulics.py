@@ -61,12 +61,14 @@ Modelling assumptions
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 
-from . import config
-from .config import BoomGeometry, ConfigError, Parameter
+from .schema import ConfigError, Parameter
+
+if TYPE_CHECKING:
+    from .config import BoomGeometry
 
 #: Mounting geometries a cylinder can have.
 MOUNT_TYPES = ("triangle", "four_bar")
@@ -132,7 +134,6 @@ HYDRAULICS_PARAMETERS: tuple[Parameter, ...] = (
          1e-4, 10.0),
 )
 
-config.register_schema(lambda: HYDRAULICS_PARAMETERS)
 
 
 @dataclass(frozen=True)

@@ -35,6 +35,8 @@ from boom_planner.bag import TOPICS, BagError, BagPlayer, BagRecorder, bag_info,
 from boom_planner.bag.reader import message_class
 from boom_planner.bag.qos import to_bag_qos
 
+pytestmark = pytest.mark.ros
+
 BOOM_BAG = shutil.which("boom-bag") or str(Path(os.sys.executable).parent / "boom-bag")
 JAZZY = get_typestore(Stores.ROS2_JAZZY)
 DEADLINE = 15.0
@@ -203,8 +205,9 @@ def test_record_session_metadata_and_contents(node, tmp_path, storage):
         want_rel = TOPICS[name].qos.reliability.name.lower()
         want_dur = TOPICS[name].qos.durability.name.lower()
         assert (qos["reliability"], qos["durability"]) == (want_rel, want_dur)
+    # REP 2003: sensor data is published reliable (and subscribed best effort)
     assert topics["/joint_states"]["topic_metadata"]["offered_qos_profiles"][0][
-        "reliability"] == "best_effort"
+        "reliability"] == "reliable"
     assert topics["/boom/markers"]["topic_metadata"]["offered_qos_profiles"][0][
         "durability"] == "transient_local"
     counts = {n: topics[n]["message_count"] for n in names}

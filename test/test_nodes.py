@@ -40,12 +40,14 @@ from rclpy.duration import Duration  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
 from visualization_msgs.msg import Marker, MarkerArray  # noqa: E402
 
-from boom_planner.bag.topics import TOPICS  # noqa: E402
+from boom_planner.ros.topics import TOPICS  # noqa: E402
 from boom_planner.collision import CollisionModel  # noqa: E402
 from boom_planner.config import default_config_path, load_config  # noqa: E402
 from boom_planner.kinematics import joint_points, outlet  # noqa: E402
 from boom_planner.planner import Planner  # noqa: E402
 from boom_planner.scene import Obstacle, Scene  # noqa: E402
+
+pytestmark = pytest.mark.ros
 
 CONFIG = load_config(default_config_path())
 NAMES = list(CONFIG.boom.joint_names)

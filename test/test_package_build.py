@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.ros
+
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE_FILES = ("package.xml", "setup.py", "setup.cfg", "resource", "boom_planner", "config",
                  "launch")

@@ -1,6 +1,6 @@
 """``boom-bag``: rosbag2 (Jazzy format) recording and playback of the boom topics.
 
-One concept per module: :mod:`.topics` (the topic/QoS table), :mod:`.qos` (QoS conversions and
+One concept per module (the topic/QoS table is :mod:`boom_planner.ros.topics`): :mod:`.qos` (QoS conversions and
 policies), :mod:`.reader` (reading + validation), :mod:`.info` (summaries), :mod:`.recorder`,
 :mod:`.player`, :mod:`.cli`.  Importing this package does not import rclpy nodes or init ROS.
 """
@@ -10,7 +10,7 @@ from .info import BagSummary, bag_info, format_info
 from .player import BagPlayer
 from .reader import message_class, read_messages, read_raw
 from .recorder import BagRecorder
-from .topics import TOPICS, TopicSpec
+from boom_planner.ros.topics import TOPICS, TopicSpec
 
 __all__ = [
     "TOPICS",

@@ -4,7 +4,7 @@ For each ``OK`` plan status (in order) and the ``/boom/joint_trajectory`` publis
 planner publishes one trajectory per OK status, in the same order), with the goal the status
 names (``goal_stamp``) and the obstacles the planner had when that goal arrived (the scene file
 plus the ``/boom/obstacles`` markers received before the goal, converted by the planner node's
-own :func:`~boom_planner.nodes.planner_node.update_marker_obstacles`):
+own :func:`~boom_planner.ros.messages.update_marker_obstacles`):
 
 * joint names are the boom's, points finite, ``time_from_start`` increasing;
 * every position within the joint limits, every velocity within ``trajectory.max_velocity``;
@@ -24,9 +24,8 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from boom_planner.collision import CollisionModel
 from boom_planner.config import PlannerConfig
 from boom_planner.kinematics import outlet
-from boom_planner.nodes.common import stamp_text
-from boom_planner.nodes.planner_node import update_marker_obstacles
 from boom_planner.planner import LIMIT_TOLERANCE
+from boom_planner.ros.messages import stamp_text, update_marker_obstacles
 from boom_planner.scene import Scene
 from boom_planner.trajectory import check_samples
 

@@ -20,7 +20,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from .errors import BagError
 from .qos import playback_qos
 from .reader import check_types, open_bag, read_raw, select_connections
-from .topics import TOPICS
+from boom_planner.ros.topics import TOPICS
 
 
 class BagPlayer:

@@ -29,7 +29,7 @@ from rosbags.typesys import Stores, get_typestore
 from .errors import BagError
 from .qos import compatible, subscription_qos, to_bag_qos
 from .reader import message_class
-from .topics import TOPICS
+from boom_planner.ros.topics import TOPICS
 
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 #: ``zstd``: MCAP chunks compressed inside the file (rosbag2's ``mcap`` storage reads them; the

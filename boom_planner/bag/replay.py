@@ -60,10 +60,9 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from boom_planner.config import ConfigError, PlannerConfig, config_from_params, read_parameter_file
 from boom_planner.kinematics import joint_points
-from boom_planner.nodes.common import (core_names, default_params_file, joint_vector,
-                                       load_optional_core, stamp_text)
-from boom_planner.nodes.demo import node_command, stop_process
-from boom_planner.nodes.planner_node import NODE_NAME, update_marker_obstacles
+from boom_planner.ros.messages import joint_vector, stamp_text, update_marker_obstacles
+from boom_planner.ros.parameters import core_names, default_params_file
+from boom_planner.ros.processes import node_command, stop_process
 from boom_planner.scene import Scene, load_scene
 
 from .compare import Difference, Tolerances, compare_outputs, status_values
@@ -71,7 +70,7 @@ from .errors import BagError
 from .invariants import GOAL_TOLERANCE, check_invariants
 from .reader import message_class
 from .session import INPUTS, OUTPUTS, Event, Session, bag_params_file, load_session
-from .topics import TOPICS
+from boom_planner.ros.topics import TOPICS
 
 #: Seconds before an unanswered parameter request to the planner is sent again.
 PARAMETER_RETRY = 5.0
@@ -83,6 +82,9 @@ NODE_DEFAULTS = {"frame_id": "boom_base", "obstacles_file": "", "max_state_age":
 HOLD_RATE = 20.0
 #: Marker namespaces of the planner's boom line strip and its obstacles.
 BOOM_NS, OBSTACLES_NS = "boom", "obstacles"
+
+#: The planner executable and node name a replay starts and talks to.
+PLANNER_NODE = "planner_node"
 
 
 class ReplayError(Exception):
@@ -129,7 +131,6 @@ def _plain(value: Any) -> Any:
 
 def planner_setup(params: dict[str, Any], where: str | Path) -> PlannerSetup:
     """Config, frame and scene from planner_node parameters; BagError naming ``where``."""
-    load_optional_core()
     try:
         config = config_from_params(params)
         scene_file = params.get("obstacles_file") or ""
@@ -421,14 +422,14 @@ def check_recorded(bag: str | Path, *, params_file: str | Path | None = None,
 
 # ------------------------------------------------------------------------------ helpers
 def _start_planner(params_path: Path, extra: Sequence[str], log: Any) -> subprocess.Popen:
-    return subprocess.Popen(node_command(NODE_NAME, params_path, *extra), stdout=log,
+    return subprocess.Popen(node_command(PLANNER_NODE, params_path, *extra), stdout=log,
                             stderr=subprocess.STDOUT, text=True)
 
 
 def _live_setup(node: _ReplayNode, ns: str, params_path: Path, process: Any, log: Any,
                 timeout: float) -> PlannerSetup:
     """The running planner's parameters (its parameter services also say it is up)."""
-    client = AsyncParameterClient(node, f"{ns}/{NODE_NAME}")
+    client = AsyncParameterClient(node, f"{ns}/{PLANNER_NODE}")
     deadline = time.monotonic() + timeout
     while not client.wait_for_services(timeout_sec=0.2):
         if process is not None and process.poll() is not None:

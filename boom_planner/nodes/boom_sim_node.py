@@ -1,6 +1,6 @@
 """boom_sim_node: a simulated boom driven through its hydraulic cylinders (or its joints).
 
-Topics (relative names; QoS from ``bag/topics.py``)::
+Topics (relative names; QoS from ``ros/topics.py``)::
 
     sub  boom/cylinder_commands  trajectory_msgs/JointTrajectory  (command_source: cylinders)
     sub  boom/joint_trajectory   trajectory_msgs/JointTrajectory  joints mode; slew in cylinders
@@ -54,19 +54,18 @@ import numpy as np
 from geometry_msgs.msg import PointStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Empty
 from trajectory_msgs.msg import JointTrajectory
 
-from boom_planner.bag.topics import SENSOR_DATA
 from boom_planner.config import ConfigError, PlannerConfig, config_from_params
 from boom_planner.kinematics import outlet
 
-from .common import (StartupError, declare, declare_core_parameters, from_duration,
-                     init_for_spinning, stamp_seconds, stamp_text, stop_spinning, topic)
-from .planner_node import cylinder_names
+from boom_planner.ros.messages import cylinder_names, from_duration, stamp_seconds, stamp_text
+from boom_planner.ros.parameters import StartupError, declare, declare_core_parameters
+from boom_planner.ros.spin import run_node
+from boom_planner.ros.topics import publisher, subscription
 
 NODE_NAME = "boom_sim_node"
 #: Default max_command_age (s).  Above Fast DDS's default heartbeat period (3 s): a reliable
@@ -304,20 +303,16 @@ class BoomSimNode(Node):
 
         control = MutuallyExclusiveCallbackGroup()
         output = MutuallyExclusiveCallbackGroup()
-        self.create_subscription(JointTrajectory, topic("/boom/joint_trajectory")[0],
-                                 self._on_joint_trajectory, topic("/boom/joint_trajectory")[1],
-                                 callback_group=control)
+        subscription(self, JointTrajectory, "/boom/joint_trajectory", self._on_joint_trajectory,
+                     callback_group=control)
         if source == "cylinders":
-            self.create_subscription(JointTrajectory, topic("/boom/cylinder_commands")[0],
-                                     self._on_cylinder_commands,
-                                     topic("/boom/cylinder_commands")[1], callback_group=control)
-        self.create_subscription(Empty, topic("/boom/stop")[0], self._on_stop,
-                                 topic("/boom/stop")[1], callback_group=control)
-        self.create_subscription(Empty, topic("/boom/resume")[0], self._on_resume,
-                                 topic("/boom/resume")[1], callback_group=control)
-        self._js_pub = self.create_publisher(JointState, *topic("/joint_states"))
-        self._outlet_pub = self.create_publisher(PointStamped, *topic("/boom/outlet"))
-        self._cyl_pub = self.create_publisher(JointState, "boom/cylinder_states", SENSOR_DATA)
+            subscription(self, JointTrajectory, "/boom/cylinder_commands",
+                         self._on_cylinder_commands, callback_group=control)
+        subscription(self, Empty, "/boom/stop", self._on_stop, callback_group=control)
+        subscription(self, Empty, "/boom/resume", self._on_resume, callback_group=control)
+        self._js_pub = publisher(self, JointState, "/joint_states")
+        self._outlet_pub = publisher(self, PointStamped, "/boom/outlet")
+        self._cyl_pub = publisher(self, JointState, "/boom/cylinder_states")
         self.create_timer(1.0 / rate, self._tick, callback_group=control)
         self.create_timer(1.0 / state_rate, self._publish_state, callback_group=output)
         self.get_logger().info(
@@ -445,26 +440,8 @@ class BoomSimNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """Jazzy main(): init, spin, clean shutdown; exit 2 with one line on bad parameters."""
-    try:
-        init_for_spinning(args)
-    except Exception as exc:   # noqa: BLE001 - rcl reports an unreadable --params-file here
-        print(f"{NODE_NAME}: cannot start: {str(exc).splitlines()[0]}", file=sys.stderr)
-        return 2
-    node, executor = None, None
-    try:
-        node = BoomSimNode()
-        executor = MultiThreadedExecutor(num_threads=2)
-        executor.add_node(node)
-        executor.spin()
-    except StartupError as exc:
-        print(f"{NODE_NAME}: refusing to start: {exc}", file=sys.stderr)
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        stop_spinning(executor, node)
-    return 0
+    """``ros2 run boom_planner boom_sim_node``: exit 0 on SIGINT, 2 on bad parameters."""
+    return run_node(NODE_NAME, BoomSimNode, threads=2, args=args)
 
 
 if __name__ == "__main__":

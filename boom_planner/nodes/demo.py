@@ -17,8 +17,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import shutil
-import signal
 import subprocess
 import sys
 import time
@@ -27,29 +25,12 @@ from typing import Sequence
 
 import rclpy
 
-from .common import StartupError, default_params_file
+from boom_planner.ros.parameters import StartupError, default_params_file
+from boom_planner.ros.processes import node_command, stop_process
+
 from .remote_controller import EXIT_FAILED, EXIT_USAGE, RemoteController
 
 PAPER_GOAL = (45.5, 0.0, 1.5)
-
-
-def node_command(name: str, params_file: Path, *extra: str) -> list[str]:
-    """The installed console script (as a user runs it), or ``python -m`` without one."""
-    exe = shutil.which(name)
-    head = [exe] if exe else [sys.executable, "-m", f"boom_planner.nodes.{name}"]
-    return head + ["--ros-args", "--params-file", str(params_file), *extra]
-
-
-def stop_process(process: subprocess.Popen, grace: float = 5.0) -> int:
-    """SIGINT, wait ``grace`` s, then SIGKILL; the exit code."""
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-        try:
-            process.wait(timeout=grace)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
-    return process.returncode
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,6 +1,6 @@
 """planner_node: outlet goals in, collision-checked joint (and cylinder) trajectories out.
 
-Topics (relative names, so ``-r __ns:=/truck_2`` moves them; QoS from ``bag/topics.py``)::
+Topics (relative names, so ``-r __ns:=/truck_2`` moves them; QoS from ``ros/topics.py``)::
 
     sub  boom/goal               geometry_msgs/PointStamped       outlet goal in boom_base, z up
     sub  joint_states            sensor_msgs/JointState           slew + arms by name, any order
@@ -49,22 +49,22 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, PointStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import ColorRGBA, Empty
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
 from boom_planner.config import ConfigError, PlannerConfig, config_from_params
 from boom_planner.kinematics import joint_points, outlet
 from boom_planner.planner import Planner
 from boom_planner.scene import Obstacle, Scene, load_scene
-from boom_planner.trajectory import Trajectory
-
-from .common import (StartupError, core_names, declare, declare_core_parameters,
-                     init_for_spinning, joint_vector, quaternion_matrix, stamp_text,
-                     stop_spinning, to_duration, topic)
+from boom_planner.ros.messages import (cylinder_message, joint_vector, stamp_text,
+                                      trajectory_message, update_marker_obstacles)
+from boom_planner.ros.parameters import (StartupError, core_names, declare,
+                                        declare_core_parameters)
+from boom_planner.ros.spin import run_node
+from boom_planner.ros.topics import publisher, subscription
 
 NODE_NAME = "planner_node"
 #: Re-plan when the boom moved more than this (rad, any joint) while the swarm ran.
@@ -73,12 +73,6 @@ DRIFT_TOLERANCE = math.radians(0.5)
 MAX_ATTEMPTS = 3
 #: Outlet-path points drawn in RViz.
 PATH_MARKER_POINTS = 200
-#: Marker text key of an obstacle's clearance.
-CLEARANCE_KEY = "clearance="
-
-
-def cylinder_names(n: int) -> list[str]:
-    return [f"cylinder_{i + 1}" for i in range(n)]
 
 
 @dataclass
@@ -94,99 +88,6 @@ class JointStateSample:
     received: float          # time.monotonic()
     q: np.ndarray | None
     error: str
-
-
-def marker_obstacle(marker: Marker, default_clearance: float) -> Obstacle:
-    """A visualization marker as a scene obstacle; ValueError saying what is wrong."""
-    name = f"marker/{marker.ns}/{marker.id}"
-    clearance = default_clearance
-    for token in marker.text.replace(",", " ").replace(";", " ").split():
-        if token.startswith(CLEARANCE_KEY):
-            try:
-                clearance = float(token[len(CLEARANCE_KEY):])
-            except ValueError:
-                raise ValueError(f"{name}: cannot read {token!r} (write clearance=1.5)") from None
-    if not math.isfinite(clearance) or clearance < 0:
-        raise ValueError(f"{name}: clearance must be finite and not negative")
-    p, o, s = marker.pose.position, marker.pose.orientation, marker.scale
-    position = np.array([p.x, p.y, p.z], dtype=float)
-    scale = np.array([s.x, s.y, s.z], dtype=float)
-    if not (np.all(np.isfinite(position)) and np.all(np.isfinite(scale))):
-        raise ValueError(f"{name}: non-finite pose or scale")
-    rotation = quaternion_matrix(o.x, o.y, o.z, o.w)
-    if marker.type == Marker.CUBE:
-        if np.any(scale <= 0):
-            raise ValueError(f"{name}: a CUBE needs a positive scale")
-        return Obstacle(name, "box", clearance, position=position, rotation=rotation, size=scale)
-    if marker.type == Marker.SPHERE:
-        if scale[0] <= 0:
-            raise ValueError(f"{name}: a SPHERE needs a positive scale.x")
-        return Obstacle(name, "sphere", clearance, position=position, radius=scale[0] / 2.0)
-    if marker.type == Marker.CYLINDER:
-        if scale[0] <= 0 or scale[2] <= 0:
-            raise ValueError(f"{name}: a CYLINDER needs positive scale.x and scale.z")
-        return Obstacle(name, "cylinder", clearance, position=position, rotation=rotation,
-                        radius=scale[0] / 2.0, length=scale[2])
-    raise ValueError(f"{name}: marker type {marker.type} is not CUBE, SPHERE or CYLINDER")
-
-
-def update_marker_obstacles(obstacles: dict[tuple[str, int], Obstacle], msg: MarkerArray,
-                            frame_id: str, default_clearance: float
-                            ) -> tuple[dict[tuple[str, int], Obstacle], bool, list[str]]:
-    """The marker obstacles after ``msg`` (see the module docstring): a new ``{(ns, id):
-    Obstacle}``, whether it changed, and a warning per marker ignored (wrong frame, bad shape)."""
-    obstacles = dict(obstacles)
-    changed = False
-    warnings: list[str] = []
-    for marker in msg.markers:
-        key = (marker.ns, marker.id)
-        if marker.action == Marker.DELETEALL:
-            changed |= bool(obstacles)
-            obstacles.clear()
-        elif marker.action == Marker.DELETE:
-            changed |= obstacles.pop(key, None) is not None
-        elif marker.action == Marker.ADD:
-            if marker.header.frame_id not in ("", frame_id):
-                warnings.append(f"obstacle marker/{marker.ns}/{marker.id} ignored: frame "
-                                f"'{marker.header.frame_id}' is not '{frame_id}'")
-                continue
-            try:
-                obstacles[key] = marker_obstacle(marker, default_clearance)
-                changed = True
-            except ValueError as exc:
-                warnings.append(f"obstacle ignored: {exc}")
-    return obstacles, changed, warnings
-
-
-def trajectory_message(config: PlannerConfig, traj: Trajectory, stamp: Any,
-                       frame_id: str) -> JointTrajectory:
-    msg = JointTrajectory()
-    msg.header.stamp = stamp
-    msg.header.frame_id = frame_id
-    msg.joint_names = list(config.boom.joint_names)
-    for t, q, qd, qdd in zip(traj.t, traj.q, traj.qd, traj.qdd):
-        msg.points.append(JointTrajectoryPoint(
-            positions=q.tolist(), velocities=qd.tolist(), accelerations=qdd.tolist(),
-            time_from_start=to_duration(float(t))))
-    return msg
-
-
-def cylinder_message(config: PlannerConfig, traj: Trajectory, stamp: Any,
-                     frame_id: str) -> JointTrajectory | None:
-    """Cylinder commands from the hydraulics model (None while the config has none)."""
-    hydraulics = getattr(config, "hydraulics", None)
-    if hydraulics is None:
-        return None
-    cyl = hydraulics.cylinder_trajectory(traj.t, traj.q, traj.qd)
-    msg = JointTrajectory()
-    msg.header.stamp = stamp
-    msg.header.frame_id = frame_id
-    msg.joint_names = cylinder_names(cyl.stroke.shape[1])
-    for k, t in enumerate(traj.t):
-        msg.points.append(JointTrajectoryPoint(
-            positions=cyl.stroke[k].tolist(), velocities=cyl.rod_speed[k].tolist(),
-            effort=cyl.valve_current[k].tolist(), time_from_start=to_duration(float(t))))
-    return msg
 
 
 class PlannerNode(Node):
@@ -231,20 +132,17 @@ class PlannerNode(Node):
         goal_group = MutuallyExclusiveCallbackGroup()
         state_group = MutuallyExclusiveCallbackGroup()
         stop_group = MutuallyExclusiveCallbackGroup()
-        self._traj_pub = self.create_publisher(JointTrajectory, *topic("/boom/joint_trajectory"))
-        self._cyl_pub = self.create_publisher(JointTrajectory, *topic("/boom/cylinder_commands"))
-        self._status_pub = self.create_publisher(DiagnosticStatus, *topic("/boom/plan_status"))
-        self._marker_pub = self.create_publisher(MarkerArray, *topic("/boom/markers"))
-        self.create_subscription(PointStamped, topic("/boom/goal")[0], self._on_goal,
-                                 topic("/boom/goal")[1], callback_group=goal_group)
-        self.create_subscription(JointState, topic("/joint_states")[0], self._on_joint_state,
-                                 topic("/joint_states")[1], callback_group=state_group)
-        self.create_subscription(MarkerArray, topic("/boom/obstacles")[0], self._on_obstacles,
-                                 topic("/boom/obstacles")[1], callback_group=state_group)
-        self.create_subscription(Empty, topic("/boom/stop")[0], self._on_stop,
-                                 topic("/boom/stop")[1], callback_group=stop_group)
-        self.create_subscription(Empty, topic("/boom/resume")[0], self._on_resume,
-                                 topic("/boom/resume")[1], callback_group=stop_group)
+        self._traj_pub = publisher(self, JointTrajectory, "/boom/joint_trajectory")
+        self._cyl_pub = publisher(self, JointTrajectory, "/boom/cylinder_commands")
+        self._status_pub = publisher(self, DiagnosticStatus, "/boom/plan_status")
+        self._marker_pub = publisher(self, MarkerArray, "/boom/markers")
+        subscription(self, PointStamped, "/boom/goal", self._on_goal, callback_group=goal_group)
+        subscription(self, JointState, "/joint_states", self._on_joint_state,
+                     callback_group=state_group)
+        subscription(self, MarkerArray, "/boom/obstacles", self._on_obstacles,
+                     callback_group=state_group)
+        subscription(self, Empty, "/boom/stop", self._on_stop, callback_group=stop_group)
+        subscription(self, Empty, "/boom/resume", self._on_resume, callback_group=stop_group)
         self.create_timer(0.5, self._publish_markers, callback_group=state_group)
         self._worker = threading.Thread(target=self._work, name="planner", daemon=True)
         self._ready = True
@@ -559,26 +457,8 @@ class PlannerNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """Jazzy main(): init, spin a MultiThreadedExecutor, clean shutdown; exit 2 on bad params."""
-    try:
-        init_for_spinning(args)
-    except Exception as exc:   # noqa: BLE001 - rcl reports an unreadable --params-file here
-        print(f"{NODE_NAME}: cannot start: {str(exc).splitlines()[0]}", file=sys.stderr)
-        return 2
-    node, executor = None, None
-    try:
-        node = PlannerNode()
-        executor = MultiThreadedExecutor(num_threads=3)
-        executor.add_node(node)
-        executor.spin()
-    except StartupError as exc:
-        print(f"{NODE_NAME}: refusing to start: {exc}", file=sys.stderr)
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        stop_spinning(executor, node)
-    return 0
+    """``ros2 run boom_planner planner_node``: exit 0 on SIGINT, 2 on bad parameters."""
+    return run_node(NODE_NAME, PlannerNode, threads=3, args=args)
 
 
 if __name__ == "__main__":

@@ -50,7 +50,8 @@ from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Empty
 from visualization_msgs.msg import MarkerArray
 
-from .common import stamp_text, topic
+from boom_planner.ros.messages import stamp_text
+from boom_planner.ros.topics import publisher, relative, subscription
 
 NODE_NAME = "remote_controller"
 EXIT_OK, EXIT_REFUSED, EXIT_USAGE, EXIT_FAILED = 0, 1, 2, 3
@@ -90,18 +91,15 @@ class RemoteController(Node):
 
     def __init__(self, name: str = NODE_NAME) -> None:
         super().__init__(name)
-        self._goal_pub = self.create_publisher(PointStamped, *topic("/boom/goal"))
-        self._stop_pub = self.create_publisher(Empty, *topic("/boom/stop"))
-        self._resume_pub = self.create_publisher(Empty, *topic("/boom/resume"))
+        self._goal_pub = publisher(self, PointStamped, "/boom/goal")
+        self._stop_pub = publisher(self, Empty, "/boom/stop")
+        self._resume_pub = publisher(self, Empty, "/boom/resume")
         self.statuses: list[DiagnosticStatus] = []
         self.outlets: list[tuple[float, np.ndarray]] = []
         self.planner_has_state = False
-        self.create_subscription(DiagnosticStatus, topic("/boom/plan_status")[0],
-                                 self.statuses.append, topic("/boom/plan_status")[1])
-        self.create_subscription(PointStamped, topic("/boom/outlet")[0], self._on_outlet,
-                                 topic("/boom/outlet")[1])
-        self.create_subscription(MarkerArray, topic("/boom/markers")[0], self._on_markers,
-                                 topic("/boom/markers")[1])
+        subscription(self, DiagnosticStatus, "/boom/plan_status", self.statuses.append)
+        subscription(self, PointStamped, "/boom/outlet", self._on_outlet)
+        subscription(self, MarkerArray, "/boom/markers", self._on_markers)
 
     def _on_outlet(self, msg: PointStamped) -> None:
         self.outlets.append((time.monotonic(), np.array([msg.point.x, msg.point.y,
@@ -152,7 +150,7 @@ class RemoteController(Node):
     def send_empty(self, which: str, timeout: float = 5.0) -> list[str]:
         """Publish stop or resume to whoever listens (waits for planner and sim); who heard."""
         publisher = self._stop_pub if which == "stop" else self._resume_pub
-        name = topic(f"/boom/{which}")[0]
+        name = relative(f"/boom/{which}")
         heard = self._wait_listeners(publisher, name, timeout)
         publisher.publish(Empty())
         publisher.wait_for_all_acked(Duration(seconds=2.0))

@@ -52,8 +52,8 @@ from rclpy.duration import Duration
 from visualization_msgs.msg import Marker, MarkerArray
 
 from boom_planner.bag.session import INPUTS, OUTPUTS, PARAMS_NAME
-from boom_planner.bag.topics import TOPICS
-from boom_planner.nodes.demo import node_command, stop_process
+from boom_planner.ros.topics import TOPICS
+from boom_planner.ros.processes import node_command, stop_process
 from boom_planner.nodes.remote_controller import RemoteController
 
 HERE = Path(__file__).resolve().parent
