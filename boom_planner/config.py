@@ -45,6 +45,9 @@ PARAMETERS: tuple[Parameter, ...] = (
     _p("boom.base_height", "float", "Height of the arm-1 pivot above boom_base (m)", low=-50.0,
        high=50.0),
     _p("boom.link_radius", "float", "Collision capsule radius of an arm (m)", low=0.0, high=5.0),
+    _p("boom.ground_depth", "float", "Depth of the ground below boom_base (m): the arm-1 pivot's "
+       "height above the ground the truck stands on; the nodes keep the boom above it unless "
+       "the scene file has a ground of its own", low=0.0, high=100.0),
     _p("boom.transport_pose_deg", "float[]", "Folded transport configuration (deg)",
        length="joints", low=-360.0, high=360.0),
     _p("pso.algorithm", "str", "improved (Eq. 5-7) or standard (Eq. 4) PSO",
@@ -116,6 +119,7 @@ class BoomGeometry:
     base_height: float
     link_radius: float
     transport_pose: np.ndarray
+    ground_depth: float
 
     @property
     def n_arms(self) -> int:
@@ -366,6 +370,7 @@ def config_from_params(params: Mapping[str, Any]) -> PlannerConfig:
         base_height=p["boom.base_height"],
         link_radius=p["boom.link_radius"],
         transport_pose=rad(np.asarray(p["boom.transport_pose_deg"], dtype=float)),
+        ground_depth=p["boom.ground_depth"],
     )
     pso = PSOSettings(**{k.split(".", 1)[1]: p[k] for k in p if k.startswith("pso.")
                          and k.split(".", 1)[1] in PSOSettings.__dataclass_fields__})

@@ -13,6 +13,7 @@
       joint_min_deg: [-270.0, 0.0, 0.0, 0.0, 0.0, 0.0]
       joint_max_deg: [270.0, 90.0, 180.0, 180.0, 200.0, 240.0]
       base_height: 0.0      # m: boom_base is the arm-1 pivot on the slewing axis (paper frame)
+      ground_depth: 3.8     # m: the pivot stands 3.8 m above the ground (36-46 m trucks); the nodes keep the boom above it
       link_radius: 0.35     # m: collision capsule radius of an arm (box section + pipe)
       # Transport pose: every arm folded back onto the previous one.
       transport_pose_deg: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]

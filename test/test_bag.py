@@ -515,10 +515,10 @@ def test_fresh_session_recorded_and_replayed(node, tmp_path):
     session = rs.Session(bag, params, rs.DEPLOYED)
     try:
         session.start()
-        session.obstacles([rs.obstacle("t", 1, Marker.CYLINDER, (30.0, 6.0, -10.0),
-                                       (3.0, 3.0, 10.0))])
-        session.go((34.0, 0.0, -16.0))
-        session.go((36.0, 4.0, -12.0))
+        session.obstacles([rs.obstacle("t", 1, Marker.CYLINDER, (30.0, 6.0, 0.0),
+                                       (3.0, 3.0, 6.0))])
+        session.go((34.0, 0.0, 10.0))
+        session.go((36.0, 4.0, 4.0))
     finally:
         session.close()
     assert (bag / "params.yaml").is_file()

@@ -53,8 +53,8 @@ CONFIG = load_config(default_config_path())
 NAMES = list(CONFIG.boom.joint_names)
 PAPER_GOAL = (45.5, 0.0, 1.5)
 TIME_SCALE = 20.0
-#: A deployed, in-limits pose for the isolated planner (deg).
-ISO_POSE = np.deg2rad([0.0, 40.0, 120.0, 160.0, 170.0, 170.0])
+#: A deployed, in-limits pose above the ground for the isolated planner (deg).
+ISO_POSE = np.deg2rad([0.0, 40.0, 150.0, 170.0, 170.0, 170.0])
 
 
 def qos(name: str):

@@ -2,7 +2,7 @@
 
 Messages are compared per topic in order (index ``i`` is the i-th message on that topic).  What
 depends on timing, not on the plan, is left out: header stamps, the status values
-``plan_time_s`` and ``latency_s``, and the age in a "joint states are stale" message.  Goal ids
+``plan_time_s``, ``latency_s`` and ``trajectory_stamp``, and the age in a "joint states are stale" message.  Goal ids
 (the planner's goal counter) are compared relative to the first goal of each run, so that a
 planner that had goals before the replay still agrees.  Numbers in trajectories must agree to
 ``Tolerances.value`` (relative above 1, absolute below), ``time_from_start`` to
@@ -22,7 +22,7 @@ from typing import Any, Sequence
 from .session import OUTPUTS
 
 #: Status values that measure time, not the plan.
-TIMING_VALUES = ("plan_time_s", "latency_s")
+TIMING_VALUES = ("plan_time_s", "latency_s", "trajectory_stamp")
 #: Parts of status messages that measure time: "last one 0.73 s old".
 TIMING_TEXT = re.compile(r"\b\d+(\.\d+)? s old\b")
 #: Fields of a trajectory point compared as numbers.

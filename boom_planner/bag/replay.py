@@ -49,12 +49,14 @@ from typing import Any, Callable, Sequence
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticStatus
+from sensor_msgs.msg import JointState
 from rclpy.context import Context
 from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
+from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -64,6 +66,7 @@ from boom_planner.ros.messages import joint_vector, stamp_text, update_marker_ob
 from boom_planner.ros.parameters import core_names, default_params_file
 from boom_planner.ros.processes import node_command, stop_process
 from boom_planner.scene import Scene, load_scene
+from boom_planner.workspace import with_ground
 
 from .compare import Difference, Tolerances, compare_outputs, status_values
 from .errors import BagError
@@ -192,13 +195,14 @@ class _ReplayNode(Node):
     def _hold(self) -> None:
         held = self.held
         if held is not None:
+            held.header.stamp = self.get_clock().now().to_msg()
             self.publishers_["/joint_states"].publish(held)
 
     def hold(self, data: bytes | None) -> None:
-        """Republish ``data`` (a serialised JointState) from now on; None: publish none."""
-        self.held = data
-        if data is not None:
-            self.publishers_["/joint_states"].publish(data)
+        """Republish ``data`` (a serialised JointState) from now on, stamped now (the planner
+        checks the stamps of joint states); None: publish none."""
+        self.held = None if data is None else deserialize_message(data, JointState)
+        self._hold()
 
     def wait(self, condition: Callable[[], bool], timeout: float) -> bool:
         deadline = time.monotonic() + timeout
@@ -312,8 +316,9 @@ class _Replayer:
     def _sync(self, what: str) -> None:
         """Wait until a markers message newer than now shows the held state and obstacles."""
         since = time.time_ns()
-        scene = self.setup.file_scene.merged(list(self.obstacles.values()))
         boom = self.setup.config.boom
+        scene = with_ground(self.setup.file_scene.merged(list(self.obstacles.values())), boom,
+                            self.setup.config.collision.default_clearance)
         want_boom = None if self.expected_q is None else joint_points(boom, self.expected_q)
         want_obstacles = sorted(tuple(np.round(o.position, 6)) for o in scene.obstacles
                                 if o.kind in ("box", "sphere", "cylinder"))

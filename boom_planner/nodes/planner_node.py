@@ -1,44 +1,53 @@
-"""planner_node: outlet goals in, collision-checked joint (and cylinder) trajectories out.
+"""planner_node: outlet goals and tip jog in, collision-checked joint (and cylinder) commands out.
 
 Topics (relative names, so ``-r __ns:=/truck_2`` moves them; QoS from ``ros/topics.py``)::
 
     sub  boom/goal               geometry_msgs/PointStamped       outlet goal in boom_base, z up
+    sub  boom/jog                geometry_msgs/TwistStamped       single-lever tip jog
     sub  joint_states            sensor_msgs/JointState           slew + arms by name, any order
     sub  boom/obstacles          visualization_msgs/MarkerArray   CUBE/SPHERE/CYLINDER obstacles
     sub  boom/stop, boom/resume  std_msgs/Empty                   emergency stop / resume
+    sub  boom/stopped            std_msgs/Bool (latched)          the stop state, read at start-up
+    sub  boom/execution          diagnostic_msgs/DiagnosticStatus what the executor did
     pub  boom/joint_trajectory   trajectory_msgs/JointTrajectory  the planned trajectory
     pub  boom/cylinder_commands  trajectory_msgs/JointTrajectory  cylinder_1..n: stroke (m),
                                                                   rod speed (m/s), effort = valve
                                                                   current (mA, sign = direction)
     pub  boom/plan_status        diagnostic_msgs/DiagnosticStatus one per goal (see below)
+    pub  boom/planner_state      diagnostic_msgs/DiagnosticStatus latched: ready / waiting / stopped
+    pub  boom/stopped            std_msgs/Bool (latched)          this node's stop state
     pub  boom/markers            visualization_msgs/MarkerArray   boom, obstacles, goal, path
 
-Obstacle markers (``boom/obstacles``): CUBE (size = scale), SPHERE (radius = scale.x / 2) and
-CYLINDER (radius = scale.x / 2, length = scale.z, axis = local z) in ``frame_id`` (or an empty
-frame) become FCL obstacles named ``marker/<ns>/<id>``, beside those of ``obstacles_file``.  ADD
-adds or replaces, DELETE removes ``(ns, id)``, DELETEALL removes every marker obstacle.  The
-clearance is read from the marker's ``text`` field as ``clearance=1.5`` (metres, surface to
-surface); without it an obstacle gets ``collision.default_clearance``.
-
-Plan status: ``level`` OK (planned and published), WARN (superseded by a newer goal or by a stop
-before it finished: nothing published) or ERROR (refused or failed: nothing published);
+Plan status: ``level`` OK (planned and published), WARN (superseded by a newer goal, a jog or a
+stop before it finished: nothing published) or ERROR (refused or failed: nothing published);
 ``message`` says why; ``values``: ``goal_id`` (this node's counter), ``goal_stamp`` (the goal's
 header stamp, ``sec.nanosec``: what a client matches its goal on), ``goal``, and for a plan
-``position_error_m``, ``min_clearance_m``, ``plan_time_s``, ``iterations``, ``evaluations``,
-``duration_s`` (motion time), ``latency_s`` (goal received to trajectory published).
+``trajectory_stamp`` (the header stamp of the published commands: what ``boom/execution``
+reports on), ``handover`` (``rest`` or ``moving``), ``position_error_m``, ``min_clearance_m``,
+``plan_time_s``, ``iterations``, ``evaluations``, ``duration_s`` (motion time), ``latency_s``
+(goal received to trajectory published).  Every goal the node receives gets exactly one status;
+the goal subscription keeps the last 100 goals waiting (reliable), more than a flood at 100 Hz
+piles up while one status is published.
 
-Planning runs in a worker thread with one pending-goal slot: a new goal replaces a waiting one
-and pre-empts the plan in progress (``Planner.plan(cancelled=...)``), so the latest goal wins and
-nothing queues.  Subscriptions and the parameter services run in a ``MultiThreadedExecutor`` with
-separate callback groups, so a stop is heard while the swarm runs.  Before the first goal the
-worker builds the lattice for wound-in starts (``Planner.warm_up``, ~3 s; a goal that arrives
-first stops it), so that the first such plan does not wait for it.
+Re-targeting while moving (:mod:`boom_planner.handover`): a goal that arrives while a trajectory
+executes is planned for a handover time ``now + handover_lead_s``: the boom brakes along the
+executing (already checked) path from its state then, and the new plan starts where it comes to
+rest; the new commands are stamped with the handover time, so the executor switches to them
+then.  A plan that overruns its handover time is planned again for a later one; after
+``MAX_HANDOVERS`` overruns the boom is braked to rest and the goal is planned from there.
+
+Planning runs in a worker thread on a :class:`~boom_planner.command_slot.CommandSlot`: a new goal
+replaces a waiting one and pre-empts the plan in progress.  Subscriptions run in a
+``MultiThreadedExecutor`` with separate callback groups (joint states alone in one, so drawing
+markers or rebuilding a scene never delays them; stops in another), so a stop is heard while the
+swarm runs.  The command publishers offer DDS liveliness with a lease of
+:data:`COMMAND_LEASE` s: when this process dies, the executor hears of it within the lease and
+stops the boom (its dead-man).
 """
 
 from __future__ import annotations
 
 import math
-import sys
 import threading
 import time
 from dataclasses import dataclass
@@ -46,48 +55,84 @@ from typing import Any
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Point, PointStamped
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from geometry_msgs.msg import Point, PointStamped, TwistStamped
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.duration import Duration
 from rclpy.node import Node
+from rclpy.qos import LivelinessPolicy, QoSProfile
 from sensor_msgs.msg import JointState
-from std_msgs.msg import ColorRGBA, Empty
+from std_msgs.msg import Bool, ColorRGBA, Empty
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
+from boom_planner.command_slot import CommandSlot, Entry
 from boom_planner.config import ConfigError, PlannerConfig, config_from_params
+from boom_planner.handover import ExecutingTrajectory, append, slow_down
+from boom_planner.joint_state_monitor import JointStateMonitor, MonitorSettings
 from boom_planner.kinematics import joint_points, outlet
 from boom_planner.planner import Planner
 from boom_planner.scene import Obstacle, Scene, load_scene
-from boom_planner.ros.messages import (cylinder_message, joint_vector, stamp_text,
-                                      trajectory_message, update_marker_obstacles)
+from boom_planner.trajectory import Trajectory
+from boom_planner.workspace import reachable_scene, with_ground
+from boom_planner.ros.messages import (cylinder_message, joint_vector, marker_obstacle,
+                                      seconds_of_text, stamp_seconds, stamp_text, to_time,
+                                      trajectory_message)
 from boom_planner.ros.parameters import (StartupError, core_names, declare,
-                                        declare_core_parameters)
+                                        declare_core_parameters, plain)
 from boom_planner.ros.spin import run_node
-from boom_planner.ros.topics import publisher, subscription
+from boom_planner.ros.topics import TOPICS, publisher, relative, subscription
 
 NODE_NAME = "planner_node"
-#: Re-plan when the boom moved more than this (rad, any joint) while the swarm ran.
+#: Re-plan from rest when the boom moved more than this (rad, any joint) while the swarm ran.
 DRIFT_TOLERANCE = math.radians(0.5)
-#: Attempts at a plan whose start or scene changed under it before giving up.
+#: Plans of one goal before giving up because the boom or the scene kept changing under it.
 MAX_ATTEMPTS = 3
-#: Outlet-path points drawn in RViz.
+#: Handover times a plan may overrun before the boom is braked to rest and planned from there.
+MAX_HANDOVERS = 3
+#: A handover's commands must be published at least this long (s) before the handover time.
+PUBLISH_MARGIN = 0.02
+#: Liveliness lease (s) of the command publishers: the executor's dead-man hears of a dead
+#: planner within it.
+COMMAND_LEASE = 0.5
+#: Largest gap (rad) between the executing trajectory's reference and the measured boom for a
+#: handover to be planned from the reference (the boom is following its command).
+FOLLOWING_TOLERANCE = math.radians(5.0)
+#: Outlet-path points and obstacles drawn in RViz (the scene can hold many more).
 PATH_MARKER_POINTS = 200
+DRAWN_OBSTACLES = 200
+#: Markers are redrawn at most this often (Hz).
+MARKER_RATE = 2.0
+#: Execution events remembered to match trajectories on (their stamps).
+EXECUTION_MEMORY = 64
 
 
 @dataclass
 class Goal:
-    id: int
     stamp: str
     xyz: np.ndarray
     received: float          # time.monotonic()
 
 
 @dataclass
-class JointStateSample:
-    received: float          # time.monotonic()
-    q: np.ndarray | None
-    error: str
+class Published:
+    """The last commands this node published, as the executor follows them."""
+
+    stamp: str
+    executing: ExecutingTrajectory
+    goal_id: int
+    #: The executor said it follows them (``boom/execution``: accepted or started, with its time
+    #: scale); without that, where the boom will be cannot be predicted, and a goal is planned
+    #: from the measured state once the boom stands still.
+    confirmed: bool = False
+
+
+def command_qos(base: QoSProfile) -> QoSProfile:
+    """The command topics' QoS with the liveliness lease of the dead-man."""
+    return QoSProfile(history=base.history, depth=base.depth, reliability=base.reliability,
+                      durability=base.durability, liveliness=LivelinessPolicy.AUTOMATIC,
+                      liveliness_lease_duration=Duration(seconds=COMMAND_LEASE))
 
 
 class PlannerNode(Node):
@@ -97,7 +142,6 @@ class PlannerNode(Node):
         super().__init__(NODE_NAME)
         self._ready = False
         self._lock = threading.Lock()
-        self._wake = threading.Condition(self._lock)
         # Registered before declaring (so declaring runs them too; they accept until ready).
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
@@ -107,9 +151,25 @@ class PlannerNode(Node):
             description="Frame of goals, obstacles and published motion", read_only=True))
         declare(self, "obstacles_file", "", ParameterDescriptor(
             description="Scene YAML with the site's obstacles ('' = none)"))
-        declare(self, "max_state_age", 0.5, ParameterDescriptor(
-            description="Goals are refused when the last joint state is older than this (s)",
-            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0, step=0.0)]))
+        declare(self, "max_state_age", 0.5, _seconds(
+            "Goals are refused when the last joint state arrived longer ago than this, or is "
+            "stamped longer ago than this plus clock_tolerance (s)", 0.01, 60.0))
+        declare(self, "clock_tolerance", 0.5, _seconds(
+            "Largest offset (s) between the sensors' clock and this node's that a joint-state "
+            "stamp may show, into the past beyond max_state_age or into the future", 0.0, 10.0))
+        declare(self, "limit_tolerance_deg", 0.05, _seconds(
+            "A joint reading this far (deg) outside its limit is planned from the limit "
+            "(sensor resolution); further out it is refused", 0.0, 2.0))
+        declare(self, "source_tolerance_deg", 1.0, _seconds(
+            "Two publishers of joint states that disagree by more than this (deg, beyond what "
+            "the velocity limits explain) stop all planning", 0.01, 30.0))
+        declare(self, "handover_lead_s", 0.3, _seconds(
+            "Re-targeting while moving: the new commands take over this long (s, ROS time) "
+            "after the goal arrives; a plan that takes longer is planned again", 0.05, 5.0))
+        declare(self, "max_obstacles", 1000, ParameterDescriptor(
+            description="Most obstacle markers in the scene; a MarkerArray that would exceed it "
+                        "is refused whole (the scene stays as it was)",
+            integer_range=[IntegerRange(from_value=1, to_value=100000, step=0)]))
         declare(self, "seed", 0, ParameterDescriptor(
             description="Random seed of every plan (same state and goal, same plan)"))
         try:
@@ -117,48 +177,64 @@ class PlannerNode(Node):
         except ConfigError as exc:
             raise StartupError(f"parameter {exc.key}: {exc.reason}") from None
         self._file_scene = self._load_scene(self._config, self._param("obstacles_file"))
-        self._marker_obstacles: dict[tuple[str, int], Obstacle] = {}
-        self._planner = Planner(self._config, self._file_scene)
+        self._markers: dict[tuple[str, int], Marker] = {}
         self._scene_version = 0
+        self._planner = self._build_planner()
 
-        self._state: JointStateSample | None = None
+        self._monitor = self._make_monitor(self._config)
+        self._slot: CommandSlot[Goal] = CommandSlot()
         self._stopped = False
-        self._pending: Goal | None = None
-        self._latest_id = 0
+        self._published: Published | None = None
+        self._time_scale = 1.0
+        self._executions: dict[str, str] = {}
+        self._seen_obstacle_messages: list[tuple[int, int]] = []
         self._last_goal: np.ndarray | None = None
         self._last_path: np.ndarray | None = None
+        self._state_text = ""
         self._shutdown = False
 
         goal_group = MutuallyExclusiveCallbackGroup()
         state_group = MutuallyExclusiveCallbackGroup()
+        scene_group = MutuallyExclusiveCallbackGroup()
         stop_group = MutuallyExclusiveCallbackGroup()
-        self._traj_pub = publisher(self, JointTrajectory, "/boom/joint_trajectory")
-        self._cyl_pub = publisher(self, JointTrajectory, "/boom/cylinder_commands")
+        self._traj_pub = self.create_publisher(
+            JointTrajectory, relative("/boom/joint_trajectory"),
+            command_qos(TOPICS["/boom/joint_trajectory"].qos))
+        self._cyl_pub = self.create_publisher(
+            JointTrajectory, relative("/boom/cylinder_commands"),
+            command_qos(TOPICS["/boom/cylinder_commands"].qos))
         self._status_pub = publisher(self, DiagnosticStatus, "/boom/plan_status")
+        self._state_pub = publisher(self, DiagnosticStatus, "/boom/planner_state")
+        self._stopped_pub = publisher(self, Bool, "/boom/stopped")
         self._marker_pub = publisher(self, MarkerArray, "/boom/markers")
         subscription(self, PointStamped, "/boom/goal", self._on_goal, callback_group=goal_group)
+        subscription(self, TwistStamped, "/boom/jog", self._on_jog, callback_group=goal_group)
         subscription(self, JointState, "/joint_states", self._on_joint_state,
                      callback_group=state_group)
-        subscription(self, MarkerArray, "/boom/obstacles", self._on_obstacles,
+        subscription(self, DiagnosticStatus, "/boom/execution", self._on_execution,
                      callback_group=state_group)
+        # Latched site models (transient local) and `ros2 topic pub` (volatile) both connect: a
+        # latched publisher is heard on both subscriptions, its second copy is dropped.
+        subscription(self, MarkerArray, "/boom/obstacles", self._on_obstacles,
+                     callback_group=scene_group)
+        self.create_subscription(MarkerArray, relative("/boom/obstacles"), self._on_obstacles,
+                                 TOPICS["/boom/goal"].subscribe, callback_group=scene_group)
         subscription(self, Empty, "/boom/stop", self._on_stop, callback_group=stop_group)
         subscription(self, Empty, "/boom/resume", self._on_resume, callback_group=stop_group)
-        self.create_timer(0.5, self._publish_markers, callback_group=state_group)
+        subscription(self, Bool, "/boom/stopped", self._on_stopped, callback_group=stop_group)
+        self.create_timer(1.0 / MARKER_RATE, self._publish_markers, callback_group=scene_group)
+        self.create_timer(0.2, self._publish_state, callback_group=stop_group)
         self._worker = threading.Thread(target=self._work, name="planner", daemon=True)
         self._ready = True
         self._worker.start()
         self.get_logger().info(
             f"planning for {len(self._config.boom.joint_names)} joints, "
-            f"{self._config.boom.reach:.1f} m reach, {len(self._file_scene)} scene obstacle(s); "
-            f"cylinder commands {'on' if self._hydraulics else 'off (no hydraulics model)'}")
+            f"{self._config.boom.reach:.1f} m reach, {len(self._file_scene)} scene obstacle(s), "
+            f"ground {self._config.boom.ground_depth:g} m below {self.frame_id}")
 
     # ---- parameters ------------------------------------------------------------------------
-    @property
-    def _hydraulics(self) -> Any:
-        return getattr(self._config, "hydraulics", None)
-
     def _param(self, name: str) -> Any:
-        return self.get_parameter(name).value
+        return plain(self.get_parameter(name).value)
 
     def _load_scene(self, config: PlannerConfig, path: str) -> Scene:
         if not path:
@@ -167,14 +243,22 @@ class PlannerNode(Node):
             return load_scene(path, config.collision.default_clearance,
                               config.collision.power_line_rule)
         except ConfigError as exc:
-            raise StartupError(f"parameter obstacles_file: {exc}") from None
+            raise StartupError(f"parameter obstacles_file: {exc.reason}") from None
+
+    def _make_monitor(self, config: PlannerConfig) -> JointStateMonitor:
+        settings = MonitorSettings(
+            max_age=self._param("max_state_age"), clock_tolerance=self._param("clock_tolerance"),
+            limit_tolerance=math.radians(self._param("limit_tolerance_deg")),
+            source_tolerance=math.radians(self._param("source_tolerance_deg")))
+        return JointStateMonitor(config.boom.joint_names, config.boom.joint_min,
+                                 config.boom.joint_max, config.trajectory.max_velocity, settings)
 
     def _on_set_parameters(self, params: list[Any]) -> SetParametersResult:
         """Validate the whole candidate parameter set; the old values stay on refusal."""
         if not self._ready:
             return SetParametersResult(successful=True)   # checked as a whole after declaring
         candidate = {name: self._param(name) for name in core_names()}
-        changes = {p.name: p.value for p in params}
+        changes = {p.name: plain(p.value) for p in params}
         candidate.update({k: v for k, v in changes.items() if k in candidate})
         try:
             config = config_from_params(candidate)
@@ -194,168 +278,309 @@ class PlannerNode(Node):
         with self._lock:
             self._config = config
             self._file_scene = scene
-            self._rebuild_planner()
+            self._monitor.settings = self._make_monitor(config).settings
+            self._planner = self._build_planner()
         self.get_logger().info("parameters changed: " + ", ".join(p.name for p in params))
 
-    def _rebuild_planner(self) -> None:
-        """New planner for the current config and scene (call with the lock held)."""
-        scene = self._file_scene.merged(list(self._marker_obstacles.values()))
-        self._planner = Planner(self._config, scene)
+    def _build_planner(self) -> Planner:
+        """A planner for the current config and scene: the file's obstacles, the markers' (with
+        the default clearance in force now, unless a marker sets its own), and the ground unless
+        the file has one; far obstacles are left out (:mod:`boom_planner.workspace`).  Call with
+        the lock held, or before the node runs."""
+        config = self._config
+        obstacles: list[Obstacle] = []
+        for marker in self._markers.values():
+            obstacles.append(marker_obstacle(marker, config.collision.default_clearance))
+        scene = with_ground(self._file_scene.merged(obstacles), config.boom,
+                            config.collision.default_clearance)
         self._scene_version += 1
+        self._full_scene = scene
+        return Planner(config, reachable_scene(scene, config.boom, config.collision))
 
     # ---- inputs ----------------------------------------------------------------------------
-    def _on_joint_state(self, msg: JointState) -> None:
+    def _on_joint_state(self, msg: JointState, info: Any) -> None:
+        received = time.monotonic()
         try:
-            q = joint_vector(msg.name, msg.position, self._config.boom.joint_names)
-            sample = JointStateSample(time.monotonic(), q, "")
+            q, error = joint_vector(msg.name, msg.position, self._config.boom.joint_names), ""
         except ValueError as exc:
-            sample = JointStateSample(time.monotonic(), None, str(exc))
+            q, error = None, str(exc)
         with self._lock:
-            self._state = sample
+            self._monitor.add(q, error, received, stamp_seconds(msg.header.stamp),
+                              self._ros_now(), info.get("publication_sequence_number"))
 
-    def _on_obstacles(self, msg: MarkerArray) -> None:
-        obstacles, changed, warnings = update_marker_obstacles(
-            self._marker_obstacles, msg, self.frame_id, self._config.collision.default_clearance)
-        for warning in warnings:
-            self.get_logger().warning(warning)
+    def _on_execution(self, msg: DiagnosticStatus) -> None:
+        values = {kv.key: kv.value for kv in msg.values}
+        stamp, event = values.get("trajectory_stamp", ""), values.get("event", "")
+        try:
+            self._time_scale = float(values.get("time_scale", self._time_scale))
+        except ValueError:
+            pass
+        with self._lock:
+            self._executions[stamp] = event
+            while len(self._executions) > EXECUTION_MEMORY:
+                self._executions.pop(next(iter(self._executions)))
+            published = self._published
+            if published is None or published.stamp != stamp:
+                return
+            if event in ("refused", "aborted", "finished"):
+                self._published = None
+            elif event in ("accepted", "started"):
+                old = published.executing
+                starts_at = seconds_of_text(values.get("starts_at", "")) or old.starts_at
+                published.executing = ExecutingTrajectory(old.trajectory, starts_at,
+                                                          self._time_scale)
+                published.confirmed = True
+        if event == "refused":
+            self.get_logger().warning(f"goal {published.goal_id}: the executor refused its "
+                                      f"trajectory: {msg.message}")
+
+    def _on_obstacles(self, msg: MarkerArray, info: Any) -> None:
+        key = (info.get("source_timestamp", 0), info.get("publication_sequence_number", 0))
+        if key in self._seen_obstacle_messages:
+            return
+        self._seen_obstacle_messages = self._seen_obstacle_messages[-63:] + [key]
+        markers = dict(self._markers)
+        changed = False
+        for marker in msg.markers:
+            k = (marker.ns, marker.id)
+            if marker.action == Marker.DELETEALL:
+                changed |= bool(markers)
+                markers.clear()
+            elif marker.action == Marker.DELETE:
+                changed |= markers.pop(k, None) is not None
+            elif marker.action == Marker.ADD:
+                if marker.header.frame_id not in ("", self.frame_id):
+                    self.get_logger().warning(
+                        f"obstacle marker/{marker.ns}/{marker.id} ignored: frame "
+                        f"'{marker.header.frame_id}' is not '{self.frame_id}'")
+                    continue
+                try:
+                    marker_obstacle(marker, self._config.collision.default_clearance)
+                except ValueError as exc:
+                    self.get_logger().warning(f"obstacle ignored: {exc}")
+                    continue
+                markers[k] = marker
+                changed = True
+        limit = int(self._param("max_obstacles"))
+        if len(markers) > limit:
+            self.get_logger().error(
+                f"obstacle markers refused: {len(markers)} would exceed max_obstacles {limit}; "
+                f"the scene keeps its {len(self._markers)} marker obstacle(s)")
+            return
         if changed:
             with self._lock:
-                self._marker_obstacles = obstacles
-                self._rebuild_planner()
-            self.get_logger().info(f"{len(obstacles)} marker obstacle(s); scene now has "
-                                   f"{len(self._planner.scene)}")
-            self._publish_markers()
+                self._markers = markers
+                self._planner = self._build_planner()
+                planner = self._planner
+            self.get_logger().info(
+                f"{len(markers)} marker obstacle(s); scene now has {len(self._full_scene)}, "
+                f"{len(planner.scene)} within the boom's reach")
+
+    def _set_stopped(self, stopped: bool) -> None:
+        self._stopped = stopped
+        self._stopped_pub.publish(Bool(data=stopped))
 
     def _on_stop(self, _msg: Empty) -> None:
         with self._lock:
+            was = self._stopped
+            self._published = None
+        self._set_stopped(True)
+        self._cancel("cancelled by the emergency stop")
+        if not was:
+            self.get_logger().warning("EMERGENCY STOP: goals are refused until boom/resume")
+
+    def _on_stopped(self, msg: Bool) -> None:
+        """The latched stop state (another node's, or this node's before a restart)."""
+        if msg.data and not self._stopped:
             self._stopped = True
-            dropped, self._pending = self._pending, None
-        if dropped is not None:
-            self._status(dropped, DiagnosticStatus.WARN, "cancelled by the emergency stop")
-        self.get_logger().warning("EMERGENCY STOP: goals are refused until boom/resume")
+            self._cancel("cancelled by the emergency stop")
+            self.get_logger().warning("the boom is stopped (boom/stopped): goals are refused "
+                                      "until boom/resume")
 
     def _on_resume(self, _msg: Empty) -> None:
-        with self._lock:
-            was, self._stopped = self._stopped, False
+        was = self._stopped
+        self._set_stopped(False)
         if was:
             self.get_logger().info("resumed: goals are accepted again")
 
+    def _cancel(self, reason: str) -> None:
+        dropped = self._slot.supersede()
+        if dropped is not None:
+            self._status(dropped, DiagnosticStatus.WARN, reason)
+
     def _on_goal(self, msg: PointStamped) -> None:
-        self._latest_id += 1
-        goal = Goal(self._latest_id, stamp_text(msg.header.stamp),
+        goal = Goal(stamp_text(msg.header.stamp),
                     np.array([msg.point.x, msg.point.y, msg.point.z], dtype=float),
                     time.monotonic())
+        reason = ""
         if self._stopped:
-            return self._refuse(goal, "boom is stopped: goals are refused until boom/resume")
-        if msg.header.frame_id != self.frame_id:
-            return self._refuse(goal, f"goal frame '{msg.header.frame_id}' is not "
-                                      f"'{self.frame_id}' (no transforms here)")
-        if not np.all(np.isfinite(goal.xyz)):
-            return self._refuse(goal, "goal has a non-finite coordinate")
-        with self._wake:
-            superseded, self._pending = self._pending, goal
-            self._wake.notify()
+            reason = "boom is stopped: goals are refused until boom/resume"
+        elif msg.header.frame_id != self.frame_id:
+            reason = (f"goal frame '{msg.header.frame_id}' is not '{self.frame_id}' "
+                      f"(no transforms here)")
+        elif not np.all(np.isfinite(goal.xyz)):
+            reason = "goal has a non-finite coordinate"
+        if reason:
+            return self._refuse(self._slot.refused(goal), reason)
+        entry, superseded = self._slot.put(goal)
         if superseded is not None:
-            self._status(superseded, DiagnosticStatus.WARN, f"superseded by goal {goal.id}")
+            self._status(superseded, DiagnosticStatus.WARN, f"superseded by goal {entry.id}")
+
+    def _on_jog(self, msg: TwistStamped) -> None:
+        self.get_logger().warning("boom/jog: jogging is not available in this build",
+                                  throttle_duration_sec=5.0)
 
     # ---- planning worker -------------------------------------------------------------------
     def _work(self) -> None:
         began = time.monotonic()
         with self._lock:
             planner = self._planner
-        if planner.warm_up(lambda: self._pending is not None or self._shutdown):
+        if planner.warm_up(lambda: self._slot.latest > 0 or self._shutdown):
             self.get_logger().info(f"lattice for wound-in starts ready in "
                                    f"{time.monotonic() - began:.1f} s")
-        while True:
-            with self._wake:
-                while self._pending is None and not self._shutdown:
-                    self._wake.wait()
-                if self._shutdown:
-                    return
-                goal, self._pending = self._pending, None
+        while not self._shutdown:
+            entry = self._slot.take()
+            if entry is None:
+                continue
             try:
-                self._plan_goal(goal)
+                self._plan_goal(entry)
             except Exception as exc:   # noqa: BLE001 - a bug must not kill the worker silently
-                self.get_logger().error(f"goal {goal.id}: planning failed: {exc!r}")
-                self._status(goal, DiagnosticStatus.ERROR, f"internal error: {exc!r}")
+                self.get_logger().error(f"goal {entry.id}: planning failed: {exc!r}")
+                self._status(entry, DiagnosticStatus.ERROR, f"internal error: {exc!r}")
 
-    def _current_start(self, goal: Goal) -> np.ndarray | str:
-        """The start configuration, or why there is none."""
+    def _ros_now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _measured(self) -> np.ndarray | str:
         with self._lock:
-            state, planner = self._state, self._planner
-        if state is None:
-            return "no joint states received"
-        age = time.monotonic() - state.received
-        if age > self._param("max_state_age"):
-            return (f"joint states are stale: last one {age:.2f} s old "
-                    f"(max_state_age {self._param('max_state_age'):.2f} s)")
-        if state.q is None:
-            return f"joint states unusable: {state.error}"
-        try:
-            return planner.check_start(state.q)
-        except ValueError as exc:
-            return f"joint states outside the limits: {exc}"
+            return self._monitor.current(time.monotonic())
 
-    def _plan_goal(self, goal: Goal) -> None:
+    def _executing(self, ros_time: float) -> Published | None:
+        """The commands the boom is following at ``ros_time``, if it is still moving on them."""
+        with self._lock:
+            published = self._published
+        if published is None or not published.confirmed or \
+                published.executing.finished(ros_time):
+            return None
+        return published
+
+    def _plan_goal(self, entry: Entry[Goal]) -> None:
         def cancelled() -> bool:
-            return self._latest_id != goal.id or self._stopped or self._shutdown
+            return not self._slot.current(entry.id) or self._stopped or self._shutdown
 
-        for attempt in range(MAX_ATTEMPTS):
-            if self._stopped:
-                return self._status(goal, DiagnosticStatus.WARN, "cancelled by the emergency stop")
-            start = self._current_start(goal)
-            if isinstance(start, str):
-                return self._refuse(goal, start)
+        handovers = 0
+        for _ in range(MAX_ATTEMPTS + MAX_HANDOVERS):
+            if cancelled():
+                return self._superseded(entry)
+            measured = self._measured()
+            if isinstance(measured, str):
+                return self._refuse(entry, measured)
+            lead = float(self._param("handover_lead_s"))
+            handover_at = self._ros_now() + lead
+            moving = self._executing(handover_at)
+            prefix = None
+            if moving is not None:
+                reference, _ = moving.executing.state(self._ros_now())
+                if np.max(np.abs(reference - measured)) > FOLLOWING_TOLERANCE:
+                    return self._refuse(entry, "the boom is not following its trajectory "
+                                               f"(goal {moving.goal_id}): wait until it stops")
+                config = self._config
+                prefix = slow_down(moving.executing.trajectory,
+                                   moving.executing.tau(handover_at),
+                                   config.trajectory.max_acceleration,
+                                   config.trajectory.sample_period)
+                start = prefix.q[-1]
+            else:
+                start = measured
             with self._lock:
                 planner, version = self._planner, self._scene_version
-            result = planner.plan(start, goal.xyz, seed=int(self._param("seed")),
+            try:
+                start = planner.check_start(start)
+            except ValueError as exc:
+                return self._refuse(entry, f"joint states outside the limits: {exc}")
+            result = planner.plan(start, entry.item.xyz, seed=int(self._param("seed")),
                                   cancelled=cancelled)
             if cancelled():
-                reason = ("cancelled by the emergency stop" if self._stopped else
-                          f"superseded by goal {self._latest_id}")
-                return self._status(goal, DiagnosticStatus.WARN, reason)
+                return self._superseded(entry)
             if not result.success:
-                return self._refuse(goal, result.message, result)
-            moved = self._current_start(goal)
+                return self._refuse(entry, result.message, result)
             with self._lock:
                 same_scene = version == self._scene_version
-            if same_scene and not isinstance(moved, str) and \
-                    np.max(np.abs(moved - start)) <= DRIFT_TOLERANCE:
-                return self._publish_plan(goal, result)
-            self.get_logger().info(f"goal {goal.id}: "
-                                   f"{'scene' if not same_scene else 'boom state'} changed while "
-                                   f"planning; planning again ({attempt + 1}/{MAX_ATTEMPTS})")
-        self._refuse(goal, "the boom or the scene kept changing while planning")
+            if not same_scene:
+                self.get_logger().info(f"goal {entry.id}: scene changed while planning; "
+                                       f"planning again")
+                continue
+            if prefix is not None:
+                if self._ros_now() > handover_at - PUBLISH_MARGIN:
+                    handovers += 1
+                    if handovers >= MAX_HANDOVERS:
+                        self._brake(moving)
+                    self.get_logger().info(f"goal {entry.id}: planning overran its handover "
+                                           f"time; planning again ({handovers}/{MAX_HANDOVERS})")
+                    continue
+                return self._publish_plan(entry, result, append(prefix, result.trajectory),
+                                          handover_at)
+            moved = self._measured()
+            if not isinstance(moved, str) and np.max(np.abs(moved - start)) <= DRIFT_TOLERANCE:
+                return self._publish_plan(entry, result, result.trajectory, None)
+            self.get_logger().info(f"goal {entry.id}: boom state changed while planning; "
+                                   f"planning again")
+        self._refuse(entry, "the boom or the scene kept changing while planning")
 
-    def _publish_plan(self, goal: Goal, result: Any) -> None:
-        if self._latest_id != goal.id or self._stopped:
-            return self._status(goal, DiagnosticStatus.WARN, "superseded before publishing")
-        stamp = self.get_clock().now().to_msg()
-        traj = result.trajectory
+    def _brake(self, moving: Published) -> None:
+        """Bring the boom to rest along its path, now (planning could not keep up with it)."""
+        at = self._ros_now() + PUBLISH_MARGIN * 5
+        config = self._config
+        stop = slow_down(moving.executing.trajectory, moving.executing.tau(at),
+                         config.trajectory.max_acceleration, config.trajectory.sample_period)
+        self._publish_commands(stop, at, moving.goal_id)
+        self.get_logger().warning(f"braking the boom to rest: planning could not keep up "
+                                  f"({stop.duration:.1f} s)")
+
+    def _publish_commands(self, traj: Trajectory, at: float | None, goal_id: int) -> str:
+        """Publish ``traj`` (stamped ``at``, or now) on both command topics; its stamp text."""
+        now = self.get_clock().now()
+        stamp = now.to_msg() if at is None else to_time(at)
         self._traj_pub.publish(trajectory_message(self._config, traj, stamp, self.frame_id))
-        cylinders = cylinder_message(self._config, traj, stamp, self.frame_id)
-        if cylinders is not None:
-            self._cyl_pub.publish(cylinders)
-        latency = time.monotonic() - goal.received
-        self._last_goal = goal.xyz
+        self._cyl_pub.publish(cylinder_message(self._config, traj, stamp, self.frame_id))
+        text = stamp_text(stamp)
+        starts_at = now.nanoseconds * 1e-9 if at is None else at
+        with self._lock:
+            self._published = Published(text, ExecutingTrajectory(traj, starts_at,
+                                                                   self._time_scale), goal_id)
+        return text
+
+    def _publish_plan(self, entry: Entry[Goal], result: Any, traj: Trajectory,
+                      at: float | None) -> None:
+        if not self._slot.current(entry.id) or self._stopped:
+            return self._superseded(entry)
+        stamp = self._publish_commands(traj, at, entry.id)
+        latency = time.monotonic() - entry.item.received
+        self._last_goal = entry.item.xyz
         self._last_path = outlet(self._config.boom, traj.q)
-        self._status(goal, DiagnosticStatus.OK, result.message, result,
+        self._status(entry, DiagnosticStatus.OK, result.message, result,
+                     trajectory_stamp=stamp, handover="rest" if at is None else "moving",
                      duration_s=f"{traj.duration:.3f}", latency_s=f"{latency:.4f}",
-                     cylinder_commands="yes" if cylinders is not None else "no")
+                     cylinder_commands="yes")
         self.get_logger().info(
-            f"goal {goal.id} {goal.xyz.round(3).tolist()}: {result.message}, "
-            f"{traj.duration:.1f} s motion, planned in {result.plan_time:.3f} s "
-            f"(latency {latency:.3f} s)")
-        self._publish_markers()
+            f"goal {entry.id} {entry.item.xyz.round(3).tolist()}: {result.message}, "
+            f"{traj.duration:.1f} s motion{' (re-targeted while moving)' if at else ''}, "
+            f"planned in {result.plan_time:.3f} s (latency {latency:.3f} s)")
 
     # ---- outputs ---------------------------------------------------------------------------
-    def _refuse(self, goal: Goal, reason: str, result: Any = None) -> None:
-        self.get_logger().warning(f"goal {goal.id} refused: {reason}")
-        self._status(goal, DiagnosticStatus.ERROR, reason, result)
+    def _superseded(self, entry: Entry[Goal]) -> None:
+        reason = ("cancelled by the emergency stop" if self._stopped else
+                  f"superseded by a newer command ({self._slot.latest})")
+        self._status(entry, DiagnosticStatus.WARN, reason)
 
-    def _status(self, goal: Goal, level: bytes, message: str, result: Any = None,
+    def _refuse(self, entry: Entry[Goal], reason: str, result: Any = None) -> None:
+        self.get_logger().warning(f"goal {entry.id} refused: {reason}")
+        self._status(entry, DiagnosticStatus.ERROR, reason, result)
+
+    def _status(self, entry: Entry[Goal], level: bytes, message: str, result: Any = None,
                 **extra: str) -> None:
-        values = {"goal_id": str(goal.id), "goal_stamp": goal.stamp,
+        goal = entry.item
+        values = {"goal_id": str(entry.id), "goal_stamp": goal.stamp,
                   "goal": " ".join(f"{v:.4f}" for v in goal.xyz)}
         if result is not None:
             if result.position_error is not None:
@@ -366,14 +591,36 @@ class PlannerNode(Node):
             values["iterations"] = str(result.iterations)
             values["evaluations"] = str(result.evaluations)
         values.update(extra)
-        status = DiagnosticStatus(level=level, name=f"{self.get_name()}: goal {goal.id}",
+        status = DiagnosticStatus(level=level, name=f"{self.get_name()}: goal {entry.id}",
                                   message=message, hardware_id=self.frame_id)
         status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
         self._status_pub.publish(status)
 
+    def _publish_state(self) -> None:
+        """The latched planner state, when it changes: what clients wait for before a goal."""
+        measured = self._measured()
+        if self._stopped:
+            level, state, text = DiagnosticStatus.WARN, "stopped", "stopped: send boom/resume"
+        elif isinstance(measured, str):
+            level, state, text = DiagnosticStatus.WARN, "waiting", measured
+            if text.startswith("joint states are stale"):
+                text = "waiting for fresh joint states"
+        else:
+            moving = self._executing(self._ros_now())
+            level, state = DiagnosticStatus.OK, "executing" if moving else "ready"
+            text = "ready: goals are accepted"
+        if text == self._state_text:
+            return
+        self._state_text = text
+        status = DiagnosticStatus(level=level, name=f"{self.get_name()}: state", message=text,
+                                  hardware_id=self.frame_id)
+        status.values = [KeyValue(key="state", value=state)]
+        self._state_pub.publish(status)
+
     def _publish_markers(self) -> None:
+        measured = self._measured()
         with self._lock:
-            state, planner = self._state, self._planner
+            scene = self._full_scene
         stamp = self.get_clock().now().to_msg()
         markers = MarkerArray()
         markers.markers.append(Marker(action=Marker.DELETEALL))
@@ -386,15 +633,13 @@ class PlannerNode(Node):
             markers.markers.append(m)
             return m
 
-        fresh = state is not None and state.q is not None and \
-            time.monotonic() - state.received <= self._param("max_state_age")
-        if fresh:
-            points = joint_points(self._config.boom, state.q)
+        if not isinstance(measured, str):
+            points = joint_points(self._config.boom, measured)
             boom = marker("boom", 0, Marker.LINE_STRIP, (1.0, 0.6, 0.0, 1.0))
             boom.scale.x = 2.0 * self._config.boom.link_radius
             boom.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in points]
-        for k, obstacle in enumerate(planner.scene.obstacles):
-            self._obstacle_markers(marker, k, obstacle)
+        for k, obstacle in enumerate(scene.obstacles[:DRAWN_OBSTACLES]):
+            _obstacle_markers(marker, k, obstacle)
         if self._last_goal is not None:
             g = marker("goal", 0, Marker.SPHERE, (0.0, 1.0, 0.0, 0.8))
             g.pose.position = Point(x=float(self._last_goal[0]), y=float(self._last_goal[1]),
@@ -408,58 +653,63 @@ class PlannerNode(Node):
                            for p in self._last_path[::step]]
         self._marker_pub.publish(markers)
 
-    @staticmethod
-    def _obstacle_markers(marker: Any, k: int, obstacle: Obstacle) -> None:
-        """The obstacle (solid) and its clearance zone (translucent) as RViz markers."""
-        if obstacle.kind in ("ground", "power_line"):
-            line = marker("obstacles", k, Marker.LINE_LIST, (1.0, 0.0, 0.0, 1.0))
-            if obstacle.kind == "ground":
-                ends = [(-60.0, 0.0, obstacle.z), (60.0, 0.0, obstacle.z),
-                        (0.0, -60.0, obstacle.z), (0.0, 60.0, obstacle.z)]
-            else:
-                ends = [tuple(obstacle.start), tuple(obstacle.end)]
-            line.scale.x = 0.05
-            line.points = [Point(x=float(a), y=float(b), z=float(c)) for a, b, c in ends]
-            return
-        kinds = {"box": Marker.CUBE, "sphere": Marker.SPHERE, "cylinder": Marker.CYLINDER}
-        r = obstacle.rotation
-        w = math.sqrt(max(0.0, 1.0 + r[0, 0] + r[1, 1] + r[2, 2])) / 2.0
-        if w > 1e-6:
-            quat = ((r[2, 1] - r[1, 2]) / (4 * w), (r[0, 2] - r[2, 0]) / (4 * w),
-                    (r[1, 0] - r[0, 1]) / (4 * w), w)
-        else:   # 180 deg turn: axis from the largest diagonal element (good enough for RViz)
-            axis = int(np.argmax(np.diag(r)))
-            quat = tuple(1.0 if i == axis else 0.0 for i in range(3)) + (0.0,)
-        for ns, pad, rgba in (("obstacles", 0.0, (0.8, 0.1, 0.1, 1.0)),
-                              ("clearance", obstacle.clearance, (1.0, 0.3, 0.3, 0.25))):
-            m = marker(ns, k, kinds[obstacle.kind], rgba)
-            m.pose.position = Point(x=float(obstacle.position[0]), y=float(obstacle.position[1]),
-                                    z=float(obstacle.position[2]))
-            m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, \
-                m.pose.orientation.w = (float(v) for v in quat)
-            if obstacle.kind == "box":
-                size = obstacle.size + 2.0 * pad
-                m.scale.x, m.scale.y, m.scale.z = (float(v) for v in size)
-            elif obstacle.kind == "sphere":
-                m.scale.x = m.scale.y = m.scale.z = 2.0 * (obstacle.radius + pad)
-            else:
-                m.scale.x = m.scale.y = 2.0 * (obstacle.radius + pad)
-                m.scale.z = obstacle.length + 2.0 * pad
-            m.text = f"{obstacle.name} clearance={obstacle.clearance:g}"
-
     def destroy_node(self) -> None:
-        with self._wake:
-            self._shutdown = True
-            self._wake.notify_all()
+        self._shutdown = True
+        self._slot.close()
         if self._worker.is_alive():
             self._worker.join(timeout=2.0)
         super().destroy_node()
 
 
+def _seconds(text: str, low: float, high: float) -> ParameterDescriptor:
+    return ParameterDescriptor(description=text, floating_point_range=[FloatingPointRange(
+        from_value=low, to_value=high, step=0.0)])
+
+
+def _obstacle_markers(marker: Any, k: int, obstacle: Obstacle) -> None:
+    """The obstacle (solid) and its clearance zone (translucent) as RViz markers."""
+    if obstacle.kind in ("ground", "power_line"):
+        line = marker("obstacles", k, Marker.LINE_LIST, (1.0, 0.0, 0.0, 1.0))
+        if obstacle.kind == "ground":
+            ends = [(-60.0, 0.0, obstacle.z), (60.0, 0.0, obstacle.z),
+                    (0.0, -60.0, obstacle.z), (0.0, 60.0, obstacle.z)]
+        else:
+            ends = [tuple(obstacle.start), tuple(obstacle.end)]
+        line.scale.x = 0.05
+        line.points = [Point(x=float(a), y=float(b), z=float(c)) for a, b, c in ends]
+        return
+    kinds = {"box": Marker.CUBE, "sphere": Marker.SPHERE, "cylinder": Marker.CYLINDER}
+    r = obstacle.rotation
+    w = math.sqrt(max(0.0, 1.0 + r[0, 0] + r[1, 1] + r[2, 2])) / 2.0
+    if w > 1e-6:
+        quat = ((r[2, 1] - r[1, 2]) / (4 * w), (r[0, 2] - r[2, 0]) / (4 * w),
+                (r[1, 0] - r[0, 1]) / (4 * w), w)
+    else:   # 180 deg turn: axis from the largest diagonal element (good enough for RViz)
+        axis = int(np.argmax(np.diag(r)))
+        quat = tuple(1.0 if i == axis else 0.0 for i in range(3)) + (0.0,)
+    for ns, pad, rgba in (("obstacles", 0.0, (0.8, 0.1, 0.1, 1.0)),
+                          ("clearance", obstacle.clearance, (1.0, 0.3, 0.3, 0.25))):
+        m = marker(ns, k, kinds[obstacle.kind], rgba)
+        m.pose.position = Point(x=float(obstacle.position[0]), y=float(obstacle.position[1]),
+                                z=float(obstacle.position[2]))
+        m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, \
+            m.pose.orientation.w = (float(v) for v in quat)
+        if obstacle.kind == "box":
+            size = obstacle.size + 2.0 * pad
+            m.scale.x, m.scale.y, m.scale.z = (float(v) for v in size)
+        elif obstacle.kind == "sphere":
+            m.scale.x = m.scale.y = m.scale.z = 2.0 * (obstacle.radius + pad)
+        else:
+            m.scale.x = m.scale.y = 2.0 * (obstacle.radius + pad)
+            m.scale.z = obstacle.length + 2.0 * pad
+        m.text = f"{obstacle.name} clearance={obstacle.clearance:g}"
+
+
 def main(args: list[str] | None = None) -> int:
     """``ros2 run boom_planner planner_node``: exit 0 on SIGINT, 2 on bad parameters."""
-    return run_node(NODE_NAME, PlannerNode, threads=3, args=args)
+    return run_node(NODE_NAME, PlannerNode, threads=4, args=args)
 
 
 if __name__ == "__main__":
+    import sys
     sys.exit(main())

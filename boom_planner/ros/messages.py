@@ -43,6 +43,21 @@ def stamp_seconds(t: Time) -> float:
     return t.sec + t.nanosec * 1e-9
 
 
+def to_time(seconds: float) -> Time:
+    """A ROS time (``builtin_interfaces/Time``) of ``seconds`` since the epoch."""
+    sec = math.floor(seconds)
+    return Time(sec=int(sec), nanosec=min(999_999_999, int(round((seconds - sec) * 1e9))))
+
+
+def seconds_of_text(text: str) -> float | None:
+    """The seconds of a ``sec.nanosec`` stamp text (:func:`stamp_text`), None if it is not one."""
+    sec, _, nanosec = text.partition(".")
+    try:
+        return int(sec) + int(nanosec or 0) * 1e-9
+    except ValueError:
+        return None
+
+
 def stamp_text(t: Time) -> str:
     """A header stamp as ``sec.nanosec`` (the goal key the remote controller matches on)."""
     return f"{t.sec}.{t.nanosec:09d}"
@@ -66,6 +81,9 @@ def joint_vector(names: Sequence[str], positions: Sequence[float],
     """Positions of ``wanted`` joints from a by-name message; ValueError saying what is wrong."""
     if len(names) != len(positions):
         raise ValueError(f"joint state has {len(names)} names but {len(positions)} positions")
+    doubled = sorted({n for n in wanted if list(names).count(n) > 1})
+    if doubled:
+        raise ValueError(f"joint state names {', '.join(doubled)} more than once")
     index: Mapping[str, int] = {n: i for i, n in enumerate(names)}
     missing = [n for n in wanted if n not in index]
     if missing:

@@ -9,6 +9,7 @@ and ``--ros-args --params-file X`` overrides them, exactly as ``boom-plan --conf
 
 from __future__ import annotations
 
+import array
 from pathlib import Path
 from typing import Any, Callable
 
@@ -63,10 +64,18 @@ def _ros_default(param: Parameter, value: Any) -> Any:
     return str(value)
 
 
+def plain(value: Any) -> Any:
+    """A parameter value as the core schema takes it: rclpy hands array parameters over as
+    ``array.array`` (doubles, integers) or tuples, the schema validates lists."""
+    if isinstance(value, (array.array, tuple)):
+        return list(value)
+    return value
+
+
 def declare(node: Node, name: str, default: Any, descriptor: ParameterDescriptor) -> Any:
     """Declare one parameter; a wrong-typed or out-of-range override becomes a StartupError."""
     try:
-        return node.declare_parameter(name, default, descriptor).value
+        return plain(node.declare_parameter(name, default, descriptor).value)
     except ParameterException as exc:
         # InvalidParameterTypeException (e.g. ``1`` where a double is declared: write ``1.0``)
         # and InvalidParameterValueException (outside the descriptor's range).

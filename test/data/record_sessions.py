@@ -63,7 +63,7 @@ TIME_SCALE = 25.0
 PARAMS = {"planner_node": {"ros__parameters": {"seed": 0}}}
 SIM_PARAMS = ("-p", f"time_scale:={TIME_SCALE}", "-p", "state_rate_hz:=10.0")
 #: A deployed, in-limits start (deg): later goals are short moves, so the bags stay small.
-DEPLOYED = (0.0, 40.0, 120.0, 160.0, 170.0, 170.0)
+DEPLOYED = (0.0, 70.0, 120.0, 160.0, 170.0, 170.0)   # deg: opened, every arm above the ground
 DEADLINE = 60.0
 
 
@@ -108,6 +108,10 @@ class Session:
 
         self.until(lambda: all(recorded(n) for n in INPUTS + OUTPUTS),
                    "the recorder to subscribe to every planner topic")
+        # A subscription on the graph is not yet matched with its publishers: give the
+        # recorder's a second to match and record joint states before the first goal (else the
+        # bag holds goals the planner answered from states it does not hold).
+        self.remote.spin_until(lambda: False, 1.0)
 
     def goal(self, xyz: tuple[float, float, float], frame: str = "boom_base") -> str:
         """A goal the planner should refuse: publish it, wait for its status."""
@@ -174,7 +178,7 @@ def bad_inputs(s: Session) -> None:
     s.remote.send_empty("stop")
     s.goal((30.0, 0.0, 10.0))
     s.remote.send_empty("resume")
-    s.go((34.0, 0.0, -16.0))          # a short jog from the deployed pose
+    s.go((34.0, 0.0, 10.0))           # a short move from the deployed pose
 
 
 #: name -> (what happens, the sim's initial pose or None for the transport pose)

@@ -3,23 +3,23 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 9301956937
+    nanoseconds: 9709954643
   files:
   - duration:
-      nanoseconds: 9301956937
-    message_count: 104
+      nanoseconds: 9709954643
+    message_count: 110
     path: bad_inputs.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797147671147172516
-  message_count: 104
+      nanoseconds_since_epoch: 1797411049455627303
+  message_count: 110
   relative_file_paths:
   - bad_inputs.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797147671147172516
+    nanoseconds_since_epoch: 1797411049455627303
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 88
+  - message_count: 94
     topic_metadata:
       name: /joint_states
       offered_qos_profiles:
@@ -37,7 +37,7 @@ rosbag2_bagfile_information:
         liveliness_lease_duration:
           nsec: 854775807
           sec: 9223372036
-        reliability: best_effort
+        reliability: reliable
       serialization_format: cdr
       type: sensor_msgs/msg/JointState
       type_description_hash: 
@@ -58,8 +58,8 @@ rosbag2_bagfile_information:
           sec: 9223372036
         liveliness: automatic
         liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
+          nsec: 500000000
+          sec: 0
         reliability: reliable
       serialization_format: cdr
       type: trajectory_msgs/msg/JointTrajectory
@@ -81,8 +81,8 @@ rosbag2_bagfile_information:
           sec: 9223372036
         liveliness: automatic
         liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
+          nsec: 500000000
+          sec: 0
         reliability: reliable
       serialization_format: cdr
       type: trajectory_msgs/msg/JointTrajectory
@@ -120,7 +120,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
           sec: 9223372036
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: unknown
         lifespan:
           nsec: 854775807

@@ -3,25 +3,71 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 5002447985
+    nanoseconds: 6296453891
   files:
   - duration:
-      nanoseconds: 5002447985
-    message_count: 64
+      nanoseconds: 6296453891
+    message_count: 77
     path: obstacles.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797162460699433518
-  message_count: 64
+      nanoseconds_since_epoch: 1797411039629065368
+  message_count: 77
   relative_file_paths:
   - obstacles.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797162460699433518
+    nanoseconds_since_epoch: 1797411039629065368
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 3
     topic_metadata:
-      name: /boom/goal
+      name: /boom/joint_trajectory
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 500000000
+          sec: 0
+        reliability: reliable
+      serialization_format: cdr
+      type: trajectory_msgs/msg/JointTrajectory
+      type_description_hash: 
+        RIHS01_179b33eba59d676f6d967ac71fe35e7ca2f64b2f3928f4a018cec115e213796e
+  - message_count: 3
+    topic_metadata:
+      name: /boom/cylinder_commands
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 500000000
+          sec: 0
+        reliability: reliable
+      serialization_format: cdr
+      type: trajectory_msgs/msg/JointTrajectory
+      type_description_hash: 
+        RIHS01_179b33eba59d676f6d967ac71fe35e7ca2f64b2f3928f4a018cec115e213796e
+  - message_count: 3
+    topic_metadata:
+      name: /boom/plan_status
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
         deadline:
@@ -39,19 +85,19 @@ rosbag2_bagfile_information:
           sec: 9223372036
         reliability: reliable
       serialization_format: cdr
-      type: geometry_msgs/msg/PointStamped
+      type: diagnostic_msgs/msg/DiagnosticStatus
       type_description_hash: 
-        RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897
-  - message_count: 51
+        RIHS01_b0e3e692ea2d54a8af2f4ef1930e81556a2db55216b771f8a7d2724ed47bf0e4
+  - message_count: 3
     topic_metadata:
-      name: /joint_states
+      name: /boom/goal
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
         deadline:
           nsec: 854775807
           sec: 9223372036
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: unknown
         lifespan:
           nsec: 854775807
@@ -60,11 +106,11 @@ rosbag2_bagfile_information:
         liveliness_lease_duration:
           nsec: 854775807
           sec: 9223372036
-        reliability: best_effort
+        reliability: reliable
       serialization_format: cdr
-      type: sensor_msgs/msg/JointState
+      type: geometry_msgs/msg/PointStamped
       type_description_hash: 
-        RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
+        RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897
   - message_count: 1
     topic_metadata:
       name: /boom/obstacles
@@ -134,9 +180,9 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/Empty
       type_description_hash: 
         RIHS01_20b625256f32d5dbc0d04fee44f43c41e51c70d3502f84b4a08e7a9c26a96312
-  - message_count: 3
+  - message_count: 64
     topic_metadata:
-      name: /boom/joint_trajectory
+      name: /joint_states
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
         deadline:
@@ -154,53 +200,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
         reliability: reliable
       serialization_format: cdr
-      type: trajectory_msgs/msg/JointTrajectory
+      type: sensor_msgs/msg/JointState
       type_description_hash: 
-        RIHS01_179b33eba59d676f6d967ac71fe35e7ca2f64b2f3928f4a018cec115e213796e
-  - message_count: 3
-    topic_metadata:
-      name: /boom/cylinder_commands
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: trajectory_msgs/msg/JointTrajectory
-      type_description_hash: 
-        RIHS01_179b33eba59d676f6d967ac71fe35e7ca2f64b2f3928f4a018cec115e213796e
-  - message_count: 3
-    topic_metadata:
-      name: /boom/plan_status
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: diagnostic_msgs/msg/DiagnosticStatus
-      type_description_hash: 
-        RIHS01_b0e3e692ea2d54a8af2f4ef1930e81556a2db55216b771f8a7d2724ed47bf0e4
+        RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
   version: 9
