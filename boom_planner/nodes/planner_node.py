@@ -70,6 +70,9 @@ from visualization_msgs.msg import Marker, MarkerArray
 from boom_planner.command_slot import CommandSlot, Entry
 from boom_planner.config import ConfigError, PlannerConfig, config_from_params
 from boom_planner.handover import ExecutingTrajectory, append, slow_down
+from boom_planner.jog import JogController
+from boom_planner.jog_command import JogCommand, jog_command
+from boom_planner.jog_settings import jog_settings_from_params
 from boom_planner.joint_state_monitor import JointStateMonitor, MonitorSettings
 from boom_planner.kinematics import joint_points, outlet
 from boom_planner.planner import Planner
@@ -104,6 +107,8 @@ PATH_MARKER_POINTS = 200
 DRAWN_OBSTACLES = 200
 #: Markers are redrawn at most this often (Hz).
 MARKER_RATE = 2.0
+#: Control periods of the jog command in each streamed trajectory (braking to rest follows).
+JOG_STEPS = 3
 #: Execution events remembered to match trajectories on (their stamps).
 EXECUTION_MEMORY = 64
 
@@ -166,6 +171,10 @@ class PlannerNode(Node):
         declare(self, "handover_lead_s", 0.3, _seconds(
             "Re-targeting while moving: the new commands take over this long (s, ROS time) "
             "after the goal arrives; a plan that takes longer is planned again", 0.05, 5.0))
+        declare(self, "jog_rate_hz", 20.0, ParameterDescriptor(
+            description="Rate (Hz) at which the jog streams its short trajectories",
+            read_only=True, floating_point_range=[FloatingPointRange(
+                from_value=2.0, to_value=100.0, step=0.0)]))
         declare(self, "max_obstacles", 1000, ParameterDescriptor(
             description="Most obstacle markers in the scene; a MarkerArray that would exceed it "
                         "is refused whole (the scene stays as it was)",
@@ -191,6 +200,9 @@ class PlannerNode(Node):
         self._last_goal: np.ndarray | None = None
         self._last_path: np.ndarray | None = None
         self._state_text = ""
+        self._jogging = False
+        self._jog_command: JogCommand | None = None
+        self._jog = self._build_jog()
         self._shutdown = False
 
         goal_group = MutuallyExclusiveCallbackGroup()
@@ -223,6 +235,8 @@ class PlannerNode(Node):
         subscription(self, Empty, "/boom/resume", self._on_resume, callback_group=stop_group)
         subscription(self, Bool, "/boom/stopped", self._on_stopped, callback_group=stop_group)
         self.create_timer(1.0 / MARKER_RATE, self._publish_markers, callback_group=scene_group)
+        self.create_timer(1.0 / float(self._param("jog_rate_hz")), self._jog_tick,
+                          callback_group=MutuallyExclusiveCallbackGroup())
         self.create_timer(0.2, self._publish_state, callback_group=stop_group)
         self._worker = threading.Thread(target=self._work, name="planner", daemon=True)
         self._ready = True
@@ -280,6 +294,7 @@ class PlannerNode(Node):
             self._file_scene = scene
             self._monitor.settings = self._make_monitor(config).settings
             self._planner = self._build_planner()
+            self._jog = self._build_jog()
         self.get_logger().info("parameters changed: " + ", ".join(p.name for p in params))
 
     def _build_planner(self) -> Planner:
@@ -296,6 +311,12 @@ class PlannerNode(Node):
         self._scene_version += 1
         self._full_scene = scene
         return Planner(config, reachable_scene(scene, config.boom, config.collision))
+
+    def _build_jog(self) -> JogController:
+        """The jog controller for the current planner's boom, scene and jog.* parameters."""
+        settings = jog_settings_from_params({n: self._param(n) for n in core_names()
+                                             if n.startswith("jog.")})
+        return JogController(self._config, self._planner.collision, settings)
 
     # ---- inputs ----------------------------------------------------------------------------
     def _on_joint_state(self, msg: JointState, info: Any) -> None:
@@ -371,6 +392,7 @@ class PlannerNode(Node):
             with self._lock:
                 self._markers = markers
                 self._planner = self._build_planner()
+                self._jog = self._build_jog()
                 planner = self._planner
             self.get_logger().info(
                 f"{len(markers)} marker obstacle(s); scene now has {len(self._full_scene)}, "
@@ -384,6 +406,7 @@ class PlannerNode(Node):
         with self._lock:
             was = self._stopped
             self._published = None
+            self._jogging = False
         self._set_stopped(True)
         self._cancel("cancelled by the emergency stop")
         if not was:
@@ -422,13 +445,80 @@ class PlannerNode(Node):
             reason = "goal has a non-finite coordinate"
         if reason:
             return self._refuse(self._slot.refused(goal), reason)
+        with self._lock:
+            self._jogging = False
         entry, superseded = self._slot.put(goal)
         if superseded is not None:
             self._status(superseded, DiagnosticStatus.WARN, f"superseded by goal {entry.id}")
 
     def _on_jog(self, msg: TwistStamped) -> None:
-        self.get_logger().warning("boom/jog: jogging is not available in this build",
-                                  throttle_duration_sec=5.0)
+        """A jog command: checked, kept as the newest input (it ends a goal's motion)."""
+        t, r = msg.twist.linear, msg.twist.angular
+        stamp = stamp_seconds(msg.header.stamp) or self._ros_now()
+        reason = ""
+        try:
+            command = jog_command(msg.header.frame_id, (t.x, t.y, t.z), (r.x, r.y, r.z), stamp,
+                                  base_frame=self.frame_id)
+        except ValueError as exc:
+            reason = str(exc)
+        if not reason and self._stopped:
+            reason = "jog refused: boom is stopped until boom/resume"
+        if reason:
+            self.get_logger().warning(reason, throttle_duration_sec=1.0)
+            return self._jog_status(DiagnosticStatus.ERROR, reason)
+        with self._lock:
+            self._jog_command = command
+            starting = not self._jogging and not command.is_zero
+            if starting:
+                self._jogging = True
+        if starting:
+            self._cancel("superseded by a jog command")
+            self.get_logger().info(f"jogging ({command.frame})")
+
+    def _jog_tick(self) -> None:
+        """Stream the jog: a few control periods of the newest command, then braking to rest,
+        from where the executing commands have the boom one period from now."""
+        if not self._jogging:
+            return
+        measured = self._measured()
+        if isinstance(measured, str) or self._stopped:
+            with self._lock:
+                self._jogging = False
+            if isinstance(measured, str):
+                self._jog_status(DiagnosticStatus.ERROR, f"jog stopped: {measured}")
+            return
+        period = 1.0 / float(self._param("jog_rate_hz"))
+        at = self._ros_now() + period
+        with self._lock:
+            published, command, jog = self._published, self._jog_command, self._jog
+        if published is not None and not published.executing.finished(at):
+            q, qd = published.executing.state(at)
+        else:
+            q, qd = measured, np.zeros_like(measured)
+        dt = period * self._time_scale
+        try:
+            horizon = jog.horizon(q, qd, command, dt, JOG_STEPS, now=at)
+        except ValueError as exc:
+            with self._lock:
+                self._jogging = False
+            return self._jog_status(DiagnosticStatus.ERROR, f"jog stopped: {exc}")
+        steps = horizon.steps
+        resting = all(s.halted for s in steps) and not np.any(np.abs(qd) > 1e-6) and \
+            float(np.max(np.abs(steps[-1].qd))) <= 1e-6
+        if resting:
+            with self._lock:
+                self._jogging = False
+            self._jog_status(DiagnosticStatus.OK, f"jog ended: {steps[-1].reason or 'at rest'}")
+            return
+        self._publish_commands(horizon.trajectory, at, 0, confirmed=True)
+        if steps[0].reason:
+            self.get_logger().info(f"jog: {steps[0].scale:.0%} of the command "
+                                   f"({steps[0].reason})", throttle_duration_sec=2.0)
+
+    def _jog_status(self, level: bytes, message: str) -> None:
+        status = DiagnosticStatus(level=level, name=f"{self.get_name()}: jog", message=message,
+                                  hardware_id=self.frame_id)
+        self._status_pub.publish(status)
 
     # ---- planning worker -------------------------------------------------------------------
     def _work(self) -> None:
@@ -537,7 +627,8 @@ class PlannerNode(Node):
         self.get_logger().warning(f"braking the boom to rest: planning could not keep up "
                                   f"({stop.duration:.1f} s)")
 
-    def _publish_commands(self, traj: Trajectory, at: float | None, goal_id: int) -> str:
+    def _publish_commands(self, traj: Trajectory, at: float | None, goal_id: int,
+                          confirmed: bool = False) -> str:
         """Publish ``traj`` (stamped ``at``, or now) on both command topics; its stamp text."""
         now = self.get_clock().now()
         stamp = now.to_msg() if at is None else to_time(at)
@@ -547,7 +638,8 @@ class PlannerNode(Node):
         starts_at = now.nanoseconds * 1e-9 if at is None else at
         with self._lock:
             self._published = Published(text, ExecutingTrajectory(traj, starts_at,
-                                                                   self._time_scale), goal_id)
+                                                                   self._time_scale), goal_id,
+                                        confirmed)
         return text
 
     def _publish_plan(self, entry: Entry[Goal], result: Any, traj: Trajectory,
