@@ -1,0 +1,504 @@
+"""Single-lever tip jog: an outlet velocity in, limit-respecting joint motion out (issue 15, 2).
+
+The operator moves the hose end (:mod:`boom_planner.jog_command`: the outlet's velocity in
+``boom_base``, or radial / vertical / slew rates in ``boom_cylindrical``); the controller moves
+all five arms and the slew, one control period ``dt`` at a time, as MoveIt Servo does for an arm
+(TwistStamped in, joint commands out, slowed near collisions and singularities, stopped on a
+stale command).  Each :meth:`JogController.step`:
+
+1. **Task.**  The command becomes rates about the slewing axis ``(dR, dz, dslew)`` at the current
+   outlet; an outlet faster than ``jog.max_outlet_speed`` is scaled down along its direction.
+   The slew alone gives the tangential part (dslew = tangential speed / radius).
+2. **Differential IK on the redundancy.**  The five arm joints share the in-plane part
+   ``(dR, dz) = J_p dtheta`` by weighted, damped least squares in normalised joint speeds
+   ``x = dtheta / v_max``: ``x = W^-1 J^T (J W^-1 J^T + lambda^2 I)^-1 v`` minimises
+   ``sum w_i x_i^2`` with Eq. 8's weights ``w_i = 1/(i+1)`` (the heavy inner arms move least).
+   A joint within ``jog.limit_slowdown_deg`` of the limit it moves towards weighs
+   ``(zone/distance)^2`` more, so the other arms take over its share before it stops (weighted
+   least norm, Chan & Dubey 1995).  The damping rises from 0 to ``jog.damping`` as the smallest
+   singular value of ``J W^-1/2`` falls below ``jog.singular_value_slowdown`` (Nakamura).
+3. **Null space.**  ``(I - J^+ J)`` of a step down the gradient of ``alpha_3 f3 + alpha_4 f4 +
+   jog.joint_limit_weight * limits`` (Eq. 11 tilt as the centre-of-gravity radius, Eq. 12 obstacle
+   cost, a joint-range cost; the alphas of the configured weight profile), at most
+   ``jog.nullspace_gain`` of each joint's speed limit, in proportion to the commanded speed (a
+   released lever moves nothing).
+4. **One scale for all joints,** so the outlet keeps its direction: the smallest of the joint
+   speed caps (``trajectory.max_velocity_deg``), each cylinder's rod speed, the pump flow shared
+   by all cylinders and the slewing gear (:class:`~boom_planner.hydraulics.HydraulicsModel`),
+   braking before a joint limit, a slowdown within ``jog.slowdown_distance`` of a clearance that
+   the motion approaches (down to ``jog.creep_fraction``), and a singularity slowdown when the
+   motion lowers the smallest singular value.  The smallest one is the step's reason.
+5. **Acceleration.**  The joint velocity moves towards the scaled one by the largest common
+   fraction that keeps every joint within its acceleration limit (the smaller of
+   ``trajectory.max_acceleration_deg`` and the valve ramp's), so starting and stopping keep the
+   direction too; positions integrate the velocity exactly (constant acceleration).
+6. **The braking path is checked, not only the next sample.**  From the next state, braking all
+   joints together at the acceleration limits runs along a straight joint-space segment of
+   length ``qd T / 2``; it must keep every joint in its limits, every obstacle's clearance plus
+   ``jog.stop_margin`` at samples no more than ``2 stop_margin`` of boom motion apart (so the
+   clearance holds between them: no arm point moves further than the samples' spacing), and the
+   arms from crossing (the path rule of :mod:`boom_planner.collision`).  A scale whose braking
+   path fails is lowered (a ladder of smaller scales in one batch, down to braking at once), so
+   the boom always keeps a way to stop *before* a clearance, never inside.  An obstacle already
+   nearer than the margin (a boom started there) only has to be kept no nearer.
+
+No command, a stale one (older than ``jog.timeout``) or a zero twist brakes at once along that
+path.  :meth:`JogController.horizon` returns a few steps followed by the braking to rest, which
+is what a node streams: a newer trajectory replaces it before the braking part starts, and if
+none comes (a dead planner) the boom comes to rest within the acceleration limits, on a path
+that was checked.
+
+The collision model is used through :class:`ClearanceView` only (distances, crossing depth,
+clearances and names), so that a renamed method of :class:`~boom_planner.collision
+.CollisionModel` is a one-line change there.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .collision import CollisionModel
+from .config import PlannerConfig
+from .jog_command import JogCommand, cylindrical_rates, outlet_speed
+from .jog_settings import JogSettings
+from .kinematics import centre_of_gravity_radius, outlet_and_jacobian, planar_points
+from .objectives import obstacle_cost
+from .trajectory import Trajectory, joint_levers
+
+#: rad: finite-difference step of the gradients of distances, tilt and singular values.
+GRADIENT_STEP = 1e-3
+#: Scales tried, as shares of the planned one, when its braking path is not clear.
+FALLBACK_SCALES = (0.5, 0.25, 0.1, 0.0)
+
+
+class ClearanceView:
+    """What the jog needs of a :class:`~boom_planner.collision.CollisionModel`, in one place."""
+
+    def __init__(self, model: CollisionModel) -> None:
+        self._model = model
+        self.clearances = np.asarray(model.clearances, dtype=float)
+        self.names = tuple(o.name for o in model.scene.obstacles)
+
+    def distances(self, q: np.ndarray, horizon: float) -> np.ndarray:
+        """Boom-to-obstacle surface distances ``(N, n_obstacles)``, exact within ``horizon``
+        beyond each clearance (lower bounds further out)."""
+        return self._model.obstacle_distances(q, horizon=horizon)
+
+    def crossing(self, q: np.ndarray) -> np.ndarray:
+        """How deep non-adjacent arms cross (m, 0 when they do not), ``(N,)``."""
+        return self._model.crossing_depth(q)
+
+
+@dataclass(frozen=True)
+class JogStep:
+    """One control period: the next state, and how much of the command it gives and why.
+
+    ``scale`` is the share of the commanded outlet velocity aimed at (0..1; 0 when braking);
+    ``reason`` names what set it: ``"outlet speed limit"``, ``"joint velocity limit arm_2_joint"``,
+    ``"rod speed cylinder_1"``, ``"pump flow"``, ``"joint limit arm_2_joint"``,
+    ``"clearance building 0.80 m"`` (the distance beyond that clearance), ``"self collision"``,
+    ``"singularity"``, ``"stale command"``, ``"no command"``, ``"zero command"``; empty when the
+    command is given in full.  ``qdd`` is the (constant) acceleration over the period.
+    """
+
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    scale: float
+    reason: str
+
+    @property
+    def halted(self) -> bool:
+        return self.scale == 0.0
+
+
+@dataclass(frozen=True)
+class JogHorizon:
+    """What a node streams: the steps and, after them, the braking to rest, as one trajectory
+    from the current state (``t[0] = 0``)."""
+
+    trajectory: Trajectory
+    steps: list[JogStep] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class _Probe:
+    """The state's distances and the gradients the IK and the scales need (one batch)."""
+
+    slack: np.ndarray             # (n_obstacles,) distance beyond each clearance, m
+    slack_gradient: np.ndarray    # (n_obstacles, n_joints) m/rad
+    objective_gradient: np.ndarray  # (n_arms,) of the null-space objective
+    sigma: float                  # smallest singular value of the normalised plane Jacobian
+    sigma_gradient: np.ndarray    # (n_joints,)
+
+
+class JogController:
+    """Turns jog commands into joint motion for one boom in one scene (module docstring)."""
+
+    def __init__(self, config: PlannerConfig, collision: CollisionModel,
+                 settings: JogSettings = JogSettings()) -> None:
+        self.config = config
+        self.settings = settings
+        self.boom = config.boom
+        self.hydraulics = config.hydraulics
+        self.view = ClearanceView(collision)
+        n = self.boom.n_joints
+        self._names = tuple(self.boom.joint_names)
+        self._levers = joint_levers(self.boom)
+        self._eq8 = 1.0 / np.arange(1, n + 1)
+        self._speed_caps = np.array(config.trajectory.max_velocity, dtype=float)
+        self._accel_caps = np.array(config.trajectory.max_acceleration, dtype=float)
+        self._low = np.asarray(self.boom.joint_min, dtype=float)
+        self._high = np.asarray(self.boom.joint_max, dtype=float)
+        self._middle = (self._low + self._high) / 2.0
+        self._half_range = (self._high - self._low) / 2.0
+        self._limit_zone = math.radians(settings.limit_slowdown_deg)
+        self._tilt_weight = config.weights.tilt
+        self._obstacle_weight = config.weights.obstacle
+        self._influence = config.collision.influence_distance
+        self._probe_offsets = np.vstack((np.zeros(n), GRADIENT_STEP * np.eye(n)))
+        # The hydraulics' joint speed and acceleration limits are a cylinder's rod speed and
+        # rod acceleration over its lever arm dL/dtheta (HydraulicsModel docstrings): those rod
+        # values, taken once here, turn one lever-arm evaluation per step into both limits.
+        lever = np.abs(self.hydraulics.length_derivative(self._middle[1:]))
+        self._rod_speed = self.hydraulics.joint_velocity_limits(self._middle)[1:] * lever
+        self._rod_accel = self.hydraulics.joint_acceleration_limits(self._middle)[1:] * lever
+        self._speed_caps[0] = min(self._speed_caps[0], self.hydraulics.slew_max_rate)
+        self._accel_caps[0] = min(self._accel_caps[0],
+                                  self.hydraulics.joint_acceleration_limits(self._middle)[0])
+
+    # ---- public API --------------------------------------------------------------------------
+    def step(self, q: np.ndarray, qd: np.ndarray, command: JogCommand | None, dt: float,
+             now: float | None = None) -> JogStep:
+        """The state one period ``dt`` (s) after ``(q, qd)`` under ``command``.
+
+        ``now`` (s, the clock of the commands' stamps) lets the controller find a stale command;
+        ``None`` for ``command`` means none has come.  ``ValueError`` on a malformed state.
+        """
+        q, qd, dt = self._checked(q, qd, dt)
+        speed_limits, accel_limits, lever = self._limits(q)
+        idle = self._idle_reason(command, now)
+        if idle:
+            return self._braking(q, qd, dt, accel_limits, idle)
+        probe = self._probe(q, speed_limits)
+        desired, cap, speed = self._desired(q, command, speed_limits, probe)
+        if speed == 0.0:
+            return self._braking(q, qd, dt, accel_limits, "zero command")
+        scale, reason = self._scale(q, desired, dt, accel_limits, lever, probe, speed)
+        scale, reason, (q1, qd1) = self._checked_scale(q, qd, desired, scale, reason, dt,
+                                                       accel_limits, probe)
+        if cap < 1.0 and scale == 1.0:
+            reason = "outlet speed limit"
+        return JogStep(q1, qd1, (qd1 - qd) / dt, scale * cap, reason)
+
+    def horizon(self, q: np.ndarray, qd: np.ndarray, command: JogCommand | None, dt: float,
+                n: int, now: float | None = None) -> JogHorizon:
+        """``n`` steps of ``command`` followed by :meth:`stopping` from the last one."""
+        if n < 1:
+            raise ValueError(f"horizon needs at least one step, got {n}")
+        q, qd, dt = self._checked(q, qd, dt)
+        steps = []
+        state = (q, qd)
+        for _ in range(n):
+            steps.append(self.step(*state, command, dt, now))
+            state = (steps[-1].q, steps[-1].qd)
+        tail = self.stopping(*state)
+        qs = np.vstack([q] + [s.q for s in steps] + [tail.q[1:]])
+        qds = np.vstack([qd] + [s.qd for s in steps] + [tail.qd[1:]])
+        accels = [s.qdd for s in steps] + [tail.qdd[0]] + list(tail.qdd[1:])
+        t = np.concatenate((dt * np.arange(n + 1), n * dt + tail.t[1:]))
+        return JogHorizon(Trajectory(t=t, q=qs, qd=qds, qdd=np.vstack(accels)), steps)
+
+    def stopping(self, q: np.ndarray, qd: np.ndarray,
+                 period: float | None = None) -> Trajectory:
+        """Braking from ``(q, qd)`` to rest, all joints together at the acceleration limits.
+
+        Uniform deceleration keeps the direction of the joint velocity: the path is the straight
+        segment ``q -> q + qd T / 2``, ``T = max_i |qd_i| / a_i`` with ``a`` the limits at both
+        ends (the valve-ramp limit varies with the lever arms), sampled every ``period``
+        (``trajectory.sample_period``), its end included.
+        """
+        q, qd, _ = self._checked(q, qd, 1.0)
+        period = self.config.trajectory.sample_period if period is None else period
+        accel = self._limits(q)[1]
+        if qd.any():        # the valve-ramp limit varies with the lever arms: both ends count
+            accel = np.minimum(accel, self._limits(q + qd * self._braking_time(qd, accel) / 2)[1])
+        duration = self._braking_time(qd, accel)
+        if duration == 0.0:
+            zero = np.zeros((1, q.size))
+            return Trajectory(t=np.zeros(1), q=q[None].copy(), qd=zero, qdd=zero.copy())
+        t = np.linspace(0.0, duration, max(1, math.ceil(duration / period - 1e-9)) + 1)
+        s = t - t * t / (2.0 * duration)
+        qdd = np.repeat(-qd[None] / duration, t.size, axis=0)
+        qdd[-1] = 0.0
+        return Trajectory(t=t, q=q + s[:, None] * qd, qd=(1.0 - t / duration)[:, None] * qd,
+                          qdd=qdd)
+
+    # ---- the steps of the module docstring -------------------------------------------------
+    def _desired(self, q: np.ndarray, command: JogCommand, speed_limits: np.ndarray,
+                 probe: _Probe) -> tuple[np.ndarray, float, float]:
+        """Joint velocity at full scale, the outlet speed cap's share, the capped outlet speed."""
+        tip, jac = outlet_and_jacobian(self.boom, q)
+        radius = math.hypot(tip[0], tip[1])
+        rates = cylindrical_rates(command, q[0], radius)
+        speed = outlet_speed(rates, radius)
+        if speed == 0.0:
+            return np.zeros_like(q), 1.0, 0.0
+        cap = min(1.0, self.settings.max_outlet_speed / speed)
+        rates = rates * cap
+        plane = self._plane_jacobian(q, jac) * speed_limits[1:]
+        weights = self._eq8[1:]
+        x, _ = self._least_norm(plane, weights, rates[:2], probe.sigma)
+        toward = np.where(x > 0.0, self._high[1:] - q[1:], q[1:] - self._low[1:])
+        near = np.abs(x) > 0.0
+        factor = np.where(near & (toward < self._limit_zone),
+                          (self._limit_zone / np.maximum(toward, 1e-6)) ** 2, 1.0)
+        x, projector = self._least_norm(plane, weights * factor, rates[:2], probe.sigma)
+        gain = self.settings.nullspace_gain * speed * cap / self.settings.max_outlet_speed
+        if gain > 0.0 and probe.objective_gradient.any():
+            # Steepest descent in the normalised, weighted metric, each joint's share capped.
+            pull = -probe.objective_gradient * speed_limits[1:] / (weights * factor)
+            pull *= gain / max(np.abs(pull).max(), 1e-12)
+            x = x + projector @ pull
+        return np.concatenate(([rates[2]], x * speed_limits[1:])), cap, speed * cap
+
+    def _least_norm(self, plane: np.ndarray, weights: np.ndarray, task: np.ndarray,
+                    sigma: float) -> tuple[np.ndarray, np.ndarray]:
+        """Weighted damped least squares for ``plane @ x = task`` and its null-space projector."""
+        inverse = 1.0 / weights
+        jw = plane * inverse
+        gram = jw @ plane.T
+        slow = self.settings.singular_value_slowdown
+        damping = self.settings.damping ** 2 * max(0.0, 1.0 - (sigma / slow) ** 2)
+        solve = np.linalg.solve(gram + damping * np.eye(2), np.column_stack((task, plane)))
+        x = jw.T @ solve[:, 0]
+        projector = np.eye(plane.shape[1]) - jw.T @ solve[:, 1:]
+        return x, projector
+
+    def _scale(self, q: np.ndarray, desired: np.ndarray, dt: float, accel_limits: np.ndarray,
+               lever: np.ndarray, probe: _Probe, speed: float) -> tuple[float, str]:
+        """The smallest of the step-4 scales (1 when none binds) and its reason."""
+        candidates: list[tuple[float, str]] = []
+        magnitude = np.abs(desired)
+        moving = magnitude > 1e-12
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(moving, self._speed_caps / magnitude, np.inf)
+        i = int(np.argmin(ratio))
+        candidates.append((float(ratio[i]), f"joint velocity limit {self._names[i]}"))
+        candidates.extend(self._hydraulic_scales(lever, desired))
+        # Braking before the joint limits: s^2 |u| tau / 2 + s |u| dt <= distance.
+        tau = float(np.max(magnitude / accel_limits))
+        room = np.maximum(np.where(desired > 0.0, self._high - q, q - self._low), 0.0)
+        a, b = magnitude * tau / 2.0, magnitude * dt
+        with np.errstate(divide="ignore", invalid="ignore"):
+            limit = np.where(moving, 2.0 * room / (b + np.sqrt(b * b + 4.0 * a * room)), np.inf)
+        i = int(np.argmin(limit))
+        candidates.append((float(limit[i]), f"joint limit {self._names[i]}"))
+        if probe.slack.size:
+            approach = -(probe.slack_gradient @ desired)               # m/s at full scale
+            margin, reach = self.settings.stop_margin, self.settings.slowdown_distance
+            ramp = np.clip((probe.slack - margin) / (reach - margin),
+                           self.settings.creep_fraction, 1.0)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                share = np.where(approach > 1e-9, ramp * speed / approach, np.inf)
+            k = int(np.argmin(share))
+            candidates.append((float(share[k]),
+                               f"clearance {self.view.names[k]} {probe.slack[k]:.2f} m"))
+        lowering = float(probe.sigma_gradient @ desired) < 0.0
+        slow, stop = self.settings.singular_value_slowdown, self.settings.singular_value_stop
+        if lowering and probe.sigma < slow:
+            candidates.append((max(0.0, (probe.sigma - stop) / (slow - stop)), "singularity"))
+        scale, reason = min(candidates, key=lambda c: c[0])
+        return (1.0, "") if scale >= 1.0 else (max(scale, 0.0), reason)
+
+    def _hydraulic_scales(self, lever: np.ndarray,
+                          desired: np.ndarray) -> list[tuple[float, str]]:
+        """Scales of each cylinder's rod speed and of the pump flow all cylinders share
+        (``lever``: dL/dtheta of every cylinder)."""
+        hydraulics = self.hydraulics
+        rod = lever * desired[1:]
+        limit = np.where(rod > 0.0, hydraulics.max_extend_speed, hydraulics.max_retract_speed)
+        speed = np.abs(rod)
+        out = []
+        if speed.max() > 1e-12:
+            with np.errstate(divide="ignore"):
+                ratio = np.where(speed > 1e-12, limit / speed, np.inf)
+            i = int(np.argmin(ratio))
+            out.append((float(ratio[i]), f"rod speed cylinder_{i + 1}"))
+            flow = float(np.abs(hydraulics.rod_speed_to_flow(rod)).sum())
+            out.append((hydraulics.pump_flow / flow, "pump flow"))
+        return out
+
+    def _checked_scale(self, q: np.ndarray, qd: np.ndarray, desired: np.ndarray, scale: float,
+                       reason: str, dt: float, accel_limits: np.ndarray, probe: _Probe
+                       ) -> tuple[float, str, tuple[np.ndarray, np.ndarray]]:
+        """The planned scale if its braking path is clear, else the largest clear fallback
+        (braking at once when none is), with the reason of the refusal."""
+        first = self._braking_verdicts(q, qd, desired, [scale], dt, accel_limits, probe)[0]
+        if first[0] == "":
+            return scale, reason, first[1]
+        scales = [scale * f for f in FALLBACK_SCALES]
+        verdicts = self._braking_verdicts(q, qd, desired, scales, dt, accel_limits, probe)
+        for s, (why, state) in zip(scales, verdicts):
+            if why == "":
+                return s, first[0], state
+        return 0.0, first[0], verdicts[-1][1]
+
+    def _braking_verdicts(self, q: np.ndarray, qd: np.ndarray, desired: np.ndarray,
+                          scales: list[float], dt: float, accel_limits: np.ndarray,
+                          probe: _Probe) -> list[tuple[str, tuple[np.ndarray, np.ndarray]]]:
+        """For each scale, the next state and why its braking path is not clear ("" if it is).
+
+        All scales' samples go to the collision model in one batch.
+        """
+        states, paths, margins = [], [], []
+        for s in scales:
+            q1, qd1 = self._accelerate(q, qd, s * desired, dt, accel_limits)
+            q_stop = q1 + qd1 * self._braking_time(qd1, accel_limits) / 2.0
+            states.append((q1, qd1, q_stop))
+            samples, spacing = self._path_samples(q, q1, q_stop)
+            paths.append(samples)
+            margins.append(max(self.settings.stop_margin, spacing / 2.0))
+        batch = np.vstack(paths)
+        owner = np.repeat(np.arange(len(paths)), [len(p) for p in paths])
+        crossing = self.view.crossing(batch)
+        crossing_now = crossing[0]                  # every path starts at q
+        if probe.slack.size:
+            horizon = max(margins)
+            slack = self.view.distances(batch, horizon=horizon) - self.view.clearances
+        verdicts = []
+        for c, (q1, qd1, q_stop) in enumerate(states):
+            why = self._limit_refusal(q, q1, q_stop)
+            rows = owner == c
+            if not why and probe.slack.size:
+                required = np.minimum(margins[c], probe.slack) - 1e-9
+                short = (slack[rows] < required).any(axis=0)
+                if short.any():
+                    k = int(np.argmin(np.where(short, probe.slack, np.inf)))
+                    why = f"clearance {self.view.names[k]} {probe.slack[k]:.2f} m"
+            if not why and (crossing[rows] > crossing_now + 1e-9).any():
+                why = "self collision"
+            verdicts.append((why, (q1, qd1)))
+        return verdicts
+
+    def _limit_refusal(self, q: np.ndarray, q1: np.ndarray, q_stop: np.ndarray) -> str:
+        """The joint a straight path ``q -> q1 -> q_stop`` takes past its limit (further than
+        it already is), or ""."""
+        low = np.minimum(self._low, q) - 1e-12
+        high = np.maximum(self._high, q) + 1e-12
+        ends = np.vstack((q1, q_stop))
+        outside = ((ends < low) | (ends > high)).any(axis=0)
+        return f"joint limit {self._names[int(np.argmax(outside))]}" if outside.any() else ""
+
+    def _path_samples(self, q: np.ndarray, q1: np.ndarray,
+                      q_stop: np.ndarray) -> tuple[np.ndarray, float]:
+        """Samples along ``q -> q1 -> q_stop`` at most ``2 stop_margin`` of boom motion apart
+        (:func:`.trajectory.joint_levers`; coarser beyond ``max_check_samples``), and their
+        spacing (m)."""
+        legs = (np.abs(q1 - q) @ self._levers, np.abs(q_stop - q1) @ self._levers)
+        total = legs[0] + legs[1]
+        count = min(self.settings.max_check_samples,
+                    max(2, math.ceil(total / (2.0 * self.settings.stop_margin)) + 1))
+        if total == 0.0:
+            return q[None].copy(), 0.0
+        s = np.linspace(0.0, total, count)[:, None]
+        first = s <= legs[0]
+        along_first = q + np.divide(s, legs[0], out=np.zeros_like(s), where=legs[0] > 0) * (q1 - q)
+        along_second = q1 + np.divide(s - legs[0], legs[1], out=np.zeros_like(s),
+                                      where=legs[1] > 0) * (q_stop - q1)
+        return np.where(first, along_first, along_second), total / (count - 1)
+
+    # ---- helpers ------------------------------------------------------------------------------
+    def _probe(self, q: np.ndarray, speed_limits: np.ndarray) -> _Probe:
+        """Distances at ``q`` and, by forward differences over every joint, their gradients,
+        the null-space objective's and the smallest singular value's (one batch)."""
+        batch = q + self._probe_offsets
+        planar = planar_points(self.boom, batch)
+        _, jac = outlet_and_jacobian(self.boom, batch)
+        sigmas = np.array([self._sigma(b, j, speed_limits) for b, j in zip(batch, jac)])
+        h = GRADIENT_STEP
+        objective = self._tilt_weight * centre_of_gravity_radius(self.boom, batch, planar)
+        slack = np.zeros(0)
+        slack_gradient = np.zeros((0, q.size))
+        if self.view.clearances.size:
+            horizon = max(self._influence, self.settings.slowdown_distance)
+            distances = self.view.distances(batch, horizon=horizon)
+            objective = objective + self._obstacle_weight * obstacle_cost(
+                distances, self.view.clearances, self._influence)
+            slack = distances[0] - self.view.clearances
+            slack_gradient = (distances[1:] - distances[0]).T / h
+        limits = 2.0 * self.settings.joint_limit_weight * (q - self._middle) \
+            / self._half_range ** 2 / (q.size - 1)
+        gradient = (objective[2:] - objective[0]) / h + limits[1:]
+        return _Probe(slack, slack_gradient, gradient, float(sigmas[0]),
+                      (sigmas[1:] - sigmas[0]) / h)
+
+    def _sigma(self, q: np.ndarray, jac: np.ndarray, speed_limits: np.ndarray) -> float:
+        """Smallest singular value of the boom-plane Jacobian in normalised joint speeds (m/s)."""
+        plane = self._plane_jacobian(q, jac) * speed_limits[1:]
+        gram = plane @ plane.T
+        half_trace = (gram[0, 0] + gram[1, 1]) / 2.0
+        det = gram[0, 0] * gram[1, 1] - gram[0, 1] ** 2
+        return math.sqrt(max(half_trace - math.sqrt(max(half_trace ** 2 - det, 0.0)), 0.0))
+
+    @staticmethod
+    def _plane_jacobian(q: np.ndarray, jac: np.ndarray) -> np.ndarray:
+        """d(R, z)/d(arm joints), ``(2, n_arms)``, from the outlet Jacobian at ``q``."""
+        c, s = math.cos(q[0]), math.sin(q[0])
+        return np.vstack((c * jac[0, 1:] + s * jac[1, 1:], jac[2, 1:]))
+
+    def _limits(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per-joint speed and acceleration limits at ``q`` (the caps and the hydraulics'), and
+        the cylinders' lever arms dL/dtheta there, from one linkage evaluation."""
+        lever = self.hydraulics.length_derivative(q[1:])
+        speed = self._speed_caps.copy()
+        accel = self._accel_caps.copy()
+        speed[1:] = np.minimum(speed[1:], self._rod_speed / np.abs(lever))
+        accel[1:] = np.minimum(accel[1:], self._rod_accel / np.abs(lever))
+        return speed, accel, lever
+
+    def _braking_time(self, qd: np.ndarray, accel_limits: np.ndarray) -> float:
+        """Time to rest braking all joints together at ``accel_limits``."""
+        return float(np.max(np.abs(qd) / accel_limits))
+
+    @staticmethod
+    def _accelerate(q: np.ndarray, qd: np.ndarray, target: np.ndarray, dt: float,
+                    accel_limits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The state after ``dt`` moving ``qd`` towards ``target`` by the largest common share
+        the acceleration limits allow (constant acceleration over the period)."""
+        change = target - qd
+        with np.errstate(divide="ignore", invalid="ignore"):
+            share = np.where(np.abs(change) > 0.0, accel_limits * dt / np.abs(change), np.inf)
+        qd1 = qd + min(1.0, float(share.min())) * change
+        return q + (qd + qd1) * dt / 2.0, qd1
+
+    def _braking(self, q: np.ndarray, qd: np.ndarray, dt: float, accel_limits: np.ndarray,
+                 reason: str) -> JogStep:
+        q1, qd1 = self._accelerate(q, qd, np.zeros_like(qd), dt, accel_limits)
+        return JogStep(q1, qd1, (qd1 - qd) / dt, 0.0, reason)
+
+    def _idle_reason(self, command: JogCommand | None, now: float | None) -> str:
+        if command is None:
+            return "no command"
+        if now is not None and command.stamp is not None and \
+                now - command.stamp > self.settings.timeout:
+            return "stale command"
+        return "zero command" if command.is_zero else ""
+
+    def _checked(self, q: np.ndarray, qd: np.ndarray,
+                 dt: float) -> tuple[np.ndarray, np.ndarray, float]:
+        n = self.boom.n_joints
+        arrays = []
+        for name, value in (("q", q), ("qd", qd)):
+            array = np.asarray(value, dtype=float)
+            if array.shape != (n,):
+                raise ValueError(f"jog: {name} needs {n} joint values, got shape {array.shape}")
+            if not np.isfinite(array).all():
+                raise ValueError(f"jog: {name} has a non-finite value")
+            arrays.append(array)
+        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"jog: the period must be a positive number of seconds, got {dt!r}")
+        return arrays[0], arrays[1], float(dt)
