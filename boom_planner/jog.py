@@ -15,8 +15,12 @@ stale command).  Each :meth:`JogController.step`:
    ``sum w_i x_i^2`` with Eq. 8's weights ``w_i = 1/(i+1)`` (the heavy inner arms move least).
    A joint within ``jog.limit_slowdown_deg`` of the limit it moves towards weighs
    ``(zone/distance)^2`` more, so the other arms take over its share before it stops (weighted
-   least norm, Chan & Dubey 1995).  The damping rises from 0 to ``jog.damping`` as the smallest
-   singular value of ``J W^-1/2`` falls below ``jog.singular_value_slowdown`` (Nakamura).
+   least norm, Chan & Dubey 1995).  Above ``jog.singular_value_stop`` the solution is exact, so
+   the outlet moves in the commanded direction; below it (where only motions away from the
+   singularity go on, step 4) the damping rises to ``jog.damping`` (Nakamura's variable
+   damping).  The singular value is that of ``J_p`` (m/rad) with a joint's column shrunk by its
+   limit weight: a joint at its limit drops out, and it says whether the others can still move
+   the outlet every way.
 3. **Null space.**  ``(I - J^+ J)`` of a step down the gradient of ``alpha_3 f3 + alpha_4 f4 +
    jog.joint_limit_weight * limits`` (Eq. 11 tilt as the centre-of-gravity radius, Eq. 12 obstacle
    cost, a joint-range cost; the alphas of the configured weight profile), at most
@@ -70,6 +74,8 @@ from .trajectory import Trajectory, joint_levers
 
 #: rad: finite-difference step of the gradients of distances, tilt and singular values.
 GRADIENT_STEP = 1e-3
+#: rad: how far past a limit a braking path may end by rounding (positions are clamped).
+LIMIT_ROUNDING = 1e-6
 #: Scales tried, as shares of the planned one, when its braking path is not clear.
 FALLBACK_SCALES = (0.5, 0.25, 0.1, 0.0)
 
@@ -126,13 +132,25 @@ class JogHorizon:
 
 @dataclass(frozen=True)
 class _Probe:
-    """The state's distances and the gradients the IK and the scales need (one batch)."""
+    """The state's distances, Jacobian and the gradients the IK and the scales need."""
 
     slack: np.ndarray             # (n_obstacles,) distance beyond each clearance, m
     slack_gradient: np.ndarray    # (n_obstacles, n_joints) m/rad
     objective_gradient: np.ndarray  # (n_arms,) of the null-space objective
-    sigma: float                  # smallest singular value of the normalised plane Jacobian
-    sigma_gradient: np.ndarray    # (n_joints,)
+    batch: np.ndarray             # (1 + n_joints, n_joints): q, then q + h e_i
+    planes: np.ndarray            # (1 + n_joints, 2, n_arms) d(R, z)/d(arm joints) there
+    radius: float                 # outlet distance from the slewing axis, m
+
+
+@dataclass(frozen=True)
+class _Solution:
+    """The differential IK's joint velocity at full scale and what the scales need of it."""
+
+    desired: np.ndarray           # (n_joints,) rad/s
+    cap: float                    # share left by the outlet speed limit
+    speed: float                  # outlet speed asked for, after the cap, m/s
+    sigma: float                  # smallest singular value of the weighted plane Jacobian
+    sigma_gradient: np.ndarray    # (n_joints,) its forward-difference gradient
 
 
 class JogController:
@@ -183,16 +201,17 @@ class JogController:
         idle = self._idle_reason(command, now)
         if idle:
             return self._braking(q, qd, dt, accel_limits, idle)
-        probe = self._probe(q, speed_limits)
-        desired, cap, speed = self._desired(q, command, speed_limits, probe)
-        if speed == 0.0:
+        probe = self._probe(q)
+        solution = self._solve(q, command, speed_limits, probe)
+        if solution is None:
             return self._braking(q, qd, dt, accel_limits, "zero command")
-        scale, reason = self._scale(q, desired, dt, accel_limits, lever, probe, speed)
-        scale, reason, (q1, qd1) = self._checked_scale(q, qd, desired, scale, reason, dt,
-                                                       accel_limits, probe)
-        if cap < 1.0 and scale == 1.0:
+        scale, reason = self._scale(q, solution, dt, accel_limits, lever, probe)
+        scale, reason, (q1, qd1) = self._checked_scale(q, qd, solution.desired, scale, reason,
+                                                       dt, accel_limits, probe)
+        q1, qd1 = self._clamped(q, q1, qd1)
+        if solution.cap < 1.0 and scale == 1.0:
             reason = "outlet speed limit"
-        return JogStep(q1, qd1, (qd1 - qd) / dt, scale * cap, reason)
+        return JogStep(q1, qd1, (qd1 - qd) / dt, scale * solution.cap, reason)
 
     def horizon(self, q: np.ndarray, qd: np.ndarray, command: JogCommand | None, dt: float,
                 n: int, now: float | None = None) -> JogHorizon:
@@ -238,32 +257,40 @@ class JogController:
                           qdd=qdd)
 
     # ---- the steps of the module docstring -------------------------------------------------
-    def _desired(self, q: np.ndarray, command: JogCommand, speed_limits: np.ndarray,
-                 probe: _Probe) -> tuple[np.ndarray, float, float]:
-        """Joint velocity at full scale, the outlet speed cap's share, the capped outlet speed."""
-        tip, jac = outlet_and_jacobian(self.boom, q)
-        radius = math.hypot(tip[0], tip[1])
+    def _solve(self, q: np.ndarray, command: JogCommand, speed_limits: np.ndarray,
+               probe: _Probe) -> _Solution | None:
+        """Steps 1-3 of the module docstring (None for a command that asks for no motion).
+
+        The singular value that slows the motion is that of ``J_p`` with each joint's column
+        divided by the square root of its joint-limit weight factor: a joint at its limit drops
+        out, and the value says whether the others can still move the outlet every way.
+        """
+        radius = probe.radius
         rates = cylindrical_rates(command, q[0], radius)
         speed = outlet_speed(rates, radius)
         if speed == 0.0:
-            return np.zeros_like(q), 1.0, 0.0
+            return None
         cap = min(1.0, self.settings.max_outlet_speed / speed)
         rates = rates * cap
-        plane = self._plane_jacobian(q, jac) * speed_limits[1:]
+        plane = probe.planes[0] * speed_limits[1:]
         weights = self._eq8[1:]
-        x, _ = self._least_norm(plane, weights, rates[:2], probe.sigma)
-        toward = np.where(x > 0.0, self._high[1:] - q[1:], q[1:] - self._low[1:])
-        near = np.abs(x) > 0.0
-        factor = np.where(near & (toward < self._limit_zone),
-                          (self._limit_zone / np.maximum(toward, 1e-6)) ** 2, 1.0)
-        x, projector = self._least_norm(plane, weights * factor, rates[:2], probe.sigma)
+        x, _ = self._least_norm(plane, weights, rates[:2], self._sigmas(probe.planes[:1])[0])
+        toward = np.where(x > 0.0, self._high[1:] - probe.batch[:, 1:],
+                          probe.batch[:, 1:] - self._low[1:])
+        factors = np.where((np.abs(x) > 0.0) & (toward < self._limit_zone),
+                           (self._limit_zone / np.maximum(toward, 1e-6)) ** 2, 1.0)
+        sigmas = self._sigmas(probe.planes / np.sqrt(factors)[:, None, :])
+        factor = factors[0]
+        x, projector = self._least_norm(plane, weights * factor, rates[:2], sigmas[0])
         gain = self.settings.nullspace_gain * speed * cap / self.settings.max_outlet_speed
         if gain > 0.0 and probe.objective_gradient.any():
             # Steepest descent in the normalised, weighted metric, each joint's share capped.
             pull = -probe.objective_gradient * speed_limits[1:] / (weights * factor)
             pull *= gain / max(np.abs(pull).max(), 1e-12)
             x = x + projector @ pull
-        return np.concatenate(([rates[2]], x * speed_limits[1:])), cap, speed * cap
+        desired = np.concatenate(([rates[2]], x * speed_limits[1:]))
+        return _Solution(desired, cap, speed * cap, float(sigmas[0]),
+                         (sigmas[1:] - sigmas[0]) / GRADIENT_STEP)
 
     def _least_norm(self, plane: np.ndarray, weights: np.ndarray, task: np.ndarray,
                     sigma: float) -> tuple[np.ndarray, np.ndarray]:
@@ -271,16 +298,17 @@ class JogController:
         inverse = 1.0 / weights
         jw = plane * inverse
         gram = jw @ plane.T
-        slow = self.settings.singular_value_slowdown
-        damping = self.settings.damping ** 2 * max(0.0, 1.0 - (sigma / slow) ** 2)
+        closeness = max(0.0, 1.0 - (sigma / self.settings.singular_value_stop) ** 2)
+        damping = self.settings.damping ** 2 * closeness + 1e-12     # solvable when singular
         solve = np.linalg.solve(gram + damping * np.eye(2), np.column_stack((task, plane)))
         x = jw.T @ solve[:, 0]
         projector = np.eye(plane.shape[1]) - jw.T @ solve[:, 1:]
         return x, projector
 
-    def _scale(self, q: np.ndarray, desired: np.ndarray, dt: float, accel_limits: np.ndarray,
-               lever: np.ndarray, probe: _Probe, speed: float) -> tuple[float, str]:
+    def _scale(self, q: np.ndarray, solution: _Solution, dt: float, accel_limits: np.ndarray,
+               lever: np.ndarray, probe: _Probe) -> tuple[float, str]:
         """The smallest of the step-4 scales (1 when none binds) and its reason."""
+        desired, speed = solution.desired, solution.speed
         candidates: list[tuple[float, str]] = []
         magnitude = np.abs(desired)
         moving = magnitude > 1e-12
@@ -307,10 +335,11 @@ class JogController:
             k = int(np.argmin(share))
             candidates.append((float(share[k]),
                                f"clearance {self.view.names[k]} {probe.slack[k]:.2f} m"))
-        lowering = float(probe.sigma_gradient @ desired) < 0.0
+        lowering = float(solution.sigma_gradient @ desired) < 0.0
         slow, stop = self.settings.singular_value_slowdown, self.settings.singular_value_stop
-        if lowering and probe.sigma < slow:
-            candidates.append((max(0.0, (probe.sigma - stop) / (slow - stop)), "singularity"))
+        if lowering and solution.sigma < slow:
+            candidates.append((max(0.0, (solution.sigma - stop) / (slow - stop)),
+                               "singularity"))
         scale, reason = min(candidates, key=lambda c: c[0])
         return (1.0, "") if scale >= 1.0 else (max(scale, 0.0), reason)
 
@@ -387,8 +416,8 @@ class JogController:
     def _limit_refusal(self, q: np.ndarray, q1: np.ndarray, q_stop: np.ndarray) -> str:
         """The joint a straight path ``q -> q1 -> q_stop`` takes past its limit (further than
         it already is), or ""."""
-        low = np.minimum(self._low, q) - 1e-12
-        high = np.maximum(self._high, q) + 1e-12
+        low = np.minimum(self._low, q) - LIMIT_ROUNDING
+        high = np.maximum(self._high, q) + LIMIT_ROUNDING
         ends = np.vstack((q1, q_stop))
         outside = ((ends < low) | (ends > high)).any(axis=0)
         return f"joint limit {self._names[int(np.argmax(outside))]}" if outside.any() else ""
@@ -412,13 +441,13 @@ class JogController:
         return np.where(first, along_first, along_second), total / (count - 1)
 
     # ---- helpers ------------------------------------------------------------------------------
-    def _probe(self, q: np.ndarray, speed_limits: np.ndarray) -> _Probe:
-        """Distances at ``q`` and, by forward differences over every joint, their gradients,
-        the null-space objective's and the smallest singular value's (one batch)."""
+    def _probe(self, q: np.ndarray) -> _Probe:
+        """Distances at ``q`` and, by forward differences over every joint, their gradients and
+        the null-space objective's; the boom-plane Jacobians there (one batch)."""
         batch = q + self._probe_offsets
         planar = planar_points(self.boom, batch)
-        _, jac = outlet_and_jacobian(self.boom, batch)
-        sigmas = np.array([self._sigma(b, j, speed_limits) for b, j in zip(batch, jac)])
+        tip, jac = outlet_and_jacobian(self.boom, batch)
+        plane = self._plane_jacobians(batch, jac)
         h = GRADIENT_STEP
         objective = self._tilt_weight * centre_of_gravity_radius(self.boom, batch, planar)
         slack = np.zeros(0)
@@ -433,22 +462,24 @@ class JogController:
         limits = 2.0 * self.settings.joint_limit_weight * (q - self._middle) \
             / self._half_range ** 2 / (q.size - 1)
         gradient = (objective[2:] - objective[0]) / h + limits[1:]
-        return _Probe(slack, slack_gradient, gradient, float(sigmas[0]),
-                      (sigmas[1:] - sigmas[0]) / h)
-
-    def _sigma(self, q: np.ndarray, jac: np.ndarray, speed_limits: np.ndarray) -> float:
-        """Smallest singular value of the boom-plane Jacobian in normalised joint speeds (m/s)."""
-        plane = self._plane_jacobian(q, jac) * speed_limits[1:]
-        gram = plane @ plane.T
-        half_trace = (gram[0, 0] + gram[1, 1]) / 2.0
-        det = gram[0, 0] * gram[1, 1] - gram[0, 1] ** 2
-        return math.sqrt(max(half_trace - math.sqrt(max(half_trace ** 2 - det, 0.0)), 0.0))
+        return _Probe(slack, slack_gradient, gradient, batch, plane, math.hypot(*tip[0, :2]))
 
     @staticmethod
-    def _plane_jacobian(q: np.ndarray, jac: np.ndarray) -> np.ndarray:
-        """d(R, z)/d(arm joints), ``(2, n_arms)``, from the outlet Jacobian at ``q``."""
-        c, s = math.cos(q[0]), math.sin(q[0])
-        return np.vstack((c * jac[0, 1:] + s * jac[1, 1:], jac[2, 1:]))
+    def _sigmas(plane: np.ndarray) -> np.ndarray:
+        """Smallest singular value of each ``(2, n)`` matrix of ``plane (B, 2, n)``, closed form
+        from its 2 x 2 Gram matrix."""
+        gram = plane @ plane.transpose(0, 2, 1)
+        half_trace = (gram[:, 0, 0] + gram[:, 1, 1]) / 2.0
+        det = gram[:, 0, 0] * gram[:, 1, 1] - gram[:, 0, 1] ** 2
+        root = np.sqrt(np.maximum(half_trace ** 2 - det, 0.0))
+        return np.sqrt(np.maximum(half_trace - root, 0.0))
+
+    @staticmethod
+    def _plane_jacobians(q: np.ndarray, jac: np.ndarray) -> np.ndarray:
+        """d(R, z)/d(arm joints), ``(B, 2, n_arms)``, from the outlet Jacobians at ``q (B, n)``:
+        the radial row is the Jacobian's horizontal rows turned back by the slew."""
+        c, s = np.cos(q[:, :1]), np.sin(q[:, :1])
+        return np.stack((c * jac[:, 0, 1:] + s * jac[:, 1, 1:], jac[:, 2, 1:]), axis=1)
 
     def _limits(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Per-joint speed and acceleration limits at ``q`` (the caps and the hydraulics'), and
@@ -475,9 +506,20 @@ class JogController:
         qd1 = qd + min(1.0, float(share.min())) * change
         return q + (qd + qd1) * dt / 2.0, qd1
 
+    def _clamped(self, q: np.ndarray, q1: np.ndarray,
+                 qd1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``q1`` kept within the joint limits (or no further out than ``q``), a clamped joint
+        at rest: the braking bound stops a joint at its limit up to rounding, this removes it."""
+        low, high = np.minimum(self._low, q), np.maximum(self._high, q)
+        clamped = (q1 < low) | (q1 > high)
+        if not clamped.any():
+            return q1, qd1
+        return np.clip(q1, low, high), np.where(clamped, 0.0, qd1)
+
     def _braking(self, q: np.ndarray, qd: np.ndarray, dt: float, accel_limits: np.ndarray,
                  reason: str) -> JogStep:
-        q1, qd1 = self._accelerate(q, qd, np.zeros_like(qd), dt, accel_limits)
+        q1, qd1 = self._clamped(q, *self._accelerate(q, qd, np.zeros_like(qd), dt,
+                                                     accel_limits))
         return JogStep(q1, qd1, (qd1 - qd) / dt, 0.0, reason)
 
     def _idle_reason(self, command: JogCommand | None, now: float | None) -> str:

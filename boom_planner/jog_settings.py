@@ -37,14 +37,17 @@ class JogSettings:
     #: deg: within this distance of its limit a joint that moves towards the limit gives its share
     #: of the motion to the other arms (weighted least norm).
     limit_slowdown_deg: float = 10.0
-    #: m/s: largest damping of the least-squares solution, reached at a singular boom plane
-    #: Jacobian (variable damping below ``singular_value_slowdown``).
+    #: m/s: largest damping of the least-squares solution (in outlet speed per unit of
+    #: normalised joint speed), reached at a singular boom-plane Jacobian (variable damping below
+    #: ``singular_value_stop``; above it the solution is exact).
     damping: float = 0.05
-    #: m/s: the smallest singular value of the boom plane Jacobian (outlet speed per unit of
-    #: normalised joint speed) below which a motion that lowers it slows down ...
-    singular_value_slowdown: float = 0.3
-    #: m/s: ... and at which it stops (the stretched boom cannot reach further out).
-    singular_value_stop: float = 0.05
+    #: m/rad: the smallest singular value of the boom-plane Jacobian d(R, z)/d(arm joints), the
+    #: outlet's motion per radian in the direction the arms move it least, below which a motion
+    #: that lowers it slows down (46 m boom: 15 m/rad at work, 4.5 with the outlet 44 m out) ...
+    singular_value_slowdown: float = 3.0
+    #: m/rad: ... and at which it stops (the stretched boom cannot reach further out; 0.7 m/rad
+    #: with every arm within 5 deg of straight).
+    singular_value_stop: float = 0.5
     #: Share of each joint's speed limit that the null-space motion towards low Eq. 11, Eq. 12
     #: and joint-limit cost may use at full commanded speed (0: no null-space motion).
     nullspace_gain: float = 0.2
@@ -78,9 +81,9 @@ JOG_PARAMETERS: tuple[Parameter, ...] = (
     _p("damping", "float", "Largest damping of the jog's least-squares solution (m/s)",
        0.0, 10.0),
     _p("singular_value_slowdown", "float", "Smallest singular value of the boom-plane "
-       "Jacobian (m/s) below which a jog that lowers it slows down", 1e-4, 100.0),
-    _p("singular_value_stop", "float", "Smallest singular value (m/s) at which such a jog "
-       "stops", 0.0, 100.0),
+       "Jacobian (m/rad) below which a jog that lowers it slows down", 1e-3, 1000.0),
+    _p("singular_value_stop", "float", "Smallest singular value (m/rad) at which such a jog "
+       "stops", 0.0, 1000.0),
     _p("nullspace_gain", "float", "Share of each joint's speed limit that the null-space "
        "motion (tilt, obstacle distance, joint limits) may use", 0.0, 1.0),
     _p("joint_limit_weight", "float", "Weight of the joint-limit cost in the null-space "
