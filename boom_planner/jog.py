@@ -44,7 +44,9 @@ stale command).  Each :meth:`JogController.step`:
    arms from crossing (the path rule of :mod:`boom_planner.collision`).  A scale whose braking
    path fails is lowered (a ladder of smaller scales in one batch, down to braking at once), so
    the boom always keeps a way to stop *before* a clearance, never inside.  An obstacle already
-   nearer than the margin (a boom started there) only has to be kept no nearer.
+   nearer than the margin (a boom started there) only has to be kept no nearer.  A braking path
+   shorter (in that boom-motion metric) than every slack less the margin cannot reach a
+   clearance and needs no distance query: far from obstacles a step costs one.
 
 No command, a stale one (older than ``jog.timeout``) or a zero twist brakes at once along that
 path.  :meth:`JogController.horizon` returns a few steps followed by the braking to rest, which
@@ -68,7 +70,8 @@ from .collision import CollisionModel
 from .config import PlannerConfig
 from .jog_command import JogCommand, cylindrical_rates, outlet_speed
 from .jog_settings import JogSettings
-from .kinematics import centre_of_gravity_radius, outlet_and_jacobian, planar_points
+from .kinematics import (centre_of_gravity_radius, outlet_and_jacobian, planar_points,
+                         to_base_frame)
 from .objectives import obstacle_cost
 from .trajectory import Trajectory, joint_levers
 
@@ -88,14 +91,16 @@ class ClearanceView:
         self.clearances = np.asarray(model.clearances, dtype=float)
         self.names = tuple(o.name for o in model.scene.obstacles)
 
-    def distances(self, q: np.ndarray, horizon: float) -> np.ndarray:
+    def distances(self, q: np.ndarray, horizon: float, planar: np.ndarray) -> np.ndarray:
         """Boom-to-obstacle surface distances ``(N, n_obstacles)``, exact within ``horizon``
-        beyond each clearance (lower bounds further out)."""
-        return self._model.obstacle_distances(q, horizon=horizon)
+        beyond each clearance (lower bounds further out); ``planar``: the planar points of
+        ``q`` (:func:`.kinematics.planar_points`)."""
+        return self._model.obstacle_distances(q, horizon=horizon,
+                                              points=to_base_frame(q, planar))
 
-    def crossing(self, q: np.ndarray) -> np.ndarray:
+    def crossing(self, q: np.ndarray, planar: np.ndarray) -> np.ndarray:
         """How deep non-adjacent arms cross (m, 0 when they do not), ``(N,)``."""
-        return self._model.crossing_depth(q)
+        return self._model.crossing_depth(q, planar=planar)
 
 
 @dataclass(frozen=True)
@@ -151,6 +156,17 @@ class _Solution:
     speed: float                  # outlet speed asked for, after the cap, m/s
     sigma: float                  # smallest singular value of the weighted plane Jacobian
     sigma_gradient: np.ndarray    # (n_joints,) its forward-difference gradient
+
+
+@dataclass(frozen=True)
+class _BrakingPlan:
+    """A candidate next state and the braking path from it (straight in joint space)."""
+
+    state: tuple[np.ndarray, np.ndarray]   # (q, qd) after the period
+    stop: np.ndarray                       # where braking from there ends
+    samples: np.ndarray                    # (K, n) q -> next q -> stop
+    length: float                          # boom-motion length of the path, m
+    margin: float                          # slack its samples must keep, m
 
 
 class JogController:
@@ -365,52 +381,81 @@ class JogController:
                        reason: str, dt: float, accel_limits: np.ndarray, probe: _Probe
                        ) -> tuple[float, str, tuple[np.ndarray, np.ndarray]]:
         """The planned scale if its braking path is clear, else the largest clear fallback
-        (braking at once when none is), with the reason of the refusal."""
-        first = self._braking_verdicts(q, qd, desired, [scale], dt, accel_limits, probe)[0]
-        if first[0] == "":
-            return scale, reason, first[1]
-        scales = [scale * f for f in FALLBACK_SCALES]
-        verdicts = self._braking_verdicts(q, qd, desired, scales, dt, accel_limits, probe)
-        for s, (why, state) in zip(scales, verdicts):
-            if why == "":
-                return s, first[0], state
-        return 0.0, first[0], verdicts[-1][1]
+        (braking at once when none is), with the reason of the refusal.
 
-    def _braking_verdicts(self, q: np.ndarray, qd: np.ndarray, desired: np.ndarray,
-                          scales: list[float], dt: float, accel_limits: np.ndarray,
-                          probe: _Probe) -> list[tuple[str, tuple[np.ndarray, np.ndarray]]]:
-        """For each scale, the next state and why its braking path is not clear ("" if it is).
-
-        All scales' samples go to the collision model in one batch.
+        When the planned path needs the collision model (it could reach a clearance), the
+        fallbacks go into the same query: a refusal is likely there.
         """
-        states, paths, margins = [], [], []
-        for s in scales:
-            q1, qd1 = self._accelerate(q, qd, s * desired, dt, accel_limits)
-            q_stop = q1 + qd1 * self._braking_time(qd1, accel_limits) / 2.0
-            states.append((q1, qd1, q_stop))
-            samples, spacing = self._path_samples(q, q1, q_stop)
-            paths.append(samples)
-            margins.append(max(self.settings.stop_margin, spacing / 2.0))
-        batch = np.vstack(paths)
-        owner = np.repeat(np.arange(len(paths)), [len(p) for p in paths])
-        crossing = self.view.crossing(batch)
+        plans = [self._braking_plan(q, qd, scale * desired, dt, accel_limits)]
+        if self._needs_distances(plans[0], probe):
+            plans += [self._braking_plan(q, qd, scale * f * desired, dt, accel_limits)
+                      for f in FALLBACK_SCALES]
+        verdicts = self._verdicts(q, plans, probe)
+        if verdicts[0] == "":
+            return scale, reason, plans[0].state
+        if len(plans) == 1:
+            plans += [self._braking_plan(q, qd, scale * f * desired, dt, accel_limits)
+                      for f in FALLBACK_SCALES]
+            verdicts = verdicts + self._verdicts(q, plans[1:], probe)
+        for f, plan, why in zip(FALLBACK_SCALES, plans[1:], verdicts[1:]):
+            if why == "":
+                return scale * f, verdicts[0], plan.state
+        return 0.0, verdicts[0], plans[-1].state
+
+    def _braking_plan(self, q: np.ndarray, qd: np.ndarray, target: np.ndarray, dt: float,
+                      accel_limits: np.ndarray) -> _BrakingPlan:
+        """The next state moving towards ``target`` and the braking path from it, sampled."""
+        q1, qd1 = self._accelerate(q, qd, target, dt, accel_limits)
+        q_stop = q1 + qd1 * self._braking_time(qd1, accel_limits) / 2.0
+        legs = (float(np.abs(q1 - q) @ self._levers), float(np.abs(q_stop - q1) @ self._levers))
+        length = legs[0] + legs[1]
+        count = min(self.settings.max_check_samples,
+                    max(2, math.ceil(length / (2.0 * self.settings.stop_margin)) + 1))
+        if length == 0.0:
+            return _BrakingPlan((q1, qd1), q_stop, q[None].copy(), 0.0, self.settings.stop_margin)
+        s = np.linspace(0.0, length, count)[:, None]
+        first = q + np.divide(s, legs[0], out=np.zeros_like(s), where=legs[0] > 0.0) * (q1 - q)
+        second = q1 + np.divide(s - legs[0], legs[1], out=np.zeros_like(s),
+                                where=legs[1] > 0.0) * (q_stop - q1)
+        samples = np.where(s <= legs[0], first, second)
+        margin = max(self.settings.stop_margin, length / (count - 1) / 2.0)
+        return _BrakingPlan((q1, qd1), q_stop, samples, length, margin)
+
+    def _needs_distances(self, plan: _BrakingPlan, probe: _Probe) -> bool:
+        """Whether the braking path could come within the margin of a clearance: no arm point
+        moves further than the path's boom-motion length (:func:`.trajectory.joint_levers`),
+        so a path shorter than every slack less the margin keeps them all."""
+        return bool(probe.slack.size) and bool((probe.slack - plan.length < plan.margin).any())
+
+    def _verdicts(self, q: np.ndarray, plans: list[_BrakingPlan], probe: _Probe) -> list[str]:
+        """Why each plan's braking path is not clear ("" where it is): joint limits at its
+        ends (the path is straight in joint space), arm crossings at its samples, and, for the
+        plans that could reach a clearance, the obstacle distances there; one batch."""
+        batch = np.vstack([plan.samples for plan in plans])
+        owner = np.repeat(np.arange(len(plans)), [len(plan.samples) for plan in plans])
+        planar = planar_points(self.boom, batch)
+        crossing = self.view.crossing(batch, planar)
         crossing_now = crossing[0]                  # every path starts at q
-        if probe.slack.size:
-            horizon = max(margins)
-            slack = self.view.distances(batch, horizon=horizon) - self.view.clearances
+        near = [c for c, plan in enumerate(plans) if self._needs_distances(plan, probe)]
+        slack = None
+        if near:
+            rows = np.isin(owner, near)
+            slack = np.full((len(batch), probe.slack.size), np.inf)
+            slack[rows] = self.view.distances(batch[rows], max(plans[c].margin for c in near),
+                                              planar[rows]) - self.view.clearances
         verdicts = []
-        for c, (q1, qd1, q_stop) in enumerate(states):
-            why = self._limit_refusal(q, q1, q_stop)
+        for c, plan in enumerate(plans):
             rows = owner == c
-            if not why and probe.slack.size:
-                required = np.minimum(margins[c], probe.slack) - 1e-9
+            why = self._limit_refusal(q, plan.state[0], plan.stop)
+            if not why and slack is not None:
+                required = np.minimum(plan.margin, probe.slack) - 1e-9
                 short = (slack[rows] < required).any(axis=0)
                 if short.any():
                     k = int(np.argmin(np.where(short, probe.slack, np.inf)))
                     why = f"clearance {self.view.names[k]} {probe.slack[k]:.2f} m"
             if not why and (crossing[rows] > crossing_now + 1e-9).any():
                 why = "self collision"
-            verdicts.append((why, (q1, qd1)))
+            verdicts.append(why)
         return verdicts
 
     def _limit_refusal(self, q: np.ndarray, q1: np.ndarray, q_stop: np.ndarray) -> str:
@@ -421,24 +466,6 @@ class JogController:
         ends = np.vstack((q1, q_stop))
         outside = ((ends < low) | (ends > high)).any(axis=0)
         return f"joint limit {self._names[int(np.argmax(outside))]}" if outside.any() else ""
-
-    def _path_samples(self, q: np.ndarray, q1: np.ndarray,
-                      q_stop: np.ndarray) -> tuple[np.ndarray, float]:
-        """Samples along ``q -> q1 -> q_stop`` at most ``2 stop_margin`` of boom motion apart
-        (:func:`.trajectory.joint_levers`; coarser beyond ``max_check_samples``), and their
-        spacing (m)."""
-        legs = (np.abs(q1 - q) @ self._levers, np.abs(q_stop - q1) @ self._levers)
-        total = legs[0] + legs[1]
-        count = min(self.settings.max_check_samples,
-                    max(2, math.ceil(total / (2.0 * self.settings.stop_margin)) + 1))
-        if total == 0.0:
-            return q[None].copy(), 0.0
-        s = np.linspace(0.0, total, count)[:, None]
-        first = s <= legs[0]
-        along_first = q + np.divide(s, legs[0], out=np.zeros_like(s), where=legs[0] > 0) * (q1 - q)
-        along_second = q1 + np.divide(s - legs[0], legs[1], out=np.zeros_like(s),
-                                      where=legs[1] > 0) * (q_stop - q1)
-        return np.where(first, along_first, along_second), total / (count - 1)
 
     # ---- helpers ------------------------------------------------------------------------------
     def _probe(self, q: np.ndarray) -> _Probe:
@@ -454,7 +481,7 @@ class JogController:
         slack_gradient = np.zeros((0, q.size))
         if self.view.clearances.size:
             horizon = max(self._influence, self.settings.slowdown_distance)
-            distances = self.view.distances(batch, horizon=horizon)
+            distances = self.view.distances(batch, horizon, planar)
             objective = objective + self._obstacle_weight * obstacle_cost(
                 distances, self.view.clearances, self._influence)
             slack = distances[0] - self.view.clearances

@@ -44,8 +44,9 @@ def scene(name):
                       CONFIG.collision.power_line_rule)
 
 
-def run(controller, q, command, dt, seconds, qd=None, now=None):
-    """Integrate the jog: the states (including the start) and the steps."""
+def run(controller, q, command, dt, seconds, qd=None, now=None, until_rest=False):
+    """Integrate the jog: the states (including the start) and the steps; ``until_rest``: end
+    once the boom has been halted at rest for five steps."""
     qd = np.zeros_like(q) if qd is None else qd
     states, steps = [(q, qd)], []
     for _ in range(int(round(seconds / dt))):
@@ -53,6 +54,8 @@ def run(controller, q, command, dt, seconds, qd=None, now=None):
         q, qd = step.q, step.qd
         states.append((q, qd))
         steps.append(step)
+        if until_rest and len(steps) > 5 and all(s.halted and not s.qd.any() for s in steps[-5:]):
+            break
     return np.array([s[0] for s in states]), np.array([s[1] for s in states]), steps
 
 
@@ -181,7 +184,8 @@ def test_jog_at_an_obstacle_stops_outside_its_clearance(name, start, slew, frame
     controller = JogController(CONFIG, collision)
     q0 = pose(start, slew)
     assert (fcl_slack(obstacles.obstacles, [q0]) > 0.5).all()
-    qs, qds, steps = run(controller, q0, jog_command(frame, linear, angular), 0.1, 50.0)
+    qs, qds, steps = run(controller, q0, jog_command(frame, linear, angular), 0.1, 60.0,
+                         until_rest=True)
     slack = fcl_slack(obstacles.obstacles, qs)
     assert slack.min() >= 0.0                                   # every sample keeps them all
     assert np.allclose(qds[-5:], 0.0) and steps[-1].halted       # it stopped ...

@@ -1,0 +1,196 @@
+"""Compute time of one tip-jog step (issue 15, section 2): ``python bench/jog_bench.py``.
+
+Target: one jog step (command -> joint command) <= 2 ms median / 5 ms p95 on this machine, with
+the 46 m boom (``config/boom_46m.yaml``), in free space and in obstacle scenes.
+
+Each case first runs the jog to record the states a real jog passes through (from rest through
+the acceleration ramp, cruising, and for the obstacle cases the slowdown and the stop at the
+clearance, where the braking-path check works hardest), then times
+:meth:`JogController.step` on every recorded state, in ``--passes`` separate passes over the
+case (seconds apart, so one slow spell of this shared 2-core machine does not hold all of them).
+Also timed per state: :meth:`JogController.horizon` with one step and the braking tail, plus the
+cylinder commands of that trajectory (:meth:`HydraulicsModel.cylinder_trajectory`): the core's
+whole share of what a node publishes per command (message building excluded).
+
+Reported: wall-clock median and p95 over all timed calls, the per-pass medians (the spread the
+machine's load gives), the thread CPU time's median and p95 (what the step itself costs, without
+the time other processes took the core), and the load average.  Writes ``bench/jog.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from boom_planner.collision import CollisionModel  # noqa: E402
+from boom_planner.config import load_config  # noqa: E402
+from boom_planner.jog import JogController  # noqa: E402
+from boom_planner.jog_command import jog_command  # noqa: E402
+from boom_planner.scene import Scene, load_scene  # noqa: E402
+
+#: Targets of issue 15 (ms).
+TARGET_MEDIAN, TARGET_P95 = 2.0, 5.0
+#: Control period of the recorded jogs (s): 20 Hz, inside the 10-50 Hz of the issue.
+PERIOD = 0.05
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    scene: str | None          # config/scenes/<scene>.yaml, or free space
+    elevations_deg: tuple[float, ...]
+    slew_deg: float
+    frame: str
+    linear: tuple[float, float, float]
+    angular: tuple[float, float, float]
+    seconds: float
+
+
+CASES = (
+    Case("free space, boom_base (0.3, 0.1, 0.2) m/s", None, (60, 20, -10, -30, -60), 0.0,
+         "boom_base", (0.3, 0.1, 0.2), (0, 0, 0), 15.0),
+    Case("free space, boom_cylindrical out 0.2 m/s + slew 0.01 rad/s", None,
+         (60, 20, -10, -30, -60), -30.0, "boom_cylindrical", (0.2, 0, 0), (0, 0, 0.01), 15.0),
+    Case("building: at the face, 0.4 m/s", "building", (83, 62, 50, -55, -88), 0.0,
+         "boom_base", (0.4, 0, 0), (0, 0, 0), 25.0),
+    Case("building: down onto the roof, 0.4 m/s", "building", (74, 54, 29, 22, -60), 0.0,
+         "boom_base", (0, 0, -0.4), (0, 0, 0), 30.0),
+    Case("building: slewing into its side, 0.03 rad/s", "building", (30, 10, 0, -10, -20), 90.0,
+         "boom_cylindrical", (0, 0, 0), (0, 0, -0.03), 30.0),
+    Case("power line: slewing into the 20 kV line, 0.03 rad/s", "power_line",
+         (58, 35, 29, 11, -25), 90.0, "boom_cylindrical", (0, 0, 0), (0, 0, -0.03), 30.0),
+)
+
+
+def pose(elevations_deg: tuple[float, ...], slew_deg: float) -> np.ndarray:
+    phi = np.deg2rad(elevations_deg)
+    return np.concatenate(([math.radians(slew_deg), phi[0]], np.pi + np.diff(phi)))
+
+
+def record(controller: JogController, case: Case) -> tuple[list, object, list[str]]:
+    command = jog_command(case.frame, case.linear, case.angular)
+    q, qd = pose(case.elevations_deg, case.slew_deg), np.zeros(6)
+    states, reasons = [], []
+    for _ in range(int(case.seconds / PERIOD)):
+        states.append((q, qd))
+        step = controller.step(q, qd, command, PERIOD)
+        reasons.append(step.reason or "none")
+        q, qd = step.q, step.qd
+    return states, command, reasons
+
+
+def time_calls(call, states, passes: int) -> tuple[np.ndarray, np.ndarray]:
+    """Wall and thread-CPU times (ms), ``(passes, len(states))`` each."""
+    wall = np.empty((passes, len(states)))
+    cpu = np.empty_like(wall)
+    for p in range(passes):
+        if p:
+            time.sleep(1.0)
+        for i, (q, qd) in enumerate(states):
+            w, c = time.perf_counter(), time.thread_time()
+            call(q, qd)
+            cpu[p, i] = (time.thread_time() - c) * 1e3
+            wall[p, i] = (time.perf_counter() - w) * 1e3
+    return wall, cpu
+
+
+def summary(wall: np.ndarray, cpu: np.ndarray) -> dict[str, float | list[float]]:
+    return {"median": float(np.median(wall)), "p95": float(np.percentile(wall, 95)),
+            "max": float(wall.max()),
+            "pass_medians": [float(np.median(row)) for row in wall],
+            "pass_p95s": [float(np.percentile(row, 95)) for row in wall],
+            "cpu_median": float(np.median(cpu)), "cpu_p95": float(np.percentile(cpu, 95))}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--passes", type=int, default=5, help="timed passes per case")
+    parser.add_argument("--out", type=Path, default=ROOT / "bench" / "jog.md")
+    args = parser.parse_args(argv)
+    config = load_config(ROOT / "config" / "boom_46m.yaml")
+    load_before = os.getloadavg()
+    rows = []
+    for case in CASES:
+        scene = Scene() if case.scene is None else load_scene(
+            ROOT / "config" / "scenes" / f"{case.scene}.yaml",
+            config.collision.default_clearance, config.collision.power_line_rule)
+        controller = JogController(config, CollisionModel(config.boom, scene, config.collision))
+        states, command, reasons = record(controller, case)
+        step = summary(*time_calls(lambda q, qd: controller.step(q, qd, command, PERIOD),
+                                   states, args.passes))
+
+        def publish(q: np.ndarray, qd: np.ndarray) -> None:
+            trajectory = controller.horizon(q, qd, command, PERIOD, 1).trajectory
+            config.hydraulics.cylinder_trajectory(trajectory.t, trajectory.q, trajectory.qd)
+
+        horizon = summary(*time_calls(publish, states, max(1, args.passes // 2)))
+        counts = {r: reasons.count(r) for r in dict.fromkeys(reasons)}
+        rows.append((case, len(states), step, horizon, counts))
+        print(f"{case.name}: step median {step['median']:.3f} ms, p95 {step['p95']:.3f} ms "
+              f"(passes {', '.join(f'{m:.3f}' for m in step['pass_medians'])}); horizon + "
+              f"cylinders {horizon['median']:.3f} / {horizon['p95']:.3f} ms", flush=True)
+    load_after = os.getloadavg()
+    args.out.write_text(report(rows, args.passes, load_before, load_after))
+    print(f"wrote {args.out}")
+    met = all(r[2]["median"] <= TARGET_MEDIAN and r[2]["p95"] <= TARGET_P95 for r in rows)
+    return 0 if met else 1
+
+
+def report(rows: list, passes: int, load_before: tuple, load_after: tuple) -> str:
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, text=True,
+                                capture_output=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        commit = "unknown"
+    lines = [
+        "# Tip jog: compute time of one step",
+        "",
+        f"Generated by `python bench/jog_bench.py` on "
+        f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, commit `{commit}`.",
+        "",
+        f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"{platform.platform()}; Python {platform.python_version()}, numpy {np.__version__}. "
+        f"Load average (1/5/15 min) {'/'.join(f'{v:.2f}' for v in load_before)} before, "
+        f"{'/'.join(f'{v:.2f}' for v in load_after)} after: the machine is shared, times are "
+        f"wall-clock, every state timed in {passes} passes a second apart.",
+        "",
+        "The 46 m boom (`config/boom_46m.yaml`), control period "
+        f"{PERIOD * 1e3:.0f} ms; each case's states are those of a real jog from rest (ramp, "
+        "cruise, and in the obstacle scenes the slowdown and the stop at the clearance). "
+        "`step` is `JogController.step` (command -> next joint state); `publish` is "
+        "`horizon(n=1)` (one step and the braking tail) plus its cylinder commands, the core's "
+        "share of a published command.  CPU = thread CPU time (what the step costs without "
+        "the time other processes held the core).",
+        "",
+        f"Target (issue 15): step median <= {TARGET_MEDIAN:g} ms, p95 <= {TARGET_P95:g} ms.",
+        "",
+        "| case | states | step median / p95 / max (ms) | per-pass medians (ms) | per-pass p95 (ms) "
+        "| step CPU median / p95 (ms) | publish median / p95 (ms) | met | reasons (steps) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for case, n, step, horizon, counts in rows:
+        met = step["median"] <= TARGET_MEDIAN and step["p95"] <= TARGET_P95
+        reasons = ", ".join(f"{r} {c}" for r, c in counts.items())
+        lines.append(
+            f"| {case.name} | {n} | {step['median']:.3f} / {step['p95']:.3f} / "
+            f"{step['max']:.2f} | {', '.join(f'{m:.3f}' for m in step['pass_medians'])} | "
+            f"{', '.join(f'{m:.2f}' for m in step['pass_p95s'])} | {step['cpu_median']:.3f} / "
+            f"{step['cpu_p95']:.3f} | {horizon['median']:.3f} / {horizon['p95']:.3f} | "
+            f"{'met' if met else 'NOT met'} | {reasons} |")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    sys.exit(main())
