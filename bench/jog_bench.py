@@ -176,8 +176,9 @@ def report(rows: list, passes: int, load_before: tuple, load_after: tuple) -> st
         "",
         f"Target (issue 15): step median <= {TARGET_MEDIAN:g} ms, p95 <= {TARGET_P95:g} ms.",
         "",
-        "| case | states | step median / p95 / max (ms) | per-pass medians (ms) | per-pass p95 (ms) "
-        "| step CPU median / p95 (ms) | publish median / p95 (ms) | met | reasons (steps) |",
+        "| case | states | step median / p95 / max (ms) | per-pass medians (ms) "
+        "| per-pass p95 (ms) | step CPU median / p95 (ms) | publish median / p95 (ms) | met "
+        "| reasons (steps) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for case, n, step, horizon, counts in rows:

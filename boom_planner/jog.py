@@ -21,11 +21,13 @@ stale command).  Each :meth:`JogController.step`:
    damping).  The singular value is that of ``J_p`` (m/rad) with a joint's column shrunk by its
    limit weight: a joint at its limit drops out, and it says whether the others can still move
    the outlet every way.
-3. **Null space.**  ``(I - J^+ J)`` of a step down the gradient of ``alpha_3 f3 + alpha_4 f4 +
-   jog.joint_limit_weight * limits`` (Eq. 11 tilt as the centre-of-gravity radius, Eq. 12 obstacle
-   cost, a joint-range cost; the alphas of the configured weight profile), at most
-   ``jog.nullspace_gain`` of each joint's speed limit, in proportion to the commanded speed (a
-   released lever moves nothing).
+3. **Null space.**  ``(I - J^+ J)`` of the steepest descent (per second, in the weighted
+   normalised speeds) of ``alpha_3 f3 + alpha_4 f4 + jog.joint_limit_weight * limits`` (Eq. 11
+   tilt as the centre-of-gravity radius, Eq. 12 obstacle cost, a joint-range cost; the alphas of
+   the configured weight profile), in proportion to the commanded speed (a released lever moves
+   nothing) and saturated at ``jog.nullspace_gain`` of each joint's speed limit at full speed.
+   Far from obstacles it is gentle (tilt and joint range); within the f4 influence distance it
+   swings the arms away from the obstacle while the outlet goes on.
 4. **One scale for all joints,** so the outlet keeps its direction: the smallest of the joint
    speed caps (``trajectory.max_velocity_deg``), each cylinder's rod speed, the pump flow shared
    by all cylinders and the slewing gear (:class:`~boom_planner.hydraulics.HydraulicsModel`),
@@ -298,11 +300,12 @@ class JogController:
         sigmas = self._sigmas(probe.planes / np.sqrt(factors)[:, None, :])
         factor = factors[0]
         x, projector = self._least_norm(plane, weights * factor, rates[:2], sigmas[0])
-        gain = self.settings.nullspace_gain * speed * cap / self.settings.max_outlet_speed
-        if gain > 0.0 and probe.objective_gradient.any():
-            # Steepest descent in the normalised, weighted metric, each joint's share capped.
-            pull = -probe.objective_gradient * speed_limits[1:] / (weights * factor)
-            pull *= gain / max(np.abs(pull).max(), 1e-12)
+        fraction = speed * cap / self.settings.max_outlet_speed
+        limit = self.settings.nullspace_gain * fraction
+        if limit > 0.0 and probe.objective_gradient.any():
+            # Steepest descent (per second) in the weighted, normalised speeds, saturated.
+            pull = -probe.objective_gradient * speed_limits[1:] / (weights * factor) * fraction
+            pull *= min(1.0, limit / np.abs(pull).max())
             x = x + projector @ pull
         desired = np.concatenate(([rates[2]], x * speed_limits[1:]))
         return _Solution(desired, cap, speed * cap, float(sigmas[0]),

@@ -27,7 +27,6 @@ import numpy as np
 BASE_FRAME = "boom_base"
 #: Radial / vertical / slew rates about the slewing axis.
 CYLINDRICAL_FRAME = "boom_cylindrical"
-FRAMES = (BASE_FRAME, CYLINDRICAL_FRAME)
 _AXES = ("x", "y", "z")
 #: m: the tangential speed of an outlet nearer the slewing axis is taken at this radius.
 MIN_RADIUS = 0.1

@@ -49,7 +49,8 @@ class JogSettings:
     #: with every arm within 5 deg of straight).
     singular_value_stop: float = 0.5
     #: Share of each joint's speed limit that the null-space motion towards low Eq. 11, Eq. 12
-    #: and joint-limit cost may use at full commanded speed (0: no null-space motion).
+    #: and joint-limit cost may use at full commanded speed (it saturates there; 0: no
+    #: null-space motion).
     nullspace_gain: float = 0.2
     #: Weight of the joint-limit cost in the null-space objective, beside the profile's tilt
     #: (Eq. 11) and obstacle (Eq. 12) alphas.

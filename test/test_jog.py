@@ -14,7 +14,7 @@ from boom_planner.config import ConfigError, config_from_params, load_config
 from boom_planner.jog import JogController
 from boom_planner.jog_command import jog_command
 from boom_planner.jog_settings import JOG_PARAMETERS, JogSettings, jog_settings_from_params
-from boom_planner.kinematics import joint_points, outlet
+from boom_planner.kinematics import centre_of_gravity_radius, joint_points, outlet
 from boom_planner.scene import Scene, load_scene, scene_from_mapping
 
 CONFIG = load_config("config/boom_46m.yaml")
@@ -69,9 +69,9 @@ def fcl_slack(obstacles, qs):
         elif o.kind == "sphere":
             shape = fcl.CollisionObject(fcl.Sphere(o.radius), fcl.Transform(o.position))
         elif o.kind == "power_line":
-            shape = fcl.CollisionObject(fcl.Capsule(o.radius, float(np.linalg.norm(o.end - o.start))),
-                                        fcl.Transform(_along_z(o.end - o.start),
-                                                      (o.start + o.end) / 2.0))
+            axis = o.end - o.start
+            shape = fcl.CollisionObject(fcl.Capsule(o.radius, float(np.linalg.norm(axis))),
+                                        fcl.Transform(_along_z(axis), (o.start + o.end) / 2.0))
         else:
             assert o.kind == "ground"
             shape = fcl.CollisionObject(fcl.Box(2000.0, 2000.0, 2000.0),
@@ -142,7 +142,8 @@ def test_free_jog_in_boom_cylindrical_gives_radial_vertical_and_slew_rates(radia
     for k in cruise:
         tip = outlet(BOOM, (qs[k] + qs[k + 1]) / 2.0)
         radius = math.hypot(tip[0], tip[1])
-        out, side = np.array([tip[0], tip[1], 0.0]) / radius, np.array([-tip[1], tip[0], 0.0]) / radius
+        out = np.array([tip[0], tip[1], 0.0]) / radius
+        side = np.array([-tip[1], tip[0], 0.0]) / radius
         commanded = radial * out + vertical * np.array([0.0, 0.0, 1.0]) + slew * radius * side
         assert np.linalg.norm(velocities[k]) == pytest.approx(np.linalg.norm(commanded), rel=0.05)
         assert angle_deg(velocities[k], commanded) < 3.0
@@ -159,7 +160,13 @@ def test_all_five_arms_share_the_motion_and_the_null_space_leaves_the_outlet_alo
                   dt, 5.0)
     assert (np.abs(with_pull[1][-1][1:]) > 1e-4).all()         # every arm joint moves
     assert np.allclose(outlet(BOOM, with_pull[0]), outlet(BOOM, without[0]), atol=0.01)
-    assert not np.allclose(with_pull[0][-1], without[0][-1], atol=1e-3)
+
+    def objective(q):        # Eq. 11 tilt with the profile's alpha and the joint-range cost
+        middle, half = (BOOM.joint_min + BOOM.joint_max) / 2, (BOOM.joint_max - BOOM.joint_min) / 2
+        return (CONFIG.weights.tilt * centre_of_gravity_radius(BOOM, q)
+                + (((q - middle) / half) ** 2)[1:].mean())
+
+    assert objective(with_pull[0][-1]) < objective(without[0][-1])
 
 
 # ---- stopping before a clearance ------------------------------------------------------------
@@ -383,7 +390,8 @@ def test_jog_settings_from_parameters_and_their_refusals():
     assert jog_settings_from_params({}) == JogSettings()
     assert [p.name for p in JOG_PARAMETERS] == [f"jog.{f}" for f in
                                                 JogSettings.__dataclass_fields__]
-    settings = jog_settings_from_params({"jog.timeout": 0.5, "boom.x": 1, "jog.max_check_samples": 20})
+    settings = jog_settings_from_params({"jog.timeout": 0.5, "boom.x": 1,
+                                         "jog.max_check_samples": 20})
     assert settings.timeout == 0.5 and settings.max_check_samples == 20
     for params, key in (({"jog.timeout": -1.0}, "jog.timeout"),
                         ({"jog.timeout": "fast"}, "jog.timeout"),
