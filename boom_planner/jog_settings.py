@@ -3,9 +3,10 @@
 The defaults are what :class:`~boom_planner.jog.JogController` uses when a parameter file sets
 none.  :data:`JOG_PARAMETERS` are schema entries of :mod:`boom_planner.config` (optional, with
 these defaults), so the nodes can declare them with descriptions and ranges like every other
-group; :func:`jog_settings_from_params` builds the settings from flat ``{"jog.x": value}``
-parameters and refuses a bad value with a :class:`~boom_planner.config.ConfigError` (a
-``ValueError``) naming the key.
+group (at import time this module needs only :mod:`boom_planner.schema`, so
+:mod:`boom_planner.config` may import it); :func:`jog_settings_from_params` builds the settings
+from flat ``{"jog.x": value}`` parameters and refuses a bad value with a
+:class:`~boom_planner.schema.ConfigError` (a ``ValueError``) naming the key.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from .config import ConfigError, Parameter, check_value
+from .schema import ConfigError, Parameter
 
 
 @dataclass(frozen=True)
@@ -97,6 +98,8 @@ JOG_PARAMETERS: tuple[Parameter, ...] = (
 def jog_settings_from_params(params: Mapping[str, Any]) -> JogSettings:
     """:class:`JogSettings` from flat parameters; keys outside ``jog.*`` are ignored, missing
     ones take their defaults, and a bad or unknown ``jog.*`` key raises ``ConfigError``."""
+    # Imported here: config.schema() may list JOG_PARAMETERS, so config imports this module.
+    from .config import check_value
     known = {p.name: p for p in JOG_PARAMETERS}
     unknown = sorted(k for k in params if k.startswith("jog.") and k not in known)
     if unknown:

@@ -10,12 +10,13 @@ import numpy as np
 import pytest
 
 from boom_planner.collision import CollisionModel
-from boom_planner.config import ConfigError, config_from_params, load_config
+from boom_planner.config import config_from_params, load_config
 from boom_planner.jog import JogController
 from boom_planner.jog_command import jog_command
 from boom_planner.jog_settings import JOG_PARAMETERS, JogSettings, jog_settings_from_params
 from boom_planner.kinematics import centre_of_gravity_radius, joint_points, outlet
 from boom_planner.scene import Scene, load_scene, scene_from_mapping
+from boom_planner.schema import ConfigError
 
 CONFIG = load_config("config/boom_46m.yaml")
 BOOM = CONFIG.boom
