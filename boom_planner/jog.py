@@ -29,8 +29,9 @@ stale command).  Each :meth:`JogController.step`:
    Far from obstacles it is gentle (tilt and joint range); within the f4 influence distance it
    swings the arms away from the obstacle while the outlet goes on.
 4. **One scale for all joints,** so the outlet keeps its direction: the smallest of the joint
-   speed caps (``trajectory.max_velocity_deg``), each cylinder's rod speed, the pump flow shared
-   by all cylinders and the slewing gear (:class:`~boom_planner.hydraulics.HydraulicsModel`),
+   speed caps (``trajectory.max_velocity_deg``, the slewing gear's rate), each cylinder's rod
+   speed and the pump flow shared by all cylinders
+   (:class:`~boom_planner.hydraulics.HydraulicsModel`),
    braking before a joint limit, a slowdown within ``jog.slowdown_distance`` of a clearance that
    the motion approaches (down to ``jog.creep_fraction``), and a singularity slowdown when the
    motion lowers the smallest singular value.  The smallest one is the step's reason.
@@ -48,7 +49,7 @@ stale command).  Each :meth:`JogController.step`:
    the boom always keeps a way to stop *before* a clearance, never inside.  An obstacle already
    nearer than the margin (a boom started there) only has to be kept no nearer.  A braking path
    shorter (in that boom-motion metric) than every slack less the margin cannot reach a
-   clearance and needs no distance query: far from obstacles a step costs one.
+   clearance and needs no distance query: far from obstacles a step makes one (its probe's).
 
 No command, a stale one (older than ``jog.timeout``) or a zero twist brakes at once along that
 path.  :meth:`JogController.horizon` returns a few steps followed by the braking to rest, which

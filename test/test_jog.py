@@ -203,6 +203,19 @@ def test_jog_at_an_obstacle_stops_outside_its_clearance(name, start, slew, frame
     assert (collision.crossing_depth(qs) == 0.0).all()
 
 
+def test_jog_into_its_own_arms_stops_before_they_cross():
+    controller = JogController(CONFIG, FREE)
+    start = pose([65, 53, -24, -142, -100])         # arms 4 and 5 folded back under arms 1-2
+    assert FREE.crossing_depth(start[None])[0] == 0.0
+    qs, qds, steps = run(controller, start, jog_command("boom_base", (-0.009, 0.0, 0.3)), 0.1,
+                         40.0, until_rest=True)
+    assert (FREE.crossing_depth(qs) == 0.0).all()
+    assert steps[-1].halted and steps[-1].reason == "self collision" and not qds[-1].any()
+    assert np.linalg.norm(outlet(BOOM, qs[-1]) - outlet(BOOM, start)) > 2.0     # it did move
+    nudge = qs[-1] + 0.05 * (qs[-1] - qs[-20])           # on along the way it came: crossing
+    assert FREE.crossing_depth(nudge[None])[0] > 0.0
+
+
 def test_a_boom_started_inside_a_clearance_may_only_leave_it():
     obstacles = scene("building")
     controller = JogController(CONFIG, CollisionModel(BOOM, obstacles, CONFIG.collision))
