@@ -21,6 +21,7 @@ import numpy as np
 import yaml
 
 from .hydraulics import HYDRAULICS_PARAMETERS, HydraulicsModel
+from .jog_settings import JOG_PARAMETERS
 from .schema import ConfigError, Parameter
 
 
@@ -103,8 +104,9 @@ PARAMETERS: tuple[Parameter, ...] = (
 )
 
 def schema() -> tuple[Parameter, ...]:
-    """All parameters: the core's and the hydraulics model's (``hydraulics.*``)."""
-    return PARAMETERS + HYDRAULICS_PARAMETERS
+    """All parameters: the core's, the hydraulics model's (``hydraulics.*``) and the tip jog's
+    (``jog.*``)."""
+    return PARAMETERS + HYDRAULICS_PARAMETERS + JOG_PARAMETERS
 
 
 @dataclass(frozen=True)

@@ -276,6 +276,7 @@ class PlannerNode(Node):
         candidate.update({k: v for k, v in changes.items() if k in candidate})
         try:
             config = config_from_params(candidate)
+            jog_settings_from_params({k: v for k, v in candidate.items() if k.startswith("jog.")})
             if "obstacles_file" in changes:
                 self._load_scene(config, changes["obstacles_file"])
         except ConfigError as exc:
