@@ -5,67 +5,97 @@ Topics (relative names; QoS from ``ros/topics.py``)::
     sub  boom/cylinder_commands  trajectory_msgs/JointTrajectory  (command_source: cylinders)
     sub  boom/joint_trajectory   trajectory_msgs/JointTrajectory  joints mode; slew in cylinders
     sub  boom/stop, boom/resume  std_msgs/Empty
+    sub  boom/stopped            std_msgs/Bool (latched)  true: stay stopped until boom/resume
+    pub  boom/stopped            std_msgs/Bool (latched)  the sim's stop state, when it changes
+    pub  boom/execution          diagnostic_msgs/DiagnosticStatus  what it does with each trajectory
     pub  joint_states            sensor_msgs/JointState    state_rate_hz (50 Hz), optional noise
     pub  boom/outlet             geometry_msgs/PointStamped FK + optional gravity droop
     pub  boom/cylinder_states    sensor_msgs/JointState    cylinder_i: stroke (m), rod speed
                                                            (m/s), effort = valve current (mA)
 
-Integration (timer at ``rate_hz`` >= 100 Hz; each tick advances ``time_scale`` x the elapsed wall
-time of simulated time, in sub-steps of at most 10 ms; a trajectory's ``time_from_start`` is
-simulated time, so ``time_scale: 10.0`` runs a 110 s unfolding in 11 s of wall time).
+What the sim accepts, how a newer trajectory replaces the current one (joint_trajectory_controller
+semantics: a future ``header.stamp`` takes over when ROS time reaches it), the smooth stop, the
+hydraulics and the events are in :mod:`boom_planner.simulation`; this node turns messages into
+its commands and its events into messages.  A trajectory's ``time_from_start`` is simulated time
+(``time_scale: 10.0`` runs a 110 s unfolding in 11 s of wall time); header stamps are ROS time.
 
-``command_source: cylinders`` (default): the state is the cylinders' strokes.  Per sub-step, with
-the commanded stroke ``s_ref``, valve current ``i_ff`` (the points' ``effort``) at the current
-trajectory time::
+Bounds: a trajectory message is looked at before it is deserialized (its stamp and point count
+are read from the CDR bytes): more than ``max_trajectory_points`` points is refused at once
+without building the message, so a huge trajectory costs neither time nor memory.  The state is
+integrated and published by a thread of its own, not an executor timer, so no command callback
+delays ``joint_states``; at rest (no trajectory, nothing pending) it only publishes.
 
-    v_cmd = rod_speed(valve_flow(i_ff)) + (s_ref - s) / stroke_feedback_time     (P on stroke)
-    i     = valve_current(flow(v_cmd))          the current the controller puts on the valve
-    Q     = valve_flow(i)                       deadband, saturation, pump flow sharing
-    Q     = Q_prev + clip(Q - Q_prev, +-Q_rated h / valve_ramp_time)   amplifier ramp
-    v     = clip(rod_speed(Q), -max_retract_speed, max_extend_speed)
-    s     = clip(s + v h, strokes of the joint range)
+``boom/execution`` (DiagnosticStatus, one per event): ``name`` "boom_sim_node: trajectory
+<stamp>", ``hardware_id`` "boom_base", ``values``: ``event`` (accepted | refused | started |
+finished | aborted), ``trajectory_stamp`` (``sec.nanosec`` of the header stamp), ``source``
+(cylinders | joints), ``time_scale``; ``starts_at`` and ``duration_s`` (accepted, started);
+``outlet``, ``outlet_error_m``, ``joint_error_deg`` (finished); ``reason`` (refused, aborted:
+stale, stopped, start_offset, limits, ground, too_long, malformed, replaced, stop, dead_man) with
+the text in ``message``; ``dead_man`` on accepted (``liveliness`` when a command publisher with a
+liveliness lease is alive, else ``none``).  Level OK, WARN for aborted, ERROR for refused and
+dead-man aborts.
 
-and the arm angles come from the strokes only through the hydraulics model's inverse linkage
-``theta(L)``: a wrong stroke conversion in the planner ends the boom in the wrong place, a wrong
-valve current shows as lag the stroke feedback has to make up.  The slew (a hydraulic motor with
-a rate limit, no cylinder) follows the slew joint of the ``boom/joint_trajectory`` that carries the
-same ``header.stamp`` as the cylinder commands (feed-forward velocity + the same P term, limited
-to ``hydraulics.slew_max_rate_deg_s``); execution starts when both halves have arrived.
+Dead-man: besides its data subscriptions the sim watches both command topics through a
+subscription that requests a liveliness lease of ``dead_man_lease`` (0.5 s): it matches every
+publisher that offers ``AUTOMATIC`` liveliness with a lease no longer than that (the planner's).
+When such a publisher loses liveliness (killed, hung, cut off) or goes away while a trajectory
+executes, the sim aborts it (``dead_man``) and stops smoothly, at the acceleration limits or
+faster so that the boom is at rest ``dead_man_timeout`` after the publisher's last sign of life
+(the valve ramp of the hydraulics still applies), and drops anything pending.  A publisher that
+offers no lease is logged once: its trajectories run without the dead-man.  Fast DDS (Jazzy)
+reports the loss one reader lease after the writer's last assertion: 0.30-0.42 s after a kill -9
+with a 0.5 s lease measured here; a reader with the default infinite lease gets no events.
 
-``command_source: joints``: positions interpolated linearly in ``time_from_start``.
-
-In both modes a trajectory whose first point is more than ``start_tolerance_deg`` from the boom is
-refused, a smaller offset is blended out over the first second; trajectories older than
-``max_command_age`` (header stamp vs now, a dead-man rule), with unknown or missing names, ragged
-or non-finite points, or received while stopped are refused with a log line.  An empty trajectory
-holds the boom.  ``boom/stop`` drops the trajectory and closes the valves at once: the boom holds
-its angles from the next control tick until a new trajectory arrives after ``boom/resume``.
+Stop: ``boom/stop`` aborts the trajectory and closes the valves at once (the boom holds its angles
+from the next control tick) and publishes ``boom/stopped`` true; ``boom/resume`` publishes false,
+and nothing moves until a new trajectory.  A latched true on ``boom/stopped`` (the planner's, or
+a previous sim's) read at start-up stops the sim the same way; false there never resumes it.
 """
 
 from __future__ import annotations
 
 import math
+import struct
 import sys
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import replace
+from functools import partial
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, \
+    SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.duration import Duration
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rclpy.serialization import deserialize_message
+from rclpy.time import Time
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Empty
+from std_msgs.msg import Bool, Empty
 from trajectory_msgs.msg import JointTrajectory
 
-from boom_planner.config import ConfigError, PlannerConfig, config_from_params
-from boom_planner.kinematics import outlet
+from boom_planner.config import ConfigError, config_from_params
+from boom_planner.simulation import (
+    BoomSimulation,
+    Command,
+    CommandLimits,
+    Event,
+    HalfPairing,
+    Reference,
+    Refused,
+    check_points,
+    check_reference,
+    check_stamp,
+)
 
-from boom_planner.ros.messages import cylinder_names, from_duration, stamp_seconds, stamp_text
+from boom_planner.ros.messages import cylinder_names, from_duration
 from boom_planner.ros.parameters import StartupError, declare, declare_core_parameters
 from boom_planner.ros.spin import run_node
-from boom_planner.ros.topics import publisher, subscription
+from boom_planner.ros.topics import TOPICS, publisher, relative, subscription
 
 NODE_NAME = "boom_sim_node"
 #: Default max_command_age (s).  Above Fast DDS's default heartbeat period (3 s): a reliable
@@ -74,32 +104,55 @@ NODE_NAME = "boom_sim_node"
 #: time; seen in tests at 1.14-2.44 s).  A late trajectory still starts from its first point on
 #: arrival, and only if that point is where the boom is (``start_tolerance_deg``).
 MAX_COMMAND_AGE = 5.0
-#: Longest simulated sub-step (s).
-MAX_SUBSTEP = 0.01
 #: Longest wall time one tick may integrate (s): a stalled process does not jump the boom.
 MAX_TICK = 0.1
-#: Simulated time over which a trajectory's start offset is blended out (s).
-BLEND_TIME = 1.0
+#: Period at which the executor wakes to notice a SIGINT/SIGTERM (s).
+SIGNAL_POLL = 0.1
+#: Serialized bytes a trajectory point may take per joint value beyond the fixed part (a
+#: bound on ragged points: positions, velocities, accelerations, effort of 8 bytes each).
+BYTES_PER_VALUE = 4 * 8
+#: Fixed serialized bytes per point (four sequence lengths, time_from_start) and per message.
+BYTES_PER_POINT, BYTES_PER_MESSAGE = 24, 65536
+
+#: How the log names a command by its source.
+HALF_NAMES = {"joints": "joint trajectory", "cylinders": "cylinder commands"}
+EVENT_LEVELS = {"accepted": DiagnosticStatus.OK, "started": DiagnosticStatus.OK,
+                "finished": DiagnosticStatus.OK, "refused": DiagnosticStatus.ERROR,
+                "aborted": DiagnosticStatus.WARN}
 
 
-@dataclass
-class Reference:
-    """A trajectory ready to follow: times (K,), values (K, m), optional rates / currents."""
+def peek_trajectory(data: bytes) -> tuple[int, int, int]:
+    """``(stamp.sec, stamp.nanosec, number of points)`` of a serialized JointTrajectory, read
+    from its CDR bytes without deserializing the message; ValueError when they are truncated."""
+    if len(data) < 8:
+        raise ValueError("truncated message")
+    order = "<" if data[1] & 1 else ">"
+    body, pos = memoryview(data)[4:], 0
 
-    t: np.ndarray
-    positions: np.ndarray
-    velocities: np.ndarray | None
-    effort: np.ndarray | None
-    stamp: str
+    def u32(signed: bool = False) -> int:
+        nonlocal pos
+        pos = (pos + 3) & ~3
+        if pos + 4 > len(body):
+            raise ValueError("truncated message")
+        (value,) = struct.unpack_from(order + ("i" if signed else "I"), body, pos)
+        pos += 4
+        return value
 
-    def at(self, tau: float, what: np.ndarray) -> np.ndarray:
-        if tau >= self.t[-1]:
-            return what[-1].copy()
-        return np.array([np.interp(tau, self.t, what[:, j]) for j in range(what.shape[1])])
+    def skip_string() -> None:
+        nonlocal pos
+        n = u32()
+        if pos + n > len(body):
+            raise ValueError("truncated message")
+        pos += n
 
-    @property
-    def duration(self) -> float:
-        return float(self.t[-1])
+    sec, nanosec = u32(signed=True), u32()
+    skip_string()                                   # header.frame_id
+    names = u32()
+    if 4 * names > len(body) - pos:
+        raise ValueError("truncated message")
+    for _ in range(names):
+        skip_string()
+    return sec, nanosec, u32()
 
 
 def reference_from_message(msg: JointTrajectory, names: list[str]) -> Reference:
@@ -118,123 +171,18 @@ def reference_from_message(msg: JointTrajectory, names: list[str]) -> Reference:
             return None
         if any(len(r) != m for r in rows):
             raise ValueError(f"a point has {field} of the wrong length (expected {m})")
-        values = np.array(rows, dtype=float)[:, order]
+        values = np.array(rows, dtype=float).reshape(len(rows), m)[:, order]
         if not np.all(np.isfinite(values)):
             raise ValueError(f"non-finite {field}")
         return values
 
     return Reference(t, column("positions", True), column("velocities", False),
-                     column("effort", False), stamp_text(msg.header.stamp))
+                     column("effort", False))
 
 
-class BoomSimulation:
-    """The boom's state and its integration, free of ROS (see the module docstring)."""
-
-    def __init__(self, config: PlannerConfig, q0: np.ndarray, source: str,
-                 feedback_time: float, start_tolerance: float) -> None:
-        self.config = config
-        self.boom = config.boom
-        self.hyd = config.hydraulics
-        self.source = source
-        self.feedback_time = feedback_time
-        self.start_tolerance = start_tolerance
-        self.q = np.clip(np.asarray(q0, dtype=float), self.boom.joint_min, self.boom.joint_max)
-        self.qd = np.zeros_like(self.q)
-        n = self.boom.n_arms
-        self.stroke = self.hyd.cylinder_lengths(self.q[1:]) - self.hyd.min_length
-        self.stroke_lo = self.hyd.joint_length_min - self.hyd.min_length
-        self.stroke_hi = self.hyd.joint_length_max - self.hyd.min_length
-        self.flow = np.zeros(n)
-        self.rod_speed = np.zeros(n)
-        self.current = np.zeros(n)
-        self.joints_ref: Reference | None = None     # joints mode, or the slew in cylinder mode
-        self.cylinder_ref: Reference | None = None
-        self.tau = 0.0
-        self.offset = np.zeros_like(self.q)
-        self.stopped = False
-
-    @property
-    def moving(self) -> bool:
-        return self.joints_ref is not None or self.cylinder_ref is not None
-
-    def hold(self) -> None:
-        """Drop the trajectory and close the valves: the boom stays where it is."""
-        self.joints_ref = self.cylinder_ref = None
-        self.flow[:] = 0.0
-        self.rod_speed[:] = 0.0
-        self.current[:] = 0.0
-        self.qd[:] = 0.0
-
-    def start(self, joints: Reference, cylinders: Reference | None) -> None:
-        """Begin following; ValueError when the trajectory starts too far from the boom."""
-        if not joints.t.size:
-            self.hold()
-            return
-        if cylinders is not None:
-            q_first = np.concatenate((joints.positions[0, :1], self.hyd.joint_angles_from_lengths(
-                cylinders.positions[0] + self.hyd.min_length)))
-        else:
-            q_first = joints.positions[0]
-        gap = np.abs(q_first - self.q)
-        if gap.max() > self.start_tolerance:
-            j = int(np.argmax(gap))
-            raise ValueError(f"trajectory starts {math.degrees(gap[j]):.2f} deg from the boom at "
-                             f"{self.boom.joint_names[j]} (start_tolerance_deg "
-                             f"{math.degrees(self.start_tolerance):g})")
-        self.offset = self.q - q_first
-        self.joints_ref, self.cylinder_ref, self.tau = joints, cylinders, 0.0
-
-    def step(self, dt: float) -> None:
-        """Advance ``dt`` seconds of simulated time."""
-        if self.stopped or not self.moving:
-            self.qd[:] = 0.0
-            return
-        steps = max(1, int(math.ceil(dt / MAX_SUBSTEP - 1e-9)))
-        h = dt / steps
-        q_before = self.q.copy()
-        if self.cylinder_ref is None:
-            self.tau += dt
-            ref = self.joints_ref
-            blend = max(0.0, 1.0 - self.tau / BLEND_TIME)
-            self.q = np.clip(ref.at(self.tau, ref.positions) + blend * self.offset,
-                             self.boom.joint_min, self.boom.joint_max)
-        else:
-            for _ in range(steps):
-                self.tau += h
-                self._hydraulic_substep(h)
-            self.q[1:] = self.hyd.joint_angles_from_lengths(self.stroke + self.hyd.min_length)
-        self.qd = (self.q - q_before) / dt
-
-    def _hydraulic_substep(self, h: float) -> None:
-        hyd, cyl, joints = self.hyd, self.cylinder_ref, self.joints_ref
-        s_ref = cyl.at(self.tau, cyl.positions)
-        past_end = self.tau >= cyl.duration
-        i_ff = np.zeros_like(s_ref) if past_end or cyl.effort is None else \
-            cyl.at(self.tau, cyl.effort)
-        v_cmd = hyd.flow_to_rod_speed(hyd.valve_current_to_flow(i_ff)) + \
-            (s_ref - self.stroke) / self.feedback_time
-        self.current = hyd.flow_to_valve_current(hyd.rod_speed_to_flow(v_cmd))
-        target = hyd.valve_current_to_flow(self.current)
-        ramp = hyd.valve_max_flow * h / hyd.valve_ramp_time
-        self.flow = self.flow + np.clip(target - self.flow, -ramp, ramp)
-        self.rod_speed = np.clip(hyd.flow_to_rod_speed(self.flow), -hyd.max_retract_speed,
-                                 hyd.max_extend_speed)
-        self.stroke = np.clip(self.stroke + self.rod_speed * h, self.stroke_lo, self.stroke_hi)
-        # The slew motor: feed-forward rate + P on the angle, within the slew rate.
-        slew_ref = joints.at(self.tau, joints.positions[:, :1])[0]
-        rate = 0.0
-        if joints.velocities is not None and self.tau < joints.duration:
-            rate = joints.at(self.tau, joints.velocities[:, :1])[0]
-        rate += (slew_ref - self.q[0]) / self.feedback_time
-        rate = float(np.clip(rate, -hyd.slew_max_rate, hyd.slew_max_rate))
-        self.q[0] = float(np.clip(self.q[0] + rate * h, self.boom.joint_min[0],
-                                  self.boom.joint_max[0]))
-
-    def outlet(self, droop: float) -> np.ndarray:
-        """FK outlet, lowered by ``droop * (horizontal reach / total reach)^2`` (static sag)."""
-        p = outlet(self.boom, self.q)
-        p[2] -= droop * (math.hypot(p[0], p[1]) / self.boom.reach) ** 2
-        return p
+def no_points(m: int) -> Reference:
+    """An empty trajectory half of ``m`` joints or cylinders (a hold)."""
+    return Reference(np.zeros(0), np.zeros((0, m)))
 
 
 class BoomSimNode(Node):
@@ -259,22 +207,40 @@ class BoomSimNode(Node):
             additional_constraints="one of: cylinders, joints", read_only=True))
         if source not in ("cylinders", "joints"):
             raise StartupError(f"parameter command_source: {source!r} is not cylinders or joints")
-        self.time_scale = declare(self, "time_scale", 1.0, fp(
+        time_scale = declare(self, "time_scale", 1.0, fp(
             0.1, 100.0, "Simulated seconds per wall second (trajectory time runs this fast)"))
         rate = declare(self, "rate_hz", 100.0, fp(100.0, 1000.0, "Integration rate (Hz)", True))
         state_rate = declare(self, "state_rate_hz", 50.0, fp(
             1.0, 1000.0, "joint_states / outlet rate (Hz)", True))
         self.noise = math.radians(declare(self, "joint_noise_deg", 0.0, fp(
             0.0, 10.0, "Std-dev of gaussian noise on the published joint positions (deg)")))
-        self.droop = declare(self, "gravity_droop_m", 0.0, fp(
+        droop = declare(self, "gravity_droop_m", 0.0, fp(
             0.0, 5.0, "Static sag of the outlet at full horizontal reach (m), scaled by "
                       "(reach/total)^2; the paper measured 0.35 m at 46 m"))
-        self.max_age = declare(self, "max_command_age", MAX_COMMAND_AGE, fp(
-            0.05, 60.0, "Trajectories whose header.stamp is older than this are refused (s)"))
+        max_age = declare(self, "max_command_age", MAX_COMMAND_AGE, fp(
+            0.05, 60.0, "Trajectories whose header.stamp is older (or further in the future) "
+                        "than this are refused (s)"))
         tolerance = declare(self, "start_tolerance_deg", 5.0, fp(
             0.0, 90.0, "Largest gap between the boom and a trajectory's first point (deg)"))
         feedback = declare(self, "stroke_feedback_time", 0.5, fp(
             0.01, 10.0, "Time constant of the stroke (and slew) position feedback (s)", True))
+        max_points = declare(self, "max_trajectory_points", 2000, ParameterDescriptor(
+            description="Trajectories with more points are refused (too_long)",
+            integer_range=[IntegerRange(from_value=2, to_value=100000, step=0)]))
+        max_duration = declare(self, "max_trajectory_duration", 600.0, fp(
+            1.0, 3600.0, "Trajectories longer than this (simulated s) are refused (too_long)"))
+        ground = declare(self, "ground_depth", 3.8, fp(
+            0.0, 100.0, "Depth of the ground plane below boom_base (m): trajectories with an "
+                        "arm point below it are refused (until boom.ground_depth exists)"))
+        self.dead_man_lease = declare(self, "dead_man_lease", 0.5, fp(
+            0.05, 10.0, "Liveliness lease the sim requests on the command topics (s): "
+                        "publishers offering at most this are covered by the dead-man", True))
+        self.dead_man_timeout = declare(self, "dead_man_timeout", 1.0, fp(
+            0.1, 30.0, "The boom is at rest this long after a command publisher's last sign "
+                       "of life, lease included (s); more than dead_man_lease"))
+        if self.dead_man_timeout <= self.dead_man_lease:
+            raise StartupError(f"parameter dead_man_timeout: {self.dead_man_timeout:g} s is not "
+                               f"more than dead_man_lease {self.dead_man_lease:g} s")
         self.publish_cylinders = declare(self, "publish_cylinder_states", True,
                                          ParameterDescriptor(description="Publish "
                                                              "boom/cylinder_states"))
@@ -292,136 +258,260 @@ class BoomSimNode(Node):
             j = int(outside[0])
             raise StartupError(f"parameter initial_pose_deg: {config.boom.joint_names[j]} at "
                                f"{pose[j]:g} deg is outside its limits")
-        self.sim = BoomSimulation(config, q0, source, feedback, math.radians(tolerance))
+        limits = CommandLimits(max_points=max_points, max_duration=max_duration,
+                               ground_depth=ground, max_age=max_age)
+        self.sim = BoomSimulation(config, q0, source, feedback, math.radians(tolerance),
+                                  limits, time_scale)
+        self.sim.droop = droop
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._lock = threading.Lock()
         self._rng = np.random.default_rng()
         self._joint_names = list(config.boom.joint_names)
         self._cyl_names = cylinder_names(config.boom.n_arms)
-        self._pending: dict[str, Reference] = {}     # cylinders mode: halves waiting to pair
-        self._last_tick = time.monotonic()
+        self._pairing = HalfPairing()
+        self._alive: dict[str, int] = {}           # lease-offering command publishers alive
+        self._warned_no_lease: set[str] = set()
 
+        commands = MutuallyExclusiveCallbackGroup()
         control = MutuallyExclusiveCallbackGroup()
-        output = MutuallyExclusiveCallbackGroup()
-        subscription(self, JointTrajectory, "/boom/joint_trajectory", self._on_joint_trajectory,
-                     callback_group=control)
+        halves = {"/boom/joint_trajectory": "joints"}
         if source == "cylinders":
-            subscription(self, JointTrajectory, "/boom/cylinder_commands",
-                         self._on_cylinder_commands, callback_group=control)
+            halves["/boom/cylinder_commands"] = "cylinders"
+        for topic, half in halves.items():
+            subscription(self, JointTrajectory, topic, partial(self._on_command, half),
+                         callback_group=commands, raw=True)
+            spec = TOPICS[topic].subscribe
+            watch = QoSProfile(history=spec.history, depth=1, reliability=spec.reliability,
+                               durability=spec.durability,
+                               liveliness_lease_duration=Duration(seconds=self.dead_man_lease))
+            self.create_subscription(
+                JointTrajectory, relative(topic), self._ignore, watch, raw=True,
+                callback_group=control, event_callbacks=SubscriptionEventCallbacks(
+                    liveliness=partial(self._on_liveliness, topic),
+                    incompatible_qos=partial(self._on_no_lease, topic)))
         subscription(self, Empty, "/boom/stop", self._on_stop, callback_group=control)
         subscription(self, Empty, "/boom/resume", self._on_resume, callback_group=control)
+        subscription(self, Bool, "/boom/stopped", self._on_stopped, callback_group=control)
+        self._stopped_pub = publisher(self, Bool, "/boom/stopped")
+        self._execution_pub = publisher(self, DiagnosticStatus, "/boom/execution")
         self._js_pub = publisher(self, JointState, "/joint_states")
         self._outlet_pub = publisher(self, PointStamped, "/boom/outlet")
         self._cyl_pub = publisher(self, JointState, "/boom/cylinder_states")
-        self.create_timer(1.0 / rate, self._tick, callback_group=control)
-        self.create_timer(1.0 / state_rate, self._publish_state, callback_group=output)
+        self._running = True
+        self._wake = threading.Event()
+        self._loop_thread = threading.Thread(target=self._loop, args=(1.0 / rate, 1.0 / state_rate),
+                                             name="boom_sim_loop", daemon=True)
+        self._loop_thread.start()
+        # rclpy's wait returns only for ROS work, and Python runs a SIGINT handler only when the
+        # main thread is back in Python: without a timer an idle executor never sees Ctrl-C.
+        self.create_timer(SIGNAL_POLL, lambda: None, callback_group=control)
         self.get_logger().info(
             f"simulating {len(self._joint_names)} joints from "
             f"{np.round(pose, 1).tolist()} deg, following {source}, time_scale "
-            f"{self.time_scale:g}, {rate:g} Hz")
+            f"{time_scale:g}, {rate:g} Hz; dead-man lease {self.dead_man_lease:g} s, "
+            f"timeout {self.dead_man_timeout:g} s")
 
-    def _on_set_parameters(self, params: list) -> object:
-        from rcl_interfaces.msg import SetParametersResult
+    def destroy_node(self) -> None:
+        self._running = False
+        self._wake.set()
+        self._loop_thread.join(timeout=5.0)
+        super().destroy_node()
+
+    def _on_set_parameters(self, params: list) -> SetParametersResult:
         for p in params:
-            if p.name == "time_scale":
-                self.time_scale = float(p.value)
-            elif p.name == "joint_noise_deg":
-                self.noise = math.radians(float(p.value))
-            elif p.name == "gravity_droop_m":
-                self.droop = float(p.value)
-            elif p.name == "max_command_age":
-                self.max_age = float(p.value)
-            elif p.name == "start_tolerance_deg":
-                self.sim.start_tolerance = math.radians(float(p.value))
-            elif p.name == "publish_cylinder_states":
-                self.publish_cylinders = bool(p.value)
+            if p.name == "dead_man_timeout" and float(p.value) <= self.dead_man_lease:
+                return SetParametersResult(successful=False, reason=(
+                    f"dead_man_timeout must be more than dead_man_lease "
+                    f"{self.dead_man_lease:g} s"))
+        with self._lock:
+            sim = self.sim
+            for p in params:
+                if p.name == "time_scale":
+                    sim.time_scale = float(p.value)
+                elif p.name == "joint_noise_deg":
+                    self.noise = math.radians(float(p.value))
+                elif p.name == "gravity_droop_m":
+                    sim.droop = float(p.value)
+                elif p.name == "max_command_age":
+                    sim.limits = replace(sim.limits, max_age=float(p.value))
+                elif p.name == "max_trajectory_points":
+                    sim.limits = replace(sim.limits, max_points=int(p.value))
+                elif p.name == "max_trajectory_duration":
+                    sim.limits = replace(sim.limits, max_duration=float(p.value))
+                elif p.name == "ground_depth":
+                    sim.limits = replace(sim.limits, ground_depth=float(p.value))
+                elif p.name == "start_tolerance_deg":
+                    sim.start_tolerance = math.radians(float(p.value))
+                elif p.name == "dead_man_timeout":
+                    self.dead_man_timeout = float(p.value)
+                elif p.name == "publish_cylinder_states":
+                    self.publish_cylinders = bool(p.value)
         return SetParametersResult(successful=True)
 
     # ---- commands --------------------------------------------------------------------------
-    def _check_fresh(self, msg: JointTrajectory, what: str) -> bool:
-        if self.sim.stopped:
-            self.get_logger().warning(f"{what} refused: stopped (send boom/resume, then a new "
-                                      f"trajectory)")
-            return False
-        age = self.get_clock().now().nanoseconds * 1e-9 - stamp_seconds(msg.header.stamp)
-        if age > self.max_age:
-            self.get_logger().warning(f"{what} refused: header.stamp is {age:.2f} s old "
-                                      f"(max_command_age {self.max_age:g} s)")
-            return False
-        return True
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
 
-    def _on_joint_trajectory(self, msg: JointTrajectory) -> None:
-        if not self._check_fresh(msg, "joint trajectory"):
-            return
+    def _on_command(self, half: str, data: bytes) -> None:
+        now = self._now()
+        names = self._joint_names if half == "joints" else self._cyl_names
+        key, stamp = "?", 0.0
         try:
-            ref = reference_from_message(msg, self._joint_names)
-        except ValueError as exc:
-            self.get_logger().warning(f"joint trajectory refused: {exc}")
+            sec, nanosec, n_points = peek_trajectory(data)
+            key, stamp = f"{sec}.{nanosec:09d}", sec + nanosec * 1e-9
+            limits = self.sim.limits
+            check_points(n_points, limits)
+            most = BYTES_PER_MESSAGE + limits.max_points * (
+                BYTES_PER_POINT + BYTES_PER_VALUE * len(names))
+            if len(data) > most:
+                raise Refused("too_long", f"{len(data)} bytes, more than the {most} that "
+                                          f"max_trajectory_points {limits.max_points} allow")
+            check_stamp(stamp, now, limits)
+            ref = reference_from_message(deserialize_message(data, JointTrajectory), names)
+            check_reference(ref, half, self.config, limits)
+        except Refused as exc:
+            self._refuse(key, half, exc.reason, exc.message)
             return
-        if self.sim.source == "joints":
-            self._start(ref, None)
-        else:
-            self._pair("joints", ref)
-
-    def _on_cylinder_commands(self, msg: JointTrajectory) -> None:
-        if not self._check_fresh(msg, "cylinder commands"):
+        except Exception as exc:   # noqa: BLE001 - any undecodable message is refused
+            self._refuse(key, half, "malformed", str(exc).splitlines()[0] if str(exc) else
+                         type(exc).__name__)
             return
-        try:
-            ref = reference_from_message(msg, self._cyl_names)
-        except ValueError as exc:
-            self.get_logger().warning(f"cylinder commands refused: {exc}")
-            return
-        self._pair("cylinders", ref)
-
-    def _pair(self, half: str, ref: Reference) -> None:
-        """Cylinder mode: start when both halves of one plan (same stamp) are here."""
-        other = "cylinders" if half == "joints" else "joints"
-        mate = self._pending.pop(other, None)
-        if mate is not None and mate.stamp == ref.stamp:
-            self._pending.clear()
-            joints, cylinders = (ref, mate) if half == "joints" else (mate, ref)
-            self._start(joints, cylinders)
-        else:
-            self._pending = {half: ref}
-
-    def _start(self, joints: Reference, cylinders: Reference | None) -> None:
         with self._lock:
-            try:
-                self.sim.start(joints, cylinders)
-            except ValueError as exc:
-                self.get_logger().warning(f"trajectory refused: {exc}")
-                return
-        self.get_logger().info(f"following a {joints.duration:.1f} s trajectory "
-                               f"({'cylinders' if cylinders is not None else 'joints'}, "
-                               f"{joints.t.size} points)")
+            if ref.size == 0:
+                active = self.sim.active
+                if active is not None and active.key == key and active.empty:
+                    return      # the other half of a hold already being followed
+                self._pairing.clear()
+                command: Command | None = Command(
+                    key, stamp, no_points(len(self._joint_names)),
+                    no_points(len(self._cyl_names)) if self.sim.source == "cylinders" else None)
+            elif self.sim.source == "joints":
+                command = Command(key, stamp, ref)
+            else:
+                command = self._pairing.offer(half, key, stamp, ref)
+            if command is not None:
+                self.sim.submit(command, now)
+            self._publish_events()
+        self._wake.set()
+
+    def _refuse(self, key: str, half: str, reason: str, message: str) -> None:
+        with self._lock:
+            self.sim.refuse(key, half, reason, message)
+            self._publish_events()
+
+    @staticmethod
+    def _ignore(_data: bytes) -> None:
+        """The watching subscriptions exist for their liveliness events only."""
+
+    def _on_liveliness(self, topic: str, info: object) -> None:
+        self._alive[topic] = int(info.alive_count)
+        if info.alive_count_change >= 0:
+            return
+        budget = max(self.dead_man_timeout - self.dead_man_lease, 0.0)
+        with self._lock:
+            acted = self.sim.dead_man(budget * self.sim.time_scale, self._now())
+            if acted:
+                self._pairing.clear()
+                self.get_logger().error(
+                    f"DEAD-MAN: a publisher of {topic} lost liveliness; stopping smoothly")
+            self._publish_events()
+        self._wake.set()
+
+    def _on_no_lease(self, topic: str, info: object) -> None:
+        if topic in self._warned_no_lease:
+            return
+        self._warned_no_lease.add(topic)
+        self.get_logger().warning(
+            f"a publisher of {topic} offers no liveliness lease of at most "
+            f"{self.dead_man_lease:g} s (policy {info.last_policy_kind}): its trajectories run "
+            f"without the dead-man")
+
+    def _publish_events(self) -> None:
+        """Publish the simulation's events (called with the lock held, so they stay ordered)."""
+        for event in self.sim.drain_events():
+            self._execution_pub.publish(self._event_message(event))
+            what = HALF_NAMES.get(event.source, "trajectory")
+            text = f"{what} {event.kind}" + (f": {event.message}" if event.message else "") + \
+                f" [trajectory {event.key}" + (f", {event.reason}]" if event.reason else "]")
+            if event.kind == "refused" or event.reason == "dead_man":
+                self.get_logger().warning(text)
+            else:
+                self.get_logger().info(text)
+
+    def _event_message(self, event: Event) -> DiagnosticStatus:
+        level = EVENT_LEVELS[event.kind]
+        if event.reason == "dead_man":
+            level = DiagnosticStatus.ERROR
+        values = {"event": event.kind, "trajectory_stamp": event.key, "source": event.source,
+                  "time_scale": f"{self.sim.time_scale:g}", **event.values}
+        if event.reason:
+            values["reason"] = event.reason
+        if event.kind == "accepted":
+            values["dead_man"] = "liveliness" if any(self._alive.values()) else "none"
+        message = event.message or {
+            "accepted": "accepted", "started": "started",
+            "finished": f"finished, outlet error {event.values.get('outlet_error_m', '?')} m",
+        }.get(event.kind, event.kind)
+        return DiagnosticStatus(
+            level=level, name=f"{NODE_NAME}: trajectory {event.key}", message=message,
+            hardware_id="boom_base", values=[KeyValue(key=k, value=v) for k, v in values.items()])
+
+    # ---- stop state ------------------------------------------------------------------------
+    def _stop(self, why: str) -> None:
+        with self._lock:
+            was = self.sim.stopped
+            self.sim.stop()
+            self._pairing.clear()
+            self._publish_events()
+        if not was:
+            self._stopped_pub.publish(Bool(data=True))
+        self.get_logger().warning(f"EMERGENCY STOP ({why}): holding; resume, then send a new "
+                                  f"trajectory")
 
     def _on_stop(self, _msg: Empty) -> None:
-        with self._lock:
-            self.sim.stopped = True
-            self.sim.hold()
-            self._pending.clear()
-        self.get_logger().warning("EMERGENCY STOP: holding; resume, then send a new trajectory")
+        self._stop("boom/stop")
+
+    def _on_stopped(self, msg: Bool) -> None:
+        if msg.data and not self.sim.stopped:
+            self._stop("boom/stopped is true")
 
     def _on_resume(self, _msg: Empty) -> None:
         with self._lock:
-            was, self.sim.stopped = self.sim.stopped, False
+            was = self.sim.resume()
         if was:
+            self._stopped_pub.publish(Bool(data=False))
             self.get_logger().info("resumed: waiting for a new trajectory")
 
     # ---- integration and state -------------------------------------------------------------
-    def _tick(self) -> None:
-        now = time.monotonic()
-        wall, self._last_tick = min(now - self._last_tick, MAX_TICK), now
-        with self._lock:
-            self.sim.step(wall * self.time_scale)
+    def _loop(self, step_period: float, state_period: float) -> None:
+        """Integrate at ``rate_hz`` while there is work, publish the state at ``state_rate_hz``."""
+        last = next_state = time.monotonic()
+        while self._running:
+            now = time.monotonic()
+            wall, last = min(now - last, MAX_TICK), now
+            stamp = None
+            with self._lock:
+                busy = self.sim.busy
+                if busy:
+                    stamp = self.get_clock().now()
+                    self.sim.step(wall * self.sim.time_scale, stamp.nanoseconds * 1e-9)
+                    self._publish_events()
+                    busy = self.sim.busy
+            if now >= next_state:
+                self._publish_state(stamp or self.get_clock().now())
+                next_state = max(next_state + state_period, now)
+            wake = min(next_state, now + step_period) if busy else next_state
+            self._wake.wait(max(0.0, wake - time.monotonic()))
+            self._wake.clear()
 
-    def _publish_state(self) -> None:
+    def _publish_state(self, when: Time) -> None:
+        """Publish the state, stamped with the time it is the state of (``when``)."""
         with self._lock:
             q, qd = self.sim.q.copy(), self.sim.qd.copy()
             stroke, speed, current = (self.sim.stroke.copy(), self.sim.rod_speed.copy(),
                                       self.sim.current.copy())
-            tip = self.sim.outlet(self.droop)
-        stamp = self.get_clock().now().to_msg()
+            tip = self.sim.outlet()
+        stamp = when.to_msg()
         msg = JointState(name=self._joint_names)
         msg.header.stamp = stamp
         noisy = q + self._rng.normal(0.0, self.noise, q.shape) if self.noise > 0 else q
