@@ -1,0 +1,191 @@
+"""A test client for the real nodes: records topics, publishes inputs, starts node processes.
+
+Used by the integration tests (``pytest.mark.ros``) that drive ``planner_node`` and
+``boom_sim_node`` as a remote controller or a site model would; every wait has a deadline and
+waits on messages, never on a blind sleep.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import threading
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import PointStamped, TwistStamped
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool, Empty
+from trajectory_msgs.msg import JointTrajectory
+from visualization_msgs.msg import MarkerArray
+
+from boom_planner.config import default_config_path, load_config
+from boom_planner.ros.topics import TOPICS
+
+CONFIG = load_config(default_config_path())
+NAMES = list(CONFIG.boom.joint_names)
+RECORDED = {"/boom/plan_status": DiagnosticStatus, "/boom/execution": DiagnosticStatus,
+            "/boom/planner_state": DiagnosticStatus, "/boom/joint_trajectory": JointTrajectory,
+            "/boom/cylinder_commands": JointTrajectory, "/joint_states": JointState,
+            "/boom/outlet": PointStamped, "/boom/stopped": Bool, "/boom/markers": MarkerArray}
+PUBLISHED = {"/boom/goal": PointStamped, "/boom/jog": TwistStamped, "/boom/stop": Empty,
+             "/boom/resume": Empty, "/boom/obstacles": MarkerArray, "/joint_states": JointState}
+
+
+def wait_for(condition: Callable[[], Any], timeout: float, what: str) -> Any:
+    end = time.monotonic() + timeout
+    while True:
+        value = condition()
+        if value:
+            return value
+        if time.monotonic() > end:
+            raise AssertionError(f"timeout after {timeout} s waiting for {what}")
+        time.sleep(0.01)
+
+
+def values(status: DiagnosticStatus) -> dict[str, str]:
+    return {v.key: v.value for v in status.values}
+
+
+def seconds(text: str) -> float:
+    sec, _, nanosec = text.partition(".")
+    return int(sec) + int(nanosec) * 1e-9
+
+
+def positions(msg: JointState, names: list[str] = NAMES) -> np.ndarray:
+    return np.array([msg.position[list(msg.name).index(n)] for n in names])
+
+
+class Probe(Node):
+    """Records :data:`RECORDED` (with arrival times) under a namespace and publishes inputs."""
+
+    def __init__(self, ns: str = "", name: str = "test_probe") -> None:
+        super().__init__(name)
+        self.ns = ns
+        self.lock = threading.Lock()
+        self.rx: dict[str, list[tuple[float, Any]]] = {}
+        for topic, kind in RECORDED.items():
+            self.rx[topic] = []
+
+            def store(msg: Any, topic: str = topic) -> None:
+                with self.lock:
+                    self.rx[topic].append((time.monotonic(), msg))
+            # A reliable subscription where the table allows it, so that nothing is lost.
+            spec = TOPICS[topic]
+            qos = spec.qos if spec.qos.durability == spec.subscribe.durability else spec.subscribe
+            self.create_subscription(kind, ns + topic, store, qos)
+        self.pubs = {topic: self.create_publisher(kind, ns + topic, TOPICS[topic].qos)
+                     for topic, kind in PUBLISHED.items()}
+
+    def count(self, topic: str) -> int:
+        with self.lock:
+            return len(self.rx[topic])
+
+    def since(self, topic: str, index: int = 0) -> list[tuple[float, Any]]:
+        with self.lock:
+            return list(self.rx[topic][index:])
+
+    def last(self, topic: str) -> Any:
+        with self.lock:
+            return self.rx[topic][-1][1] if self.rx[topic] else None
+
+    def now_msg(self) -> Any:
+        return self.get_clock().now().to_msg()
+
+    def goal(self, xyz: Any, frame: str = "boom_base") -> str:
+        msg = PointStamped()
+        msg.header.stamp = self.now_msg()
+        msg.header.frame_id = frame
+        msg.point.x, msg.point.y, msg.point.z = (float(v) for v in xyz)
+        self.pubs["/boom/goal"].publish(msg)
+        return f"{msg.header.stamp.sec}.{msg.header.stamp.nanosec:09d}"
+
+    def jog(self, linear: Any, angular: Any = (0.0, 0.0, 0.0), frame: str = "boom_base") -> None:
+        msg = TwistStamped()
+        msg.header.stamp = self.now_msg()
+        msg.header.frame_id = frame
+        msg.twist.linear.x, msg.twist.linear.y, msg.twist.linear.z = (float(v) for v in linear)
+        msg.twist.angular.x, msg.twist.angular.y, msg.twist.angular.z = (float(v)
+                                                                         for v in angular)
+        self.pubs["/boom/jog"].publish(msg)
+
+    def status(self, stamp: str, timeout: float = 20.0) -> DiagnosticStatus:
+        def find() -> DiagnosticStatus | None:
+            for _, s in reversed(self.since("/boom/plan_status")):
+                if values(s).get("goal_stamp") == stamp:
+                    return s
+            return None
+        return wait_for(find, timeout, f"plan status of goal {stamp}")
+
+    def execution(self, trajectory_stamp: str, event: str, timeout: float = 30.0
+                  ) -> DiagnosticStatus:
+        def find() -> DiagnosticStatus | None:
+            for _, s in self.since("/boom/execution"):
+                v = values(s)
+                if v.get("trajectory_stamp") == trajectory_stamp and v.get("event") == event:
+                    return s
+            return None
+        return wait_for(find, timeout, f"execution event {event} of {trajectory_stamp}")
+
+    def trajectory(self, stamp: str) -> JointTrajectory:
+        def find() -> JointTrajectory | None:
+            for _, m in self.since("/boom/joint_trajectory"):
+                if f"{m.header.stamp.sec}.{m.header.stamp.nanosec:09d}" == stamp:
+                    return m
+            return None
+        return wait_for(find, 10.0, f"the joint trajectory stamped {stamp}")
+
+    def joint_state(self) -> np.ndarray:
+        wait_for(lambda: self.count("/joint_states"), 10, "joint states")
+        return positions(self.last("/joint_states"))
+
+    def ready(self, timeout: float = 30.0) -> None:
+        """Until the planner's latched state says ready (and the sim publishes, if running)."""
+        wait_for(lambda: any(s.level == DiagnosticStatus.OK
+                             for _, s in self.since("/boom/planner_state")[-1:]),
+                 timeout, "the planner's state to be ready")
+
+
+class Spinner:
+    """rclpy initialised once per test module, with a :class:`Probe` spun in a thread."""
+
+    def __init__(self, ns: str = "") -> None:
+        rclpy.init()
+        self.probe = Probe(ns)
+        self.executor = MultiThreadedExecutor(num_threads=2)
+        self.executor.add_node(self.probe)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.probe.destroy_node()
+        rclpy.try_shutdown()
+        self.thread.join(timeout=2)
+
+
+def start(*cmd: str, name: str) -> subprocess.Popen:
+    """A node process logging to a file in the temp dir (a full pipe would block it)."""
+    log = open(Path(os.environ.get("TMPDIR", "/tmp")) / f"{name}_{os.getpid()}.log", "w+")
+    return subprocess.Popen(list(cmd), stdout=log, stderr=subprocess.STDOUT, text=True)
+
+
+def terminate(*processes: subprocess.Popen) -> list[int]:
+    """SIGINT, then wait (kill after 10 s); the exit codes."""
+    for p in processes:
+        if p.poll() is None:
+            p.send_signal(2)
+    codes = []
+    for p in processes:
+        try:
+            codes.append(p.wait(timeout=10))
+        except subprocess.TimeoutExpired:
+            p.kill()
+            codes.append(p.wait())
+    return codes

@@ -1,0 +1,258 @@
+"""Continuous remote control with the real nodes (issue 15): re-targeting while the boom moves,
+the single-lever tip jog, execution feedback.
+
+``planner_node`` and ``boom_sim_node`` (cylinder mode, ``time_scale`` 4, starting from a deployed
+pose) run as processes on the session's ROS domain; :class:`ros_probe.Probe` is the remote.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import fcl
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticStatus
+from visualization_msgs.msg import Marker, MarkerArray
+
+from boom_planner.kinematics import joint_points, outlet
+from boom_planner.nodes.planner_node import JOG_STEPS
+from boom_planner.trajectory import joint_levers
+from ros_probe import (CONFIG, NAMES, Spinner, positions, seconds, start, terminate, values,
+                       wait_for)
+
+pytestmark = pytest.mark.ros
+
+TIME_SCALE = 4.0
+POSE_DEG = [0.0, 60.0, 150.0, 170.0, 180.0, 180.0]
+POSE = np.deg2rad(POSE_DEG)
+MAX_ACC = CONFIG.trajectory.max_acceleration
+PERIOD = CONFIG.trajectory.sample_period
+
+
+@pytest.fixture(scope="module")
+def probe():
+    spinner = Spinner()
+    yield spinner.probe
+    spinner.close()
+
+
+@pytest.fixture(scope="module")
+def stack(probe):
+    procs = [start("planner_node", name="continuous_planner"),
+             start("boom_sim_node", "--ros-args", "-p", f"time_scale:={TIME_SCALE}",
+                   "-p", f"initial_pose_deg:={POSE_DEG}", name="continuous_sim")]
+    try:
+        probe.ready()
+        wait_for(lambda: probe.count("/boom/outlet"), 10, "the sim's outlet")
+        yield procs
+    finally:
+        assert terminate(*procs) == [0, 0]
+
+
+def at_rest(probe, window: int = 10) -> bool:
+    states = probe.since("/joint_states")[-window:]
+    return len(states) == window and all(np.max(np.abs(m.velocity)) < 1e-4 for _, m in states)
+
+
+def reference(msg, tau: float) -> tuple[np.ndarray, np.ndarray]:
+    """Position and velocity of a JointTrajectory message at its time ``tau``."""
+    t = np.array([p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points])
+    q = np.array([p.positions for p in msg.points])
+    qd = np.array([p.velocities for p in msg.points])
+    return (np.array([np.interp(tau, t, q[:, j]) for j in range(q.shape[1])]),
+            np.array([np.interp(tau, t, qd[:, j]) for j in range(q.shape[1])]))
+
+
+def test_retarget_while_moving_is_planned_from_the_handover_and_continuous(probe, stack):
+    """Goals sent at random moments of a motion are all accepted; each new trajectory starts
+    where the old one has the boom at the switch (position and velocity); the boom ends at the
+    last goal."""
+    rng = np.random.default_rng(7)
+    goals = [(-20.0, 25.0, 10.0), (25.0, -20.0, 12.0), (10.0, 30.0, 6.0), (30.0, 8.0, 15.0)]
+    wait_for(lambda: at_rest(probe), 30, "the boom at rest")
+    stamps = []
+    for k, goal in enumerate(goals):
+        stamps.append(probe.goal(goal))
+        status = probe.status(stamps[-1])
+        assert status.level == DiagnosticStatus.OK, status.message
+        assert values(status)["handover"] == ("rest" if k == 0 else "moving")
+        probe.execution(values(status)["trajectory_stamp"], "started", timeout=10)
+        if k < len(goals) - 1:
+            time.sleep(rng.uniform(0.5, 2.0))          # a random moment of the motion
+    plans = [values(probe.status(s)) for s in stamps]
+    for old, new in zip(plans, plans[1:]):
+        started = values(probe.execution(old["trajectory_stamp"], "started"))
+        tau = (seconds(new["trajectory_stamp"]) - seconds(started["starts_at"])) * \
+            float(started["time_scale"])
+        q_old, v_old = reference(probe.trajectory(old["trajectory_stamp"]), tau)
+        first = probe.trajectory(new["trajectory_stamp"]).points[0]
+        jump = np.abs(np.asarray(first.positions) - q_old)
+        assert np.max(np.rad2deg(jump)) <= 0.5, np.rad2deg(jump)
+        step = np.abs(np.asarray(first.velocities) - v_old)
+        assert np.all(step <= MAX_ACC * PERIOD + 1e-9), (step, MAX_ACC * PERIOD)
+        aborted = values(probe.execution(old["trajectory_stamp"], "aborted"))
+        assert aborted["reason"] == "replaced"
+    done = values(probe.execution(plans[-1]["trajectory_stamp"], "finished", timeout=120))
+    assert float(done["outlet_error_m"]) <= 0.05
+    final = np.array([float(v) for v in done["outlet"].split()])
+    assert np.linalg.norm(final - np.array(goals[-1])) <= 0.05
+    # The measured joints never jumped: no step between joint states beyond the speed limits.
+    states = probe.since("/joint_states")
+    q = np.array([positions(m) for _, m in states])
+    t = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for _, m in states])
+    speed = np.abs(np.diff(q, axis=0)) / np.maximum(np.diff(t), 1e-3)[:, None] / TIME_SCALE
+    assert np.all(speed <= CONFIG.trajectory.max_velocity * 1.5 + 1e-3)
+
+
+def jog_for(probe, seconds_: float, linear, angular=(0.0, 0.0, 0.0), frame="boom_base",
+            rate: float = 20.0) -> tuple[float, float]:
+    """Stream one jog command for ``seconds_``; (wall time of the first, of the last)."""
+    began = time.monotonic()
+    while time.monotonic() - began < seconds_:
+        probe.jog(linear, angular, frame)
+        time.sleep(1.0 / rate)
+    return began, time.monotonic()
+
+
+def outlet_velocity(probe, t0: float, t1: float) -> np.ndarray:
+    """The sim's outlet velocity (m per simulated second) between wall times t0 and t1."""
+    samples = [(t, m) for t, m in probe.since("/boom/outlet") if t0 <= t <= t1]
+    (_, a), (_, b) = samples[0], samples[-1]
+    dt = ((b.header.stamp.sec - a.header.stamp.sec) +
+          (b.header.stamp.nanosec - a.header.stamp.nanosec) * 1e-9) * TIME_SCALE
+    return np.array([b.point.x - a.point.x, b.point.y - a.point.y, b.point.z - a.point.z]) / dt
+
+
+@pytest.mark.parametrize("frame, linear, angular, expected", [
+    ("boom_base", (0.3, 0.3, 0.0), (0.0, 0.0, 0.0), None),
+    ("boom_cylindrical", (0.0, 0.0, 0.3), (0.0, 0.0, 0.0), (0.0, 0.0, 0.3)),
+])
+def test_jog_moves_the_outlet_as_commanded_and_stops_when_the_stream_ends(
+        probe, stack, frame, linear, angular, expected):
+    wait_for(lambda: at_rest(probe), 60, "the boom at rest")
+    began, ended = jog_for(probe, 3.0, linear, angular, frame)
+    velocity = outlet_velocity(probe, began + 1.2, ended - 0.1)
+    want = np.array(expected if expected is not None else linear)
+    assert abs(np.linalg.norm(velocity) - np.linalg.norm(want)) <= 0.05 * np.linalg.norm(want)
+    cosine = velocity @ want / np.linalg.norm(velocity) / np.linalg.norm(want)
+    assert math.degrees(math.acos(min(1.0, cosine))) <= 3.0, velocity
+    # Stream cut: at rest within the braking the acceleration limits give, after the command
+    # goes stale (jog.timeout, ROS time) and the steps already streamed (JOG_STEPS periods).
+    cut = probe.last("/joint_states")
+    qd = np.abs(np.asarray(cut.velocity))
+    braking = float(np.max(qd / MAX_ACC))
+    coast = (0.3 + (JOG_STEPS + 1) / 20.0) * TIME_SCALE
+    reach = float(joint_levers(CONFIG.boom) @ (qd * (coast + braking / 2.0) * 1.2))
+    at_cut = outlet(CONFIG.boom, positions(cut))
+    wait_for(lambda: at_rest(probe), 10, "the boom at rest after the stream ended")
+    rest = outlet(CONFIG.boom, probe.joint_state())
+    assert np.linalg.norm(rest - at_cut) <= reach + 0.01
+
+
+def capsule_distance(q: np.ndarray, obstacle: fcl.CollisionObject) -> float:
+    """Independent check: python-fcl distance from the arm capsules to ``obstacle``."""
+    points = joint_points(CONFIG.boom, q)[1:]
+    best = math.inf
+    for a, b in zip(points[:-1], points[1:]):
+        axis = b - a
+        length = float(np.linalg.norm(axis))
+        z = np.array([0.0, 0.0, 1.0])
+        v = np.cross(z, axis / length)
+        s, c = np.linalg.norm(v), float(z @ axis / length)
+        if s < 1e-9:
+            rot = np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+        else:
+            k = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+            rot = np.eye(3) + k + k @ k * ((1 - c) / s ** 2)
+        arm = fcl.CollisionObject(fcl.Capsule(CONFIG.boom.link_radius, length),
+                                  fcl.Transform(rot, (a + b) / 2))
+        result = fcl.DistanceResult()
+        best = min(best, fcl.distance(arm, obstacle, fcl.DistanceRequest(), result))
+    return best
+
+
+def test_jog_straight_at_a_box_stops_with_its_clearance_kept(probe, stack):
+    wait_for(lambda: at_rest(probe), 60, "the boom at rest")
+    tip = outlet(CONFIG.boom, probe.joint_state())
+    centre, size, clearance = tip + np.array([0.0, 0.0, -6.0]), np.array([4.0, 4.0, 2.0]), 1.0
+    marker = Marker(ns="jog", id=1, type=Marker.CUBE, action=Marker.ADD,
+                    text=f"clearance={clearance}")
+    marker.header.frame_id = "boom_base"
+    marker.pose.position.x, marker.pose.position.y, marker.pose.position.z = centre
+    marker.pose.orientation.w = 1.0
+    marker.scale.x, marker.scale.y, marker.scale.z = size
+    probe.pubs["/boom/obstacles"].publish(MarkerArray(markers=[marker]))
+    box = fcl.CollisionObject(fcl.Box(*size), fcl.Transform(centre))
+    wait_for(lambda: any(m.text.startswith("marker/jog/1") for _, msg in
+                         probe.since("/boom/markers")[-1:] for m in msg.markers),
+             5, "the planner drawing the box")
+    traj0, states0 = probe.count("/boom/joint_trajectory"), probe.count("/joint_states")
+    jog_for(probe, 6.0, (0.0, 0.0, -0.5))           # straight down at the box
+    wait_for(lambda: at_rest(probe), 10, "the boom at rest")
+    samples = [np.asarray(p.positions) for _, m in probe.since("/boom/joint_trajectory", traj0)
+               for p in m.points]
+    assert samples, "the jog published no commands"
+    assert min(capsule_distance(q, box) for q in samples[::3]) >= clearance - 1e-3
+    measured = [positions(m) for _, m in probe.since("/joint_states", states0)[::5]]
+    assert min(capsule_distance(q, box) for q in measured) >= clearance - 0.02
+    final = outlet(CONFIG.boom, probe.joint_state())
+    assert final[2] < tip[2] - 1.0           # it did move down towards the box
+    probe.pubs["/boom/obstacles"].publish(MarkerArray(markers=[Marker(action=Marker.DELETEALL)]))
+
+
+def test_a_goal_ends_a_jog_and_is_planned_from_its_motion(probe, stack):
+    wait_for(lambda: at_rest(probe), 60, "the boom at rest")
+    jog_for(probe, 1.0, (0.0, 0.4, 0.0))
+    stamp = probe.goal((30.0, 10.0, 12.0))
+    status = probe.status(stamp)
+    assert status.level == DiagnosticStatus.OK, status.message
+    done = values(probe.execution(values(status)["trajectory_stamp"], "finished", timeout=120))
+    assert float(done["outlet_error_m"]) <= 0.05
+
+
+def set_planner_parameter(probe, name: str, value) -> None:
+    """Set one planner_node parameter through its service, as ``ros2 param set`` does."""
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+    client = probe.create_client(SetParameters, "/planner_node/set_parameters")
+    assert client.wait_for_service(timeout_sec=10.0)
+    future = client.call_async(SetParameters.Request(
+        parameters=[Parameter(name, value=value).to_parameter_msg()]))
+    wait_for(future.done, 10, f"setting {name}")
+    (result,) = future.result().results
+    assert result.successful, result.reason
+    probe.destroy_client(client)
+
+
+def test_jog_towards_a_power_line_stops_with_its_clearance_kept(probe, stack, tmp_path):
+    wait_for(lambda: at_rest(probe), 60, "the boom at rest")
+    tip = outlet(CONFIG.boom, probe.joint_state())
+    a, b = tip + np.array([9.0, -30.0, -2.0]), tip + np.array([9.0, 30.0, -2.0])
+    scene = tmp_path / "line.yaml"
+    scene.write_text(f"obstacles:\n  - name: line_20kv\n    type: power_line\n"
+                     f"    start: {a.tolist()}\n    end: {b.tolist()}\n    voltage_kv: 20.0\n")
+    set_planner_parameter(probe, "obstacles_file", str(scene))
+    clearance = 6.1                                   # 20 ft, industry rule up to 350 kV
+    axis = (b - a) / np.linalg.norm(b - a)
+    v = np.cross([0.0, 0.0, 1.0], axis)
+    k = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    rot = np.eye(3) + k + k @ k / (1 + axis[2])
+    line = fcl.CollisionObject(fcl.Cylinder(0.02, 60.0), fcl.Transform(rot, (a + b) / 2))
+    try:
+        wait_for(lambda: any(m.type == Marker.LINE_LIST and m.points and
+                             abs(m.points[0].x - a[0]) < 1e-6 for _, msg in
+                             probe.since("/boom/markers")[-1:] for m in msg.markers),
+                 5, "the planner drawing the line")
+        traj0 = probe.count("/boom/joint_trajectory")
+        jog_for(probe, 6.0, (0.5, 0.0, 0.0))          # straight out towards the line
+        wait_for(lambda: at_rest(probe), 10, "the boom at rest")
+        samples = [np.asarray(p.positions) for _, m in
+                   probe.since("/boom/joint_trajectory", traj0) for p in m.points]
+        assert samples, "the jog published no commands"
+        assert min(capsule_distance(q, line) for q in samples[::3]) >= clearance - 1e-3
+        final = outlet(CONFIG.boom, probe.joint_state())
+        assert final[0] > tip[0] + 1.0               # it did move out towards the line
+    finally:
+        set_planner_parameter(probe, "obstacles_file", "")
