@@ -1,15 +1,23 @@
 """boom-demo: planner + simulated boom + remote, the paper's Section 6 goal, unattended.
 
 Starts ``planner_node`` and ``boom_sim_node`` as separate processes with the same parameter file
-(``--ros-args --params-file``; the sim with ``time_scale`` so the ~110 s unfolding from the
-transport pose takes ~11 s), waits until the planner has joint states from the sim, drives the
-outlet to (45.5, 0, 1.5) m with the remote controller's logic, prints where the outlet ended up,
-then stops the nodes (SIGINT, wait, kill) and exits with the remote's code (0 reached, 1 refused,
-3 failed or timeout; 2 bad arguments or a node that would not start).
+(``--ros-args --params-file``; the sim with ``time_scale`` so the ~2 min unfolding from the
+transport pose takes ~12 s), waits until the planner says it is ready, then drives the boom as an
+operator does on a pour:
+
+1. a first goal, ``--first`` (30, 10, 20) m, from the folded transport pose;
+2. while the boom unfolds, after ``--retarget-after`` s, the paper's goal (45.5, 0, 1.5) m: the
+   planner re-targets the moving boom (the new trajectory takes over from the old one's motion);
+3. once the outlet is there, a short tip jog: 0.3 m/s up for 1.5 s (``boom_cylindrical``).
+
+It prints what each step did and where the outlet ended up, then stops the nodes (SIGINT, wait,
+kill) and exits with the remote's code (0 reached, 1 refused, 3 failed or timeout; 2 bad
+arguments or a node that would not start).
 
 ::
 
-    boom-demo [--params-file FILE] [--goal X Y Z] [--time-scale 10] [--timeout 150]
+    boom-demo [--params-file FILE] [--goal X Y Z] [--first X Y Z] [--retarget-after S]
+              [--time-scale 10] [--timeout 150]
 """
 
 from __future__ import annotations
@@ -31,6 +39,9 @@ from boom_planner.ros.processes import node_command, stop_process
 from .remote_controller import EXIT_FAILED, EXIT_USAGE, RemoteController
 
 PAPER_GOAL = (45.5, 0.0, 1.5)
+FIRST_GOAL = (30.0, 10.0, 20.0)
+#: The demo's jog: radial, vertical (m/s) in boom_cylindrical, for this long (s).
+JOG = ((0.0, 0.0, 0.3), 1.5)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -39,6 +50,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="ROS 2 parameter file for both nodes (default config/boom_46m.yaml)")
     parser.add_argument("--goal", nargs=3, type=float, default=PAPER_GOAL,
                         metavar=("X", "Y", "Z"))
+    parser.add_argument("--first", nargs=3, type=float, default=FIRST_GOAL,
+                        metavar=("X", "Y", "Z"), help="the goal re-targeted from (m)")
+    parser.add_argument("--retarget-after", type=float, default=3.0,
+                        help="wall seconds of the first motion before the re-target (default 3)")
     parser.add_argument("--time-scale", type=float, default=10.0,
                         help="sim seconds per wall second (default 10)")
     parser.add_argument("--timeout", type=float, default=150.0,
@@ -80,11 +95,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         if missing:
             print(f"boom-demo: nodes not ready after 60 s: {missing}", file=sys.stderr)
             return EXIT_FAILED
-        print(f"boom-demo: nodes ready after {time.monotonic() - began:.1f} s; goal "
-              f"{list(args.goal)} (Jin & Wu 2013, Section 6)")
+        print(f"boom-demo: nodes ready after {time.monotonic() - began:.1f} s; first goal "
+              f"{list(args.first)}")
+        first = remote.publish_goal(args.first)
+        remote.spin_until(lambda: remote.status_of(first) is not None, 30.0)
+        status = remote.status_of(first)
+        print(f"boom-demo: first goal: {status.message if status else 'no status'}")
+        remote.spin_for(args.retarget_after)
+        print(f"boom-demo: re-target while moving to {list(args.goal)} "
+              f"(Jin & Wu 2013, Section 6)")
         outcome = remote.go(args.goal, timeout=args.timeout)
-        print(f"boom-demo: {outcome.describe()}")
+        handover = outcome.status.get("handover", "?")
+        print(f"boom-demo: {outcome.describe()} (planned from the boom {handover})")
         code = outcome.code
+        if code == 0:
+            (linear, seconds) = JOG
+            jogged = remote.jog((linear[0], 0.0, linear[2]), (0.0, 0.0, 0.0),
+                                "boom_cylindrical", seconds)
+            print(f"boom-demo: tip jog {linear[2]:g} m/s up for {seconds:g} s: "
+                  f"{jogged.describe()}")
+            code = jogged.code
     except KeyboardInterrupt:
         code = EXIT_FAILED
     finally:
