@@ -58,6 +58,13 @@ def seconds(text: str) -> float:
     return int(sec) + int(nanosec) * 1e-9
 
 
+def state_msg(q: Any, names: list[str] | None = None) -> JointState:
+    msg = JointState()
+    msg.name = list(names or NAMES)
+    msg.position = [float(v) for v in q]
+    return msg
+
+
 def positions(msg: JointState, names: list[str] = NAMES) -> np.ndarray:
     return np.array([msg.position[list(msg.name).index(n)] for n in names])
 
@@ -82,6 +89,19 @@ class Probe(Node):
             self.create_subscription(kind, ns + topic, store, qos)
         self.pubs = {topic: self.create_publisher(kind, ns + topic, TOPICS[topic].qos)
                      for topic, kind in PUBLISHED.items()}
+        #: Published on ``joint_states`` at 50 Hz when set, stamped now unless ``state_age``
+        #: (s, negative: from the future) dates it.
+        self.state: JointState | None = None
+        self.state_age = 0.0
+        self.create_timer(0.02, self._publish_state)
+
+    def _publish_state(self) -> None:
+        state = self.state
+        if state is not None:
+            now = self.get_clock().now().nanoseconds * 1e-9 - self.state_age
+            state.header.stamp.sec = int(now)
+            state.header.stamp.nanosec = int((now - int(now)) * 1e9)
+            self.pubs["/joint_states"].publish(state)
 
     def count(self, topic: str) -> int:
         with self.lock:

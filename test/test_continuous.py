@@ -19,7 +19,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from boom_planner.kinematics import joint_points, outlet
 from boom_planner.nodes.planner_node import JOG_STEPS
 from boom_planner.trajectory import joint_levers
-from ros_probe import (CONFIG, NAMES, Spinner, positions, seconds, start, terminate, values,
+from ros_probe import (CONFIG, Spinner, positions, seconds, start, terminate, values,
                        wait_for)
 
 pytestmark = pytest.mark.ros

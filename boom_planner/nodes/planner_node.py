@@ -26,8 +26,8 @@ header stamp, ``sec.nanosec``: what a client matches its goal on), ``goal``, and
 reports on), ``handover`` (``rest`` or ``moving``), ``position_error_m``, ``min_clearance_m``,
 ``plan_time_s``, ``iterations``, ``evaluations``, ``duration_s`` (motion time), ``latency_s``
 (goal received to trajectory published).  Every goal the node receives gets exactly one status;
-the goal subscription keeps the last 100 goals waiting (reliable), more than a flood at 100 Hz
-piles up while one status is published.
+goals are published and subscribed reliable with a history of 100 (``ros/topics.py``), so a
+flood at 100 Hz is delivered whole while the planner falls less than a second behind.
 
 Re-targeting while moving (:mod:`boom_planner.handover`): a goal that arrives while a trajectory
 executes is planned for a handover time ``now + handover_lead_s``: the boom brakes along the
@@ -199,7 +199,8 @@ class PlannerNode(Node):
         self._seen_obstacle_messages: list[tuple[int, int]] = []
         self._last_goal: np.ndarray | None = None
         self._last_path: np.ndarray | None = None
-        self._state_text = ""
+        self._state_text: tuple = ()
+        self._scene_note = ""
         self._jogging = False
         self._jog_command: JogCommand | None = None
         self._jog = self._build_jog()
@@ -230,7 +231,8 @@ class PlannerNode(Node):
         subscription(self, MarkerArray, "/boom/obstacles", self._on_obstacles,
                      callback_group=scene_group)
         self.create_subscription(MarkerArray, relative("/boom/obstacles"), self._on_obstacles,
-                                 TOPICS["/boom/goal"].subscribe, callback_group=scene_group)
+                                 TOPICS["/boom/joint_trajectory"].subscribe,
+                                 callback_group=scene_group)
         subscription(self, Empty, "/boom/stop", self._on_stop, callback_group=stop_group)
         subscription(self, Empty, "/boom/resume", self._on_resume, callback_group=stop_group)
         subscription(self, Bool, "/boom/stopped", self._on_stopped, callback_group=stop_group)
@@ -385,10 +387,12 @@ class PlannerNode(Node):
                 changed = True
         limit = int(self._param("max_obstacles"))
         if len(markers) > limit:
-            self.get_logger().error(
-                f"obstacle markers refused: {len(markers)} would exceed max_obstacles {limit}; "
-                f"the scene keeps its {len(self._markers)} marker obstacle(s)")
+            self._scene_note = (f"obstacle markers refused: {len(markers)} would exceed "
+                                f"max_obstacles {limit}; the scene keeps its "
+                                f"{len(self._markers)} marker obstacle(s)")
+            self.get_logger().error(self._scene_note)
             return
+        self._scene_note = ""
         if changed:
             with self._lock:
                 self._markers = markers
@@ -702,12 +706,16 @@ class PlannerNode(Node):
             moving = self._executing(self._ros_now())
             level, state = DiagnosticStatus.OK, "executing" if moving else "ready"
             text = "ready: goals are accepted"
-        if text == self._state_text:
+        with self._lock:
+            obstacles, in_reach = len(self._full_scene), len(self._planner.scene)
+        summary = {"state": state, "obstacles": str(obstacles), "within_reach": str(in_reach),
+                   "scene": self._scene_note or "ok"}
+        if (level, text, summary) == self._state_text:
             return
-        self._state_text = text
+        self._state_text = (level, text, summary)
         status = DiagnosticStatus(level=level, name=f"{self.get_name()}: state", message=text,
                                   hardware_id=self.frame_id)
-        status.values = [KeyValue(key="state", value=state)]
+        status.values = [KeyValue(key=k, value=v) for k, v in summary.items()]
         self._state_pub.publish(status)
 
     def _publish_markers(self) -> None:

@@ -49,10 +49,13 @@ RELIABLE_10 = _profile(10)
 LATCHED = _profile(1, latched=True)
 #: best effort, volatile, keep_last 5 (rclpy's ``qos_profile_sensor_data``): subscribing to sensors.
 SENSOR_DATA = qos_profile_sensor_data
-#: Goals are published latched with a bounded history (10), so that a recorder that subscribes
-#: after a one-shot ``remote_controller --goal`` still receives the goal (it adapts to the
-#: publisher's durability); the planner subscribes volatile and so never receives an old goal.
-GOAL_PUBLISHER = _profile(10, latched=True)
+#: Goals are published latched with a bounded history, so that a recorder that subscribes after
+#: a one-shot ``remote_controller --goal`` still receives the goal (it adapts to the publisher's
+#: durability); the planner subscribes volatile and so never receives an old goal.  Both sides
+#: keep 100: a flood of goals at 100 Hz is delivered whole (reliable) while the planner falls
+#: less than a second behind, and every goal it receives gets a status.
+GOAL_PUBLISHER = _profile(100, latched=True)
+GOAL_SUBSCRIBER = _profile(100)
 #: Every goal gets a status; a burst of goals (a flood at 100 Hz) must not overrun a subscriber.
 STATUS = _profile(100)
 #: Jog commands: the newest counts, a lost one is replaced by the next (10-50 Hz).
@@ -75,7 +78,7 @@ class TopicSpec:
 
 
 _SPECS = (
-    TopicSpec("/boom/goal", "geometry_msgs/msg/PointStamped", GOAL_PUBLISHER, RELIABLE_10),
+    TopicSpec("/boom/goal", "geometry_msgs/msg/PointStamped", GOAL_PUBLISHER, GOAL_SUBSCRIBER),
     TopicSpec("/boom/jog", "geometry_msgs/msg/TwistStamped", RELIABLE_10, JOG_SUBSCRIBER),
     TopicSpec("/joint_states", "sensor_msgs/msg/JointState", RELIABLE_10, SENSOR_DATA),
     # Obstacles: a site model publishes them latched, ``ros2 topic pub`` volatile; the planner
