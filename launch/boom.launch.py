@@ -6,23 +6,52 @@
     ros2 launch boom_planner boom.launch.py params_file:=/path/to/site.yaml time_scale:=10.0
 
 Both nodes read ``params_file`` (default: the installed ``share/boom_planner/config/
-boom_46m.yaml``), as ``boom-plan --config`` does.  Drive it with ``ros2 run boom_planner
-remote_controller --goal 45.5 0 1.5``.
+boom_46m.yaml``), as ``boom-plan --config`` does.  A ``params_file`` that is not a readable
+parameter file, or an ``obstacles_file`` that is not a valid scene, stops the launch with one
+message before any node starts (:mod:`boom_planner.launch_checks`); when either node exits, the
+launch shuts the other down (a sim must not run on without its planner, nor the reverse).
+Drive it with ``ros2 run boom_planner remote_controller --goal 45.5 0 1.5``.
 """
 
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, OpaqueFunction, Shutdown
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from launch_ros.substitutions import FindPackageShare
 
+from boom_planner.launch_checks import check_obstacles_file, check_params_file
+
+
+def nodes(context, *args, **kwargs) -> list:
+    """The two nodes, after the arguments are checked (an exception ends the launch)."""
+    params_file = str(check_params_file(LaunchConfiguration("params_file").perform(context)))
+    obstacles_file = LaunchConfiguration("obstacles_file").perform(context)
+    check_obstacles_file(obstacles_file)
+    return [
+        Node(
+            package="boom_planner",
+            executable="planner_node",
+            name="planner_node",
+            output="screen",
+            parameters=[params_file, {"obstacles_file": obstacles_file}],
+            on_exit=Shutdown(reason="planner_node exited"),
+        ),
+        Node(
+            package="boom_planner",
+            executable="boom_sim_node",
+            name="boom_sim_node",
+            output="screen",
+            parameters=[params_file,
+                        {"time_scale": ParameterValue(LaunchConfiguration("time_scale"),
+                                                      value_type=float),
+                         "command_source": LaunchConfiguration("command_source")}],
+            on_exit=Shutdown(reason="boom_sim_node exited"),
+        ),
+    ]
+
 
 def generate_launch_description() -> LaunchDescription:
-    params_file = LaunchConfiguration("params_file")
-    obstacles_file = LaunchConfiguration("obstacles_file")
-    time_scale = LaunchConfiguration("time_scale")
-    command_source = LaunchConfiguration("command_source")
     return LaunchDescription([
         DeclareLaunchArgument(
             "params_file",
@@ -38,21 +67,5 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument(
             "command_source", default_value="cylinders",
             description="What the sim follows: cylinders or joints"),
-        Node(
-            package="boom_planner",
-            executable="planner_node",
-            name="planner_node",
-            output="screen",
-            parameters=[params_file,
-                        {"obstacles_file": ParameterValue(obstacles_file, value_type=str)}],
-        ),
-        Node(
-            package="boom_planner",
-            executable="boom_sim_node",
-            name="boom_sim_node",
-            output="screen",
-            parameters=[params_file,
-                        {"time_scale": ParameterValue(time_scale, value_type=float),
-                         "command_source": ParameterValue(command_source, value_type=str)}],
-        ),
+        OpaqueFunction(function=nodes),
     ])

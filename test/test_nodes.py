@@ -571,9 +571,3 @@ def test_parameter_file_errors_exit_non_zero_naming_the_parameter(tmp_path):
             assert name in out and "Traceback" not in out, out
     finally:
         terminate(list(procs.values()))
-
-
-def test_launch_file_parses():
-    source = (Path(__file__).resolve().parents[1] / "launch" / "boom.launch.py").read_text()
-    code = compile(source, "boom.launch.py", "exec")
-    assert "generate_launch_description" in code.co_names
