@@ -14,6 +14,7 @@ import fcl
 import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
+from std_msgs.msg import Empty
 from visualization_msgs.msg import Marker, MarkerArray
 
 from boom_planner.kinematics import joint_points, outlet
@@ -256,3 +257,54 @@ def test_jog_towards_a_power_line_stops_with_its_clearance_kept(probe, stack, tm
         assert final[0] > tip[0] + 1.0               # it did move out towards the line
     finally:
         set_planner_parameter(probe, "obstacles_file", "")
+
+
+def test_the_remote_reports_a_stop_at_once_and_a_refusal_without_a_trajectory(probe, stack):
+    import subprocess
+    wait_for(lambda: at_rest(probe), 60, "the boom at rest")
+    events0 = probe.count("/boom/execution")
+    remote = subprocess.Popen(["remote_controller", "--goal", "-25.0", "-20.0", "10.0",
+                               "--timeout", "120"], stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT, text=True)
+    try:
+        wait_for(lambda: any(values(s).get("event") == "started"
+                             for _, s in probe.since("/boom/execution", events0)), 30, "motion")
+        probe.pubs["/boom/stop"].publish(Empty())
+        began = time.monotonic()
+        out, _ = remote.communicate(timeout=10)
+        assert time.monotonic() - began < 5.0          # at once, not after its timeout
+        assert remote.returncode == 3 and "stop" in out, out
+    finally:
+        if remote.poll() is None:
+            remote.kill()
+        probe.pubs["/boom/resume"].publish(Empty())
+    wait_for(lambda: at_rest(probe), 30, "the boom at rest")
+    refused = subprocess.run(["remote_controller", "--goal", "90.0", "0.0", "0.0"],
+                             capture_output=True, text=True, timeout=60)
+    assert refused.returncode == 1 and "beyond" in refused.stderr, refused.stderr
+    assert "through DDS" not in refused.stderr
+
+
+def test_a_killed_planner_stops_the_boom_and_a_restarted_one_takes_over(probe, stack):
+    import signal
+    wait_for(lambda: at_rest(probe), 60, "the boom at rest")
+    status = probe.status(probe.goal((-20.0, 25.0, 10.0)))
+    assert status.level == DiagnosticStatus.OK, status.message
+    stamp = values(status)["trajectory_stamp"]
+    probe.execution(stamp, "started", timeout=10)
+    time.sleep(0.5)
+    stack[0].send_signal(signal.SIGKILL)
+    killed = time.monotonic()
+    aborted = values(probe.execution(stamp, "aborted", timeout=10))
+    assert aborted["reason"] == "dead_man"
+    wait_for(lambda: at_rest(probe), 10, "the boom at rest")
+    assert time.monotonic() - killed <= 1.0 + 3.0      # dead_man_timeout + settling, wall
+    stack[0] = start("planner_node", name="continuous_planner_2")
+    wait_for(lambda: any(s.level == DiagnosticStatus.OK and values(s).get("state") == "ready"
+                         for _, s in probe.since("/boom/planner_state")[-2:]), 30,
+             "the restarted planner ready")
+    status = probe.status(probe.goal((30.0, 10.0, 12.0)))
+    assert status.level == DiagnosticStatus.OK, status.message
+    assert values(status)["handover"] == "rest"
+    done = values(probe.execution(values(status)["trajectory_stamp"], "finished", timeout=120))
+    assert float(done["outlet_error_m"]) <= 0.05
