@@ -576,9 +576,17 @@ class PlannerNode(Node):
             prefix = None
             if moving is not None:
                 reference, _ = moving.executing.state(self._ros_now())
-                if np.max(np.abs(reference - measured)) > FOLLOWING_TOLERANCE:
-                    return self._refuse(entry, "the boom is not following its trajectory "
-                                               f"(goal {moving.goal_id}): wait until it stops")
+                gap = np.abs(reference - measured)
+                if np.max(gap) > FOLLOWING_TOLERANCE:
+                    j = int(np.argmax(gap))
+                    self.get_logger().warning(
+                        f"goal {entry.id}: the boom is {math.degrees(gap[j]):.1f} deg from its "
+                        f"trajectory at {self._config.boom.joint_names[j]}: braking to rest "
+                        f"and planning from there")
+                    self._brake(moving)
+                    if not self._wait_until_executed(cancelled):
+                        return self._superseded(entry)
+                    continue
                 config = self._config
                 prefix = slow_down(moving.executing.trajectory,
                                    moving.executing.tau(handover_at),
@@ -608,10 +616,12 @@ class PlannerNode(Node):
             if prefix is not None:
                 if self._ros_now() > handover_at - PUBLISH_MARGIN:
                     handovers += 1
-                    if handovers >= MAX_HANDOVERS:
-                        self._brake(moving)
                     self.get_logger().info(f"goal {entry.id}: planning overran its handover "
                                            f"time; planning again ({handovers}/{MAX_HANDOVERS})")
+                    if handovers >= MAX_HANDOVERS:
+                        self._brake(moving)
+                        if not self._wait_until_executed(cancelled):
+                            return self._superseded(entry)
                     continue
                 return self._publish_plan(entry, result, append(prefix, result.trajectory),
                                           handover_at)
@@ -621,6 +631,15 @@ class PlannerNode(Node):
             self.get_logger().info(f"goal {entry.id}: boom state changed while planning; "
                                    f"planning again")
         self._refuse(entry, "the boom or the scene kept changing while planning")
+
+    def _wait_until_executed(self, cancelled: Any) -> bool:
+        """Wait until the commands published last are done (by their own timing, or the
+        executor's report); False when a newer input came first."""
+        while self._executing(self._ros_now()) is not None:
+            if cancelled():
+                return False
+            time.sleep(0.02)
+        return True
 
     def _brake(self, moving: Published) -> None:
         """Bring the boom to rest along its path, now (planning could not keep up with it)."""
