@@ -23,7 +23,6 @@ setup(
     maintainer_email="boom-planner@example.com",
     description="Improved-PSO trajectory planning for concrete-pump booms (Jin & Wu 2013).",
     license="Apache-2.0",
-    tests_require=["pytest"],
     entry_points={
         "console_scripts": [
             "boom-plan = boom_planner.cli:main",
