@@ -275,3 +275,28 @@ def test_a_restarted_planner_stays_stopped(probe, planner):
         assert terminate(second) == [0]
         probe.pubs["/boom/resume"].publish(Empty())
         wait_for(lambda: state_value(probe, "state") == "ready", 10, "resumed")
+
+
+@pytest.mark.parametrize("signals", [1, 2])
+def test_sigint_while_planning_exits_0_without_traceback(probe, planner, signals):
+    import signal
+    import subprocess
+    states0 = probe.count("/boom/planner_state")
+    proc = subprocess.Popen(["planner_node", "--ros-args", "-r", "__ns:=/iso", "-r",
+                             "__node:=planner_sig"], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        wait_for(lambda: any("planner_sig" in s.name and s.level == DiagnosticStatus.OK
+                             for _, s in probe.since("/boom/planner_state", states0)), 20,
+                 "ready")
+        probe.goal((-30.0, -20.0, 8.0))              # both planners plan it now
+        for _ in range(signals):
+            proc.send_signal(signal.SIGINT)
+            time.sleep(0.05)
+        out, _ = proc.communicate(timeout=15)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 0, out
+    assert "traceback" not in out.lower() and "exception" not in out.lower(), out

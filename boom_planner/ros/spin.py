@@ -36,12 +36,18 @@ def init_for_spinning(args: list[str] | None) -> None:
 
 
 def stop_spinning(executor: Executor | None, node: Node | None) -> None:
-    """Shut the executor down (waiting for running callbacks), destroy the node, shut down."""
+    """Shut the executor down (waiting for running callbacks), destroy the node, shut down.
+
+    rclpy's shutdown puts back the signal handlers it found at ``init`` (the default ones, which
+    kill the process): the process is leaving, so SIGINT and SIGTERM stay ignored until it has.
+    """
     if executor is not None:
         executor.shutdown()
     if node is not None:
         node.destroy_node()
     rclpy.try_shutdown()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
 def run_node(name: str, make_node: Callable[[], Node], threads: int,
