@@ -110,15 +110,14 @@ def angle_deg(a, b):
 
 
 # ---- unconstrained jog --------------------------------------------------------------------
-@pytest.mark.parametrize("velocity, start", [
-    ((0.25, 0.0, 0.0), [45, 30, 10, -10, -30]),
-    ((0.0, 0.0, 0.25), [60, 20, -10, -30, -60]),
-    ((-0.15, 0.15, -0.1), [60, 20, -10, -30, -60]),
-    ((0.1, -0.2, 0.1), [70, 40, 10, -30, -70]),
+@pytest.mark.parametrize("velocity, start, dt", [
+    ((0.25, 0.0, 0.0), [45, 30, 10, -10, -30], 0.02),           # commands at 50 Hz ...
+    ((0.0, 0.0, 0.25), [60, 20, -10, -30, -60], 0.05),
+    ((-0.15, 0.15, -0.1), [60, 20, -10, -30, -60], 0.05),
+    ((0.1, -0.2, 0.1), [70, 40, 10, -30, -70], 0.1),            # ... and at 10 Hz
 ])
-def test_free_jog_in_boom_base_gives_the_commanded_outlet_velocity(velocity, start):
+def test_free_jog_in_boom_base_gives_the_commanded_outlet_velocity(velocity, start, dt):
     controller = JogController(CONFIG, FREE)
-    dt = 0.02
     qs, _, steps = run(controller, pose(start, 20.0), jog_command("boom_base", velocity), dt, 6.0)
     cruise = slice(int(3.0 / dt), None)        # after the acceleration ramp
     assert all(s.scale == 1.0 and s.reason == "" for s in steps[cruise])
