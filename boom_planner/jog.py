@@ -115,7 +115,9 @@ class JogStep:
     ``"rod speed cylinder_1"``, ``"pump flow"``, ``"joint limit arm_2_joint"``,
     ``"clearance building 0.80 m"`` (the distance beyond that clearance), ``"self collision"``,
     ``"singularity"``, ``"stale command"``, ``"no command"``, ``"zero command"``; empty when the
-    command is given in full.  ``qdd`` is the (constant) acceleration over the period.
+    command is given in full.  ``qdd`` is the (constant) acceleration over the period;
+    ``braking_time`` (s) is how long braking from ``(q, qd)`` takes on the path the step
+    checked (what :meth:`JogController.horizon` appends).
     """
 
     q: np.ndarray
@@ -123,6 +125,7 @@ class JogStep:
     qdd: np.ndarray
     scale: float
     reason: str
+    braking_time: float
 
     @property
     def halted(self) -> bool:
@@ -166,6 +169,7 @@ class _BrakingPlan:
     """A candidate next state and the braking path from it (straight in joint space)."""
 
     state: tuple[np.ndarray, np.ndarray]   # (q, qd) after the period
+    braking_time: float                    # s to rest from there, all joints together
     stop: np.ndarray                       # where braking from there ends
     samples: np.ndarray                    # (K, n) q -> next q -> stop
     length: float                          # boom-motion length of the path, m
@@ -225,16 +229,18 @@ class JogController:
         if solution is None:
             return self._braking(q, qd, dt, accel_limits, "zero command")
         scale, reason = self._scale(q, solution, dt, accel_limits, lever, probe)
-        scale, reason, (q1, qd1) = self._checked_scale(q, qd, solution.desired, scale, reason,
-                                                       dt, accel_limits, probe)
-        q1, qd1 = self._clamped(q, q1, qd1)
+        scale, reason, plan = self._checked_scale(q, qd, solution.desired, scale, reason, dt,
+                                                  accel_limits, probe)
+        q1, qd1 = self._clamped(q, *plan.state)
         if solution.cap < 1.0 and scale == 1.0:
             reason = "outlet speed limit"
-        return JogStep(q1, qd1, (qd1 - qd) / dt, scale * solution.cap, reason)
+        return JogStep(q1, qd1, (qd1 - qd) / dt, scale * solution.cap, reason,
+                       plan.braking_time)
 
     def horizon(self, q: np.ndarray, qd: np.ndarray, command: JogCommand | None, dt: float,
                 n: int, now: float | None = None) -> JogHorizon:
-        """``n`` steps of ``command`` followed by :meth:`stopping` from the last one."""
+        """``n`` steps of ``command`` followed by the braking to rest from the last one, on
+        the path that step checked, sampled every ``trajectory.sample_period``."""
         if n < 1:
             raise ValueError(f"horizon needs at least one step, got {n}")
         q, qd, dt = self._checked(q, qd, dt)
@@ -243,7 +249,8 @@ class JogController:
         for _ in range(n):
             steps.append(self.step(*state, command, dt, now))
             state = (steps[-1].q, steps[-1].qd)
-        tail = self.stopping(*state)
+        tail = self._braking_samples(*state, steps[-1].braking_time,
+                                     self.config.trajectory.sample_period)
         qs = np.vstack([q] + [s.q for s in steps] + [tail.q[1:]])
         qds = np.vstack([qd] + [s.qd for s in steps] + [tail.qd[1:]])
         accels = [s.qdd for s in steps] + [tail.qdd[0]] + list(tail.qdd[1:])
@@ -264,7 +271,12 @@ class JogController:
         accel = self._limits(q)[1]
         if qd.any():        # the valve-ramp limit varies with the lever arms: both ends count
             accel = np.minimum(accel, self._limits(q + qd * self._braking_time(qd, accel) / 2)[1])
-        duration = self._braking_time(qd, accel)
+        return self._braking_samples(q, qd, self._braking_time(qd, accel), period)
+
+    @staticmethod
+    def _braking_samples(q: np.ndarray, qd: np.ndarray, duration: float,
+                         period: float) -> Trajectory:
+        """Uniform deceleration from ``(q, qd)`` to rest in ``duration``, every ``period``."""
         if duration == 0.0:
             zero = np.zeros((1, q.size))
             return Trajectory(t=np.zeros(1), q=q[None].copy(), qd=zero, qdd=zero.copy())
@@ -383,7 +395,7 @@ class JogController:
 
     def _checked_scale(self, q: np.ndarray, qd: np.ndarray, desired: np.ndarray, scale: float,
                        reason: str, dt: float, accel_limits: np.ndarray, probe: _Probe
-                       ) -> tuple[float, str, tuple[np.ndarray, np.ndarray]]:
+                       ) -> tuple[float, str, _BrakingPlan]:
         """The planned scale if its braking path is clear, else the largest clear fallback
         (braking at once when none is), with the reason of the refusal.
 
@@ -396,34 +408,36 @@ class JogController:
                       for f in FALLBACK_SCALES]
         verdicts = self._verdicts(q, plans, probe)
         if verdicts[0] == "":
-            return scale, reason, plans[0].state
+            return scale, reason, plans[0]
         if len(plans) == 1:
             plans += [self._braking_plan(q, qd, scale * f * desired, dt, accel_limits)
                       for f in FALLBACK_SCALES]
             verdicts = verdicts + self._verdicts(q, plans[1:], probe)
         for f, plan, why in zip(FALLBACK_SCALES, plans[1:], verdicts[1:]):
             if why == "":
-                return scale * f, verdicts[0], plan.state
-        return 0.0, verdicts[0], plans[-1].state
+                return scale * f, verdicts[0], plan
+        return 0.0, verdicts[0], plans[-1]
 
     def _braking_plan(self, q: np.ndarray, qd: np.ndarray, target: np.ndarray, dt: float,
                       accel_limits: np.ndarray) -> _BrakingPlan:
         """The next state moving towards ``target`` and the braking path from it, sampled."""
         q1, qd1 = self._accelerate(q, qd, target, dt, accel_limits)
-        q_stop = q1 + qd1 * self._braking_time(qd1, accel_limits) / 2.0
+        braking_time = self._braking_time(qd1, accel_limits)
+        q_stop = q1 + qd1 * braking_time / 2.0
         legs = (float(np.abs(q1 - q) @ self._levers), float(np.abs(q_stop - q1) @ self._levers))
         length = legs[0] + legs[1]
         count = min(self.settings.max_check_samples,
                     max(2, math.ceil(length / (2.0 * self.settings.stop_margin)) + 1))
         if length == 0.0:
-            return _BrakingPlan((q1, qd1), q_stop, q[None].copy(), 0.0, self.settings.stop_margin)
+            return _BrakingPlan((q1, qd1), braking_time, q_stop, q[None].copy(), 0.0,
+                                self.settings.stop_margin)
         s = np.linspace(0.0, length, count)[:, None]
         first = q + np.divide(s, legs[0], out=np.zeros_like(s), where=legs[0] > 0.0) * (q1 - q)
         second = q1 + np.divide(s - legs[0], legs[1], out=np.zeros_like(s),
                                 where=legs[1] > 0.0) * (q_stop - q1)
         samples = np.where(s <= legs[0], first, second)
         margin = max(self.settings.stop_margin, length / (count - 1) / 2.0)
-        return _BrakingPlan((q1, qd1), q_stop, samples, length, margin)
+        return _BrakingPlan((q1, qd1), braking_time, q_stop, samples, length, margin)
 
     def _needs_distances(self, plan: _BrakingPlan, probe: _Probe) -> bool:
         """Whether the braking path could come within the margin of a clearance: no arm point
@@ -551,7 +565,8 @@ class JogController:
                  reason: str) -> JogStep:
         q1, qd1 = self._clamped(q, *self._accelerate(q, qd, np.zeros_like(qd), dt,
                                                      accel_limits))
-        return JogStep(q1, qd1, (qd1 - qd) / dt, 0.0, reason)
+        return JogStep(q1, qd1, (qd1 - qd) / dt, 0.0, reason,
+                       self._braking_time(qd1, accel_limits))
 
     def _idle_reason(self, command: JogCommand | None, now: float | None) -> str:
         if command is None:
