@@ -235,6 +235,12 @@ def test_the_braking_tail_of_a_horizon_is_clear_too():
     for _ in range(60):                    # stream horizons, each from the first step of the last
         horizon = controller.horizon(q, qd, command, 0.1, 3)
         trajectory = horizon.trajectory
+        assert (trajectory.q[0] == q).all() and (trajectory.qd[0] == qd).all()
+        assert trajectory.t[0] == 0.0 and (np.diff(trajectory.t) > 0.0).all()
+        accel = np.minimum(CONFIG.trajectory.max_acceleration,
+                           CONFIG.hydraulics.joint_acceleration_limits(trajectory.q[:-1]))
+        assert (np.abs(np.diff(trajectory.qd, axis=0))
+                <= accel * np.diff(trajectory.t)[:, None] * 1.01).all()
         assert np.allclose(trajectory.qd[-1], 0.0)
         assert (fcl_slack(obstacles.obstacles, trajectory.q) >= 0.0).all()
         q, qd = horizon.steps[0].q, horizon.steps[0].qd
