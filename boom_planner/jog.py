@@ -15,7 +15,8 @@ stale command).  Each :meth:`JogController.step`:
    ``sum w_i x_i^2`` with Eq. 8's weights ``w_i = 1/(i+1)`` (the heavy inner arms move least).
    A joint within ``jog.limit_slowdown_deg`` of the limit it moves towards weighs
    ``(zone/distance)^2`` more, so the other arms take over its share before it stops (weighted
-   least norm, Chan & Dubey 1995).  Above ``jog.singular_value_stop`` the solution is exact, so
+   least norm, Chan & Dubey 1995); one at that limit is locked (its column removed, the others
+   solved again), as the folded arms of the transport pose are.  Above ``jog.singular_value_stop`` the solution is exact, so
    the outlet moves in the commanded direction; below it (where only motions away from the
    singularity go on, step 4) the damping rises to ``jog.damping`` (Nakamura's variable
    damping).  The singular value is that of ``J_p`` (m/rad) with a joint's column shrunk by its
@@ -34,7 +35,9 @@ stale command).  Each :meth:`JogController.step`:
    (:class:`~boom_planner.hydraulics.HydraulicsModel`),
    braking before a joint limit, a slowdown within ``jog.slowdown_distance`` of a clearance that
    the motion approaches (down to ``jog.creep_fraction``), and a singularity slowdown when the
-   motion lowers the smallest singular value.  The smallest one is the step's reason.
+   motion lowers the smallest singular value; and where the solution cannot give the commanded
+   direction (damped while leaving a singularity, or joints locked at their limits) the share
+   ``1 - relative error``.  The smallest one is the step's reason.
 5. **Acceleration.**  The joint velocity moves towards the scaled one by the largest common
    fraction that keeps every joint within its acceleration limit (the smaller of
    ``trajectory.max_acceleration_deg`` and the valve ramp's), so starting and stopping keep the
@@ -82,6 +85,11 @@ from .trajectory import Trajectory, joint_levers
 GRADIENT_STEP = 1e-3
 #: rad: how far past a limit a braking path may end by rounding (positions are clamped).
 LIMIT_ROUNDING = 1e-6
+#: Relative in-plane error of the IK's solution beyond which the outlet is slowed by it (the
+#: joints left free cannot give the commanded direction: damped near a singularity, or locked).
+TRACKING_TOLERANCE = 0.01
+#: rad: a joint this near the limit it moves towards is locked there (its column removed).
+LOCK_DISTANCE = 1e-4
 #: Scales tried, as shares of the planned one, when its braking path is not clear.
 FALLBACK_SCALES = (0.5, 0.25, 0.1, 0.0)
 
@@ -162,6 +170,8 @@ class _Solution:
     speed: float                  # outlet speed asked for, after the cap, m/s
     sigma: float                  # smallest singular value of the weighted plane Jacobian
     sigma_gradient: np.ndarray    # (n_joints,) its forward-difference gradient
+    tracking_error: float         # |J_p x - v| / |v| of the in-plane task (0: followed exactly)
+    locked: str                   # the first joint locked at its limit, or ""
 
 
 @dataclass(frozen=True)
@@ -294,7 +304,8 @@ class JogController:
 
         The singular value that slows the motion is that of ``J_p`` with each joint's column
         divided by the square root of its joint-limit weight factor: a joint at its limit drops
-        out, and the value says whether the others can still move the outlet every way.
+        out, and the value says whether the others can still move the outlet every way.  Each
+        pass locks the joints the previous solution drove into their limits and solves again.
         """
         radius = probe.radius
         rates = cylindrical_rates(command, q[0], radius)
@@ -304,30 +315,47 @@ class JogController:
         cap = min(1.0, self.settings.max_outlet_speed / speed)
         rates = rates * cap
         plane = probe.planes[0] * speed_limits[1:]
-        weights = self._eq8[1:]
-        x, _ = self._least_norm(plane, weights, rates[:2], self._sigmas(probe.planes[:1])[0])
-        toward = np.where(x > 0.0, self._high[1:] - probe.batch[:, 1:],
-                          probe.batch[:, 1:] - self._low[1:])
-        factors = np.where((np.abs(x) > 0.0) & (toward < self._limit_zone),
-                           (self._limit_zone / np.maximum(toward, 1e-6)) ** 2, 1.0)
-        sigmas = self._sigmas(probe.planes / np.sqrt(factors)[:, None, :])
-        factor = factors[0]
-        x, projector = self._least_norm(plane, weights * factor, rates[:2], sigmas[0])
+        inverse = 1.0 / self._eq8[1:]
+        x, _, pressure = self._least_norm(plane, inverse, rates[:2],
+                                          self._sigmas(probe.planes[:1])[0])
+        room_up = self._high[1:] - probe.batch[:, 1:]           # (batch, arms) to each limit
+        room_down = probe.batch[:, 1:] - self._low[1:]
+        locked = np.zeros(x.shape, dtype=bool)
+        for attempt in range(2 * x.size):
+            # Active set: lock a free joint the solution drives into its limit; free a locked
+            # one that the solution, were it free, would move away from its limit.
+            into = np.where(x > 0.0, room_up[0], room_down[0]) < LOCK_DISTANCE
+            away = np.where(pressure > 0.0, room_up[0], room_down[0]) >= LOCK_DISTANCE
+            newly, release = ~locked & (x != 0.0) & into, locked & (pressure != 0.0) & away
+            if attempt and not (newly.any() or release.any()):
+                break
+            locked = (locked | newly) & ~release
+            toward = np.where(np.where(locked, pressure, x) > 0.0, room_up, room_down)
+            shares = np.where(toward < self._limit_zone,
+                              (np.maximum(toward, LOCK_DISTANCE) / self._limit_zone) ** 2, 1.0)
+            shares[:, locked] = 0.0
+            sigmas = self._sigmas(probe.planes * np.sqrt(shares)[:, None, :])
+            inverse = shares[0] / self._eq8[1:]
+            x, projector, pressure = self._least_norm(plane, inverse, rates[:2], sigmas[0])
+        task = np.linalg.norm(rates[:2])
+        error = float(np.linalg.norm(plane @ x - rates[:2]) / task) if task > 0.0 else 0.0
+        locked_name = self._names[1 + int(np.argmax(locked))] if locked.any() else ""
         fraction = speed * cap / self.settings.max_outlet_speed
         limit = self.settings.nullspace_gain * fraction
         if limit > 0.0 and probe.objective_gradient.any():
             # Steepest descent (per second) in the weighted, normalised speeds, saturated.
-            pull = -probe.objective_gradient * speed_limits[1:] / (weights * factor) * fraction
-            pull *= min(1.0, limit / np.abs(pull).max())
+            pull = -probe.objective_gradient * speed_limits[1:] * inverse * fraction
+            pull *= min(1.0, limit / max(np.abs(pull).max(), 1e-300))
             x = x + projector @ pull
         desired = np.concatenate(([rates[2]], x * speed_limits[1:]))
         return _Solution(desired, cap, speed * cap, float(sigmas[0]),
-                         (sigmas[1:] - sigmas[0]) / GRADIENT_STEP)
+                         (sigmas[1:] - sigmas[0]) / GRADIENT_STEP, error, locked_name)
 
-    def _least_norm(self, plane: np.ndarray, weights: np.ndarray, task: np.ndarray,
-                    sigma: float) -> tuple[np.ndarray, np.ndarray]:
-        """Weighted damped least squares for ``plane @ x = task`` and its null-space projector."""
-        inverse = 1.0 / weights
+    def _least_norm(self, plane: np.ndarray, inverse: np.ndarray, task: np.ndarray,
+                    sigma: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Weighted damped least squares for ``plane @ x = task``, its null-space projector and
+        each joint's pressure ``plane^T lambda`` (the sign it would move with, were it free);
+        ``inverse``: the inverse joint weights (0 locks a joint)."""
         jw = plane * inverse
         gram = jw @ plane.T
         closeness = max(0.0, 1.0 - (sigma / self.settings.singular_value_stop) ** 2)
@@ -335,7 +363,7 @@ class JogController:
         solve = np.linalg.solve(gram + damping * np.eye(2), np.column_stack((task, plane)))
         x = jw.T @ solve[:, 0]
         projector = np.eye(plane.shape[1]) - jw.T @ solve[:, 1:]
-        return x, projector
+        return x, projector, plane.T @ solve[:, 0]
 
     def _scale(self, q: np.ndarray, solution: _Solution, dt: float, accel_limits: np.ndarray,
                lever: np.ndarray, probe: _Probe) -> tuple[float, str]:
@@ -372,6 +400,9 @@ class JogController:
         if lowering and solution.sigma < slow:
             candidates.append((max(0.0, (solution.sigma - stop) / (slow - stop)),
                                "singularity"))
+        if solution.tracking_error > TRACKING_TOLERANCE:
+            why = f"joint limit {solution.locked}" if solution.locked else "singularity"
+            candidates.append((max(0.0, 1.0 - solution.tracking_error), why))
         scale, reason = min(candidates, key=lambda c: c[0])
         return (1.0, "") if scale >= 1.0 else (max(scale, 0.0), reason)
 

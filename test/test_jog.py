@@ -289,6 +289,20 @@ def test_a_joint_near_its_limit_hands_its_share_to_the_others():
         assert angle_deg(v, commanded) < 3.0 and np.linalg.norm(v) == pytest.approx(0.3, rel=0.05)
 
 
+def test_from_the_folded_transport_pose_only_what_the_folded_arms_allow_moves():
+    obstacles = scene("building")                   # the stack rests above the cab
+    collision = CollisionModel(BOOM, obstacles, CONFIG.collision)
+    controller = JogController(CONFIG, collision)
+    folded = BOOM.transport_pose.copy()             # every arm joint at its lower limit
+    qs, _, steps = run(controller, folded, jog_command("boom_base", (0.3, 0.0, 0.0)), 0.1, 2.0)
+    assert (qs == folded).all() and steps[-1].halted
+    assert steps[-1].reason.startswith("joint limit")   # straight out needs folding further
+    qs, _, steps = run(controller, folded, jog_command("boom_base", (0.0, 0.0, 0.3)), 0.1, 20.0)
+    assert outlet(BOOM, qs[-1])[2] > 2.0                # the arms that can unfold lift it
+    assert (qs >= BOOM.joint_min).all() and (collision.crossing_depth(qs) == 0.0).all()
+    assert (fcl_slack(obstacles.obstacles, qs) >= 0.0).all()
+
+
 # ---- stale and zero commands ------------------------------------------------------------------
 def cruising(controller, command, dt=0.05, seconds=4.0):
     qs, qds, _ = run(controller, pose([60, 20, -10, -30, -60]), command, dt, seconds)
