@@ -15,8 +15,9 @@ stale command).  Each :meth:`JogController.step`:
    ``sum w_i x_i^2`` with Eq. 8's weights ``w_i = 1/(i+1)`` (the heavy inner arms move least).
    A joint within ``jog.limit_slowdown_deg`` of the limit it moves towards weighs
    ``(zone/distance)^2`` more, so the other arms take over its share before it stops (weighted
-   least norm, Chan & Dubey 1995); one at that limit is locked (its column removed, the others
-   solved again), as the folded arms of the transport pose are.  Above ``jog.singular_value_stop`` the solution is exact, so
+   least norm, Chan & Dubey 1995); one the solution drives into its limit is locked there (its
+   column removed, the others solved again) and freed when, free, it would move away (a small
+   active set), as the folded arms of the transport pose need.  Above ``jog.singular_value_stop`` the solution is exact, so
    the outlet moves in the commanded direction; below it (where only motions away from the
    singularity go on, step 4) the damping rises to ``jog.damping`` (Nakamura's variable
    damping).  The singular value is that of ``J_p`` (m/rad) with a joint's column shrunk by its
