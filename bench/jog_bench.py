@@ -8,9 +8,10 @@ the acceleration ramp, cruising, and for the obstacle cases the slowdown and the
 clearance, where the braking-path check works hardest), then times
 :meth:`JogController.step` on every recorded state, in ``--passes`` separate passes over the
 case (seconds apart, so one slow spell of this shared 2-core machine does not hold all of them).
-Also timed per state: :meth:`JogController.horizon` with one step and the braking tail, plus the
-cylinder commands of that trajectory (:meth:`HydraulicsModel.cylinder_trajectory`): the core's
-whole share of what a node publishes per command (message building excluded).
+Also timed per state: :meth:`JogController.horizon` with :data:`PUBLISHED_STEPS` steps and the
+braking tail, plus the cylinder commands of that trajectory
+(:meth:`HydraulicsModel.cylinder_trajectory`): the core's whole share of what ``planner_node``
+publishes per jog tick (message building excluded).
 
 Reported: wall-clock median and p95 of each state's fastest pass (what the target is judged on,
 as ``bench/run.py`` keeps the faster of two runs of a plan), the same over all timed calls, the
@@ -47,6 +48,8 @@ from boom_planner.scene import Scene, load_scene  # noqa: E402
 TARGET_MEDIAN, TARGET_P95 = 2.0, 5.0
 #: Control period of the recorded jogs (s): 20 Hz, inside the 10-50 Hz of the issue.
 PERIOD = 0.05
+#: Steps of a published horizon (``planner_node``'s ``JOG_STEPS``).
+PUBLISHED_STEPS = 3
 
 
 @dataclass(frozen=True)
@@ -143,7 +146,7 @@ def main(argv: list[str] | None = None) -> int:
                                    states, args.passes))
 
         def publish(q: np.ndarray, qd: np.ndarray) -> None:
-            trajectory = controller.horizon(q, qd, command, PERIOD, 1).trajectory
+            trajectory = controller.horizon(q, qd, command, PERIOD, PUBLISHED_STEPS).trajectory
             config.hydraulics.cylinder_trajectory(trajectory.t, trajectory.q, trajectory.qd)
 
         horizon = summary(*time_calls(publish, states, max(1, args.passes // 2)))
@@ -189,9 +192,10 @@ def report(rows: list, passes: int, load_before: tuple, load_after: tuple) -> st
         f"{PERIOD * 1e3:.0f} ms; each case's states are those of a real jog from rest (ramp, "
         "cruise, and in the obstacle scenes the slowdown and the stop at the clearance). "
         "`step` is `JogController.step` (command -> next joint state); `publish` is "
-        "`horizon(n=1)` (one step and the braking tail) plus its cylinder commands, the core's "
-        "share of a published command.  CPU = thread CPU time (what the step costs without "
-        "the time other processes held the core).",
+        f"`horizon(n={PUBLISHED_STEPS})` ({PUBLISHED_STEPS} steps and the braking tail, as "
+        "`planner_node` streams each tick) plus its cylinder commands, the core's share of a "
+        "published command.  CPU = thread CPU time (what the step costs without the time "
+        "other processes held the core).",
         "",
         f"Target (issue 15): step median <= {TARGET_MEDIAN:g} ms, p95 <= {TARGET_P95:g} ms.",
         "",
