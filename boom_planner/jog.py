@@ -15,7 +15,9 @@ stale command).  Each :meth:`JogController.step`:
    ``sum w_i x_i^2`` with Eq. 8's weights ``w_i = 1/(i+1)`` (the heavy inner arms move least).
    A joint within ``jog.limit_slowdown_deg`` of the limit it moves towards weighs
    ``(zone/distance)^2`` more, so the other arms take over its share before it stops (weighted
-   least norm, Chan & Dubey 1995).  Above ``jog.singular_value_stop`` the solution is exact, so
+   least norm, Chan & Dubey 1995); one the solution drives into its limit is locked there (its
+   column removed, the others solved again) and freed when, free, it would move away (a small
+   active set), as the folded arms of the transport pose need.  Above ``jog.singular_value_stop`` the solution is exact, so
    the outlet moves in the commanded direction; below it (where only motions away from the
    singularity go on, step 4) the damping rises to ``jog.damping`` (Nakamura's variable
    damping).  The singular value is that of ``J_p`` (m/rad) with a joint's column shrunk by its
@@ -34,7 +36,9 @@ stale command).  Each :meth:`JogController.step`:
    (:class:`~boom_planner.hydraulics.HydraulicsModel`),
    braking before a joint limit, a slowdown within ``jog.slowdown_distance`` of a clearance that
    the motion approaches (down to ``jog.creep_fraction``), and a singularity slowdown when the
-   motion lowers the smallest singular value.  The smallest one is the step's reason.
+   motion lowers the smallest singular value; and where the solution cannot give the commanded
+   direction (damped while leaving a singularity, or joints locked at their limits) the share
+   ``1 - relative error``.  The smallest one is the step's reason.
 5. **Acceleration.**  The joint velocity moves towards the scaled one by the largest common
    fraction that keeps every joint within its acceleration limit (the smaller of
    ``trajectory.max_acceleration_deg`` and the valve ramp's), so starting and stopping keep the
@@ -82,6 +86,11 @@ from .trajectory import Trajectory, joint_levers
 GRADIENT_STEP = 1e-3
 #: rad: how far past a limit a braking path may end by rounding (positions are clamped).
 LIMIT_ROUNDING = 1e-6
+#: Relative in-plane error of the IK's solution beyond which the outlet is slowed by it (the
+#: joints left free cannot give the commanded direction: damped near a singularity, or locked).
+TRACKING_TOLERANCE = 0.01
+#: rad: a joint this near the limit it moves towards is locked there (its column removed).
+LOCK_DISTANCE = 1e-4
 #: Scales tried, as shares of the planned one, when its braking path is not clear.
 FALLBACK_SCALES = (0.5, 0.25, 0.1, 0.0)
 
@@ -115,7 +124,9 @@ class JogStep:
     ``"rod speed cylinder_1"``, ``"pump flow"``, ``"joint limit arm_2_joint"``,
     ``"clearance building 0.80 m"`` (the distance beyond that clearance), ``"self collision"``,
     ``"singularity"``, ``"stale command"``, ``"no command"``, ``"zero command"``; empty when the
-    command is given in full.  ``qdd`` is the (constant) acceleration over the period.
+    command is given in full.  ``qdd`` is the (constant) acceleration over the period;
+    ``braking_time`` (s) is how long braking from ``(q, qd)`` takes on the path the step
+    checked (what :meth:`JogController.horizon` appends).
     """
 
     q: np.ndarray
@@ -123,6 +134,7 @@ class JogStep:
     qdd: np.ndarray
     scale: float
     reason: str
+    braking_time: float
 
     @property
     def halted(self) -> bool:
@@ -159,6 +171,8 @@ class _Solution:
     speed: float                  # outlet speed asked for, after the cap, m/s
     sigma: float                  # smallest singular value of the weighted plane Jacobian
     sigma_gradient: np.ndarray    # (n_joints,) its forward-difference gradient
+    tracking_error: float         # |J_p x - v| / |v| of the in-plane task (0: followed exactly)
+    locked: str                   # the first joint locked at its limit, or ""
 
 
 @dataclass(frozen=True)
@@ -166,6 +180,7 @@ class _BrakingPlan:
     """A candidate next state and the braking path from it (straight in joint space)."""
 
     state: tuple[np.ndarray, np.ndarray]   # (q, qd) after the period
+    braking_time: float                    # s to rest from there, all joints together
     stop: np.ndarray                       # where braking from there ends
     samples: np.ndarray                    # (K, n) q -> next q -> stop
     length: float                          # boom-motion length of the path, m
@@ -225,16 +240,18 @@ class JogController:
         if solution is None:
             return self._braking(q, qd, dt, accel_limits, "zero command")
         scale, reason = self._scale(q, solution, dt, accel_limits, lever, probe)
-        scale, reason, (q1, qd1) = self._checked_scale(q, qd, solution.desired, scale, reason,
-                                                       dt, accel_limits, probe)
-        q1, qd1 = self._clamped(q, q1, qd1)
+        scale, reason, plan = self._checked_scale(q, qd, solution.desired, scale, reason, dt,
+                                                  accel_limits, probe)
+        q1, qd1 = self._clamped(q, *plan.state)
         if solution.cap < 1.0 and scale == 1.0:
             reason = "outlet speed limit"
-        return JogStep(q1, qd1, (qd1 - qd) / dt, scale * solution.cap, reason)
+        return JogStep(q1, qd1, (qd1 - qd) / dt, scale * solution.cap, reason,
+                       plan.braking_time)
 
     def horizon(self, q: np.ndarray, qd: np.ndarray, command: JogCommand | None, dt: float,
                 n: int, now: float | None = None) -> JogHorizon:
-        """``n`` steps of ``command`` followed by :meth:`stopping` from the last one."""
+        """``n`` steps of ``command`` followed by the braking to rest from the last one, on
+        the path that step checked, sampled every ``trajectory.sample_period``."""
         if n < 1:
             raise ValueError(f"horizon needs at least one step, got {n}")
         q, qd, dt = self._checked(q, qd, dt)
@@ -243,7 +260,8 @@ class JogController:
         for _ in range(n):
             steps.append(self.step(*state, command, dt, now))
             state = (steps[-1].q, steps[-1].qd)
-        tail = self.stopping(*state)
+        tail = self._braking_samples(*state, steps[-1].braking_time,
+                                     self.config.trajectory.sample_period)
         qs = np.vstack([q] + [s.q for s in steps] + [tail.q[1:]])
         qds = np.vstack([qd] + [s.qd for s in steps] + [tail.qd[1:]])
         accels = [s.qdd for s in steps] + [tail.qdd[0]] + list(tail.qdd[1:])
@@ -264,7 +282,12 @@ class JogController:
         accel = self._limits(q)[1]
         if qd.any():        # the valve-ramp limit varies with the lever arms: both ends count
             accel = np.minimum(accel, self._limits(q + qd * self._braking_time(qd, accel) / 2)[1])
-        duration = self._braking_time(qd, accel)
+        return self._braking_samples(q, qd, self._braking_time(qd, accel), period)
+
+    @staticmethod
+    def _braking_samples(q: np.ndarray, qd: np.ndarray, duration: float,
+                         period: float) -> Trajectory:
+        """Uniform deceleration from ``(q, qd)`` to rest in ``duration``, every ``period``."""
         if duration == 0.0:
             zero = np.zeros((1, q.size))
             return Trajectory(t=np.zeros(1), q=q[None].copy(), qd=zero, qdd=zero.copy())
@@ -282,7 +305,8 @@ class JogController:
 
         The singular value that slows the motion is that of ``J_p`` with each joint's column
         divided by the square root of its joint-limit weight factor: a joint at its limit drops
-        out, and the value says whether the others can still move the outlet every way.
+        out, and the value says whether the others can still move the outlet every way.  Each
+        pass locks the joints the previous solution drove into their limits and solves again.
         """
         radius = probe.radius
         rates = cylindrical_rates(command, q[0], radius)
@@ -292,30 +316,47 @@ class JogController:
         cap = min(1.0, self.settings.max_outlet_speed / speed)
         rates = rates * cap
         plane = probe.planes[0] * speed_limits[1:]
-        weights = self._eq8[1:]
-        x, _ = self._least_norm(plane, weights, rates[:2], self._sigmas(probe.planes[:1])[0])
-        toward = np.where(x > 0.0, self._high[1:] - probe.batch[:, 1:],
-                          probe.batch[:, 1:] - self._low[1:])
-        factors = np.where((np.abs(x) > 0.0) & (toward < self._limit_zone),
-                           (self._limit_zone / np.maximum(toward, 1e-6)) ** 2, 1.0)
-        sigmas = self._sigmas(probe.planes / np.sqrt(factors)[:, None, :])
-        factor = factors[0]
-        x, projector = self._least_norm(plane, weights * factor, rates[:2], sigmas[0])
+        inverse = 1.0 / self._eq8[1:]
+        x, _, pressure = self._least_norm(plane, inverse, rates[:2],
+                                          self._sigmas(probe.planes[:1])[0])
+        room_up = self._high[1:] - probe.batch[:, 1:]           # (batch, arms) to each limit
+        room_down = probe.batch[:, 1:] - self._low[1:]
+        locked = np.zeros(x.shape, dtype=bool)
+        for attempt in range(2 * x.size):
+            # Active set: lock a free joint the solution drives into its limit; free a locked
+            # one that the solution, were it free, would move away from its limit.
+            into = np.where(x > 0.0, room_up[0], room_down[0]) < LOCK_DISTANCE
+            away = np.where(pressure > 0.0, room_up[0], room_down[0]) >= LOCK_DISTANCE
+            newly, release = ~locked & (x != 0.0) & into, locked & (pressure != 0.0) & away
+            if attempt and not (newly.any() or release.any()):
+                break
+            locked = (locked | newly) & ~release
+            toward = np.where(np.where(locked, pressure, x) > 0.0, room_up, room_down)
+            shares = np.where(toward < self._limit_zone,
+                              (np.maximum(toward, LOCK_DISTANCE) / self._limit_zone) ** 2, 1.0)
+            shares[:, locked] = 0.0
+            sigmas = self._sigmas(probe.planes * np.sqrt(shares)[:, None, :])
+            inverse = shares[0] / self._eq8[1:]
+            x, projector, pressure = self._least_norm(plane, inverse, rates[:2], sigmas[0])
+        task = np.linalg.norm(rates[:2])
+        error = float(np.linalg.norm(plane @ x - rates[:2]) / task) if task > 0.0 else 0.0
+        locked_name = self._names[1 + int(np.argmax(locked))] if locked.any() else ""
         fraction = speed * cap / self.settings.max_outlet_speed
         limit = self.settings.nullspace_gain * fraction
         if limit > 0.0 and probe.objective_gradient.any():
             # Steepest descent (per second) in the weighted, normalised speeds, saturated.
-            pull = -probe.objective_gradient * speed_limits[1:] / (weights * factor) * fraction
-            pull *= min(1.0, limit / np.abs(pull).max())
+            pull = -probe.objective_gradient * speed_limits[1:] * inverse * fraction
+            pull *= min(1.0, limit / max(np.abs(pull).max(), 1e-300))
             x = x + projector @ pull
         desired = np.concatenate(([rates[2]], x * speed_limits[1:]))
         return _Solution(desired, cap, speed * cap, float(sigmas[0]),
-                         (sigmas[1:] - sigmas[0]) / GRADIENT_STEP)
+                         (sigmas[1:] - sigmas[0]) / GRADIENT_STEP, error, locked_name)
 
-    def _least_norm(self, plane: np.ndarray, weights: np.ndarray, task: np.ndarray,
-                    sigma: float) -> tuple[np.ndarray, np.ndarray]:
-        """Weighted damped least squares for ``plane @ x = task`` and its null-space projector."""
-        inverse = 1.0 / weights
+    def _least_norm(self, plane: np.ndarray, inverse: np.ndarray, task: np.ndarray,
+                    sigma: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Weighted damped least squares for ``plane @ x = task``, its null-space projector and
+        each joint's pressure ``plane^T lambda`` (the sign it would move with, were it free);
+        ``inverse``: the inverse joint weights (0 locks a joint)."""
         jw = plane * inverse
         gram = jw @ plane.T
         closeness = max(0.0, 1.0 - (sigma / self.settings.singular_value_stop) ** 2)
@@ -323,7 +364,7 @@ class JogController:
         solve = np.linalg.solve(gram + damping * np.eye(2), np.column_stack((task, plane)))
         x = jw.T @ solve[:, 0]
         projector = np.eye(plane.shape[1]) - jw.T @ solve[:, 1:]
-        return x, projector
+        return x, projector, plane.T @ solve[:, 0]
 
     def _scale(self, q: np.ndarray, solution: _Solution, dt: float, accel_limits: np.ndarray,
                lever: np.ndarray, probe: _Probe) -> tuple[float, str]:
@@ -360,6 +401,9 @@ class JogController:
         if lowering and solution.sigma < slow:
             candidates.append((max(0.0, (solution.sigma - stop) / (slow - stop)),
                                "singularity"))
+        if solution.tracking_error > TRACKING_TOLERANCE:
+            why = f"joint limit {solution.locked}" if solution.locked else "singularity"
+            candidates.append((max(0.0, 1.0 - solution.tracking_error), why))
         scale, reason = min(candidates, key=lambda c: c[0])
         return (1.0, "") if scale >= 1.0 else (max(scale, 0.0), reason)
 
@@ -383,7 +427,7 @@ class JogController:
 
     def _checked_scale(self, q: np.ndarray, qd: np.ndarray, desired: np.ndarray, scale: float,
                        reason: str, dt: float, accel_limits: np.ndarray, probe: _Probe
-                       ) -> tuple[float, str, tuple[np.ndarray, np.ndarray]]:
+                       ) -> tuple[float, str, _BrakingPlan]:
         """The planned scale if its braking path is clear, else the largest clear fallback
         (braking at once when none is), with the reason of the refusal.
 
@@ -396,34 +440,36 @@ class JogController:
                       for f in FALLBACK_SCALES]
         verdicts = self._verdicts(q, plans, probe)
         if verdicts[0] == "":
-            return scale, reason, plans[0].state
+            return scale, reason, plans[0]
         if len(plans) == 1:
             plans += [self._braking_plan(q, qd, scale * f * desired, dt, accel_limits)
                       for f in FALLBACK_SCALES]
             verdicts = verdicts + self._verdicts(q, plans[1:], probe)
         for f, plan, why in zip(FALLBACK_SCALES, plans[1:], verdicts[1:]):
             if why == "":
-                return scale * f, verdicts[0], plan.state
-        return 0.0, verdicts[0], plans[-1].state
+                return scale * f, verdicts[0], plan
+        return 0.0, verdicts[0], plans[-1]
 
     def _braking_plan(self, q: np.ndarray, qd: np.ndarray, target: np.ndarray, dt: float,
                       accel_limits: np.ndarray) -> _BrakingPlan:
         """The next state moving towards ``target`` and the braking path from it, sampled."""
         q1, qd1 = self._accelerate(q, qd, target, dt, accel_limits)
-        q_stop = q1 + qd1 * self._braking_time(qd1, accel_limits) / 2.0
+        braking_time = self._braking_time(qd1, accel_limits)
+        q_stop = q1 + qd1 * braking_time / 2.0
         legs = (float(np.abs(q1 - q) @ self._levers), float(np.abs(q_stop - q1) @ self._levers))
         length = legs[0] + legs[1]
         count = min(self.settings.max_check_samples,
                     max(2, math.ceil(length / (2.0 * self.settings.stop_margin)) + 1))
         if length == 0.0:
-            return _BrakingPlan((q1, qd1), q_stop, q[None].copy(), 0.0, self.settings.stop_margin)
+            return _BrakingPlan((q1, qd1), braking_time, q_stop, q[None].copy(), 0.0,
+                                self.settings.stop_margin)
         s = np.linspace(0.0, length, count)[:, None]
         first = q + np.divide(s, legs[0], out=np.zeros_like(s), where=legs[0] > 0.0) * (q1 - q)
         second = q1 + np.divide(s - legs[0], legs[1], out=np.zeros_like(s),
                                 where=legs[1] > 0.0) * (q_stop - q1)
         samples = np.where(s <= legs[0], first, second)
         margin = max(self.settings.stop_margin, length / (count - 1) / 2.0)
-        return _BrakingPlan((q1, qd1), q_stop, samples, length, margin)
+        return _BrakingPlan((q1, qd1), braking_time, q_stop, samples, length, margin)
 
     def _needs_distances(self, plan: _BrakingPlan, probe: _Probe) -> bool:
         """Whether the braking path could come within the margin of a clearance: no arm point
@@ -551,7 +597,8 @@ class JogController:
                  reason: str) -> JogStep:
         q1, qd1 = self._clamped(q, *self._accelerate(q, qd, np.zeros_like(qd), dt,
                                                      accel_limits))
-        return JogStep(q1, qd1, (qd1 - qd) / dt, 0.0, reason)
+        return JogStep(q1, qd1, (qd1 - qd) / dt, 0.0, reason,
+                       self._braking_time(qd1, accel_limits))
 
     def _idle_reason(self, command: JogCommand | None, now: float | None) -> str:
         if command is None:

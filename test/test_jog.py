@@ -110,15 +110,14 @@ def angle_deg(a, b):
 
 
 # ---- unconstrained jog --------------------------------------------------------------------
-@pytest.mark.parametrize("velocity, start", [
-    ((0.25, 0.0, 0.0), [45, 30, 10, -10, -30]),
-    ((0.0, 0.0, 0.25), [60, 20, -10, -30, -60]),
-    ((-0.15, 0.15, -0.1), [60, 20, -10, -30, -60]),
-    ((0.1, -0.2, 0.1), [70, 40, 10, -30, -70]),
+@pytest.mark.parametrize("velocity, start, dt", [
+    ((0.25, 0.0, 0.0), [45, 30, 10, -10, -30], 0.02),           # commands at 50 Hz ...
+    ((0.0, 0.0, 0.25), [60, 20, -10, -30, -60], 0.05),
+    ((-0.15, 0.15, -0.1), [60, 20, -10, -30, -60], 0.05),
+    ((0.1, -0.2, 0.1), [70, 40, 10, -30, -70], 0.1),            # ... and at 10 Hz
 ])
-def test_free_jog_in_boom_base_gives_the_commanded_outlet_velocity(velocity, start):
+def test_free_jog_in_boom_base_gives_the_commanded_outlet_velocity(velocity, start, dt):
     controller = JogController(CONFIG, FREE)
-    dt = 0.02
     qs, _, steps = run(controller, pose(start, 20.0), jog_command("boom_base", velocity), dt, 6.0)
     cruise = slice(int(3.0 / dt), None)        # after the acceleration ramp
     assert all(s.scale == 1.0 and s.reason == "" for s in steps[cruise])
@@ -236,6 +235,12 @@ def test_the_braking_tail_of_a_horizon_is_clear_too():
     for _ in range(60):                    # stream horizons, each from the first step of the last
         horizon = controller.horizon(q, qd, command, 0.1, 3)
         trajectory = horizon.trajectory
+        assert (trajectory.q[0] == q).all() and (trajectory.qd[0] == qd).all()
+        assert trajectory.t[0] == 0.0 and (np.diff(trajectory.t) > 0.0).all()
+        accel = np.minimum(CONFIG.trajectory.max_acceleration,
+                           CONFIG.hydraulics.joint_acceleration_limits(trajectory.q[:-1]))
+        assert (np.abs(np.diff(trajectory.qd, axis=0))
+                <= accel * np.diff(trajectory.t)[:, None] * 1.01).all()
         assert np.allclose(trajectory.qd[-1], 0.0)
         assert (fcl_slack(obstacles.obstacles, trajectory.q) >= 0.0).all()
         q, qd = horizon.steps[0].q, horizon.steps[0].qd
@@ -282,6 +287,20 @@ def test_a_joint_near_its_limit_hands_its_share_to_the_others():
     assert plain[1] < 0.0 and abs(guarded[1]) < 0.2 * abs(plain[1])
     for v in (v_guarded, v_plain):
         assert angle_deg(v, commanded) < 3.0 and np.linalg.norm(v) == pytest.approx(0.3, rel=0.05)
+
+
+def test_from_the_folded_transport_pose_only_what_the_folded_arms_allow_moves():
+    obstacles = scene("building")                   # the stack rests above the cab
+    collision = CollisionModel(BOOM, obstacles, CONFIG.collision)
+    controller = JogController(CONFIG, collision)
+    folded = BOOM.transport_pose.copy()             # every arm joint at its lower limit
+    qs, _, steps = run(controller, folded, jog_command("boom_base", (0.3, 0.0, 0.0)), 0.1, 2.0)
+    assert (qs == folded).all() and steps[-1].halted
+    assert steps[-1].reason.startswith("joint limit")   # straight out needs folding further
+    qs, _, steps = run(controller, folded, jog_command("boom_base", (0.0, 0.0, 0.3)), 0.1, 20.0)
+    assert outlet(BOOM, qs[-1])[2] > 2.0                # the arms that can unfold lift it
+    assert (qs >= BOOM.joint_min).all() and (collision.crossing_depth(qs) == 0.0).all()
+    assert (fcl_slack(obstacles.obstacles, qs) >= 0.0).all()
 
 
 # ---- stale and zero commands ------------------------------------------------------------------
