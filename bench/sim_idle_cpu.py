@@ -1,4 +1,4 @@
-"""CPU of an idle boom_sim_node (no trajectory), as share of one core, with and without subscribers.
+"""CPU of an idle boom_sim_node (no trajectory), share of one core, with and without subscribers.
 
     .venv/bin/python bench/sim_idle_cpu.py [--seconds 5] [--repeat 3] [--time-scale 10]
                                            [--node "CMD ..."]

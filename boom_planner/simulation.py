@@ -34,8 +34,8 @@ once.
 
 Events (:class:`Event`), for ``boom/execution``: ``accepted`` and ``refused`` on arrival,
 ``started`` when the reference begins to be followed, ``finished`` when the reference is past its
-end and the boom has settled (joint speed below ``SETTLE_SPEED``, or ``SETTLE_TIME`` after the end),
-``aborted`` on a stop, a replacement or the dead-man.
+end and the boom has settled (joint speed below ``SETTLE_SPEED``, or ``SETTLE_TIME`` after the
+end), ``aborted`` on a stop, a replacement or the dead-man.
 
 Integration (per ``step(dt)``, ``dt`` simulated seconds, in sub-steps of at most ``MAX_SUBSTEP``).
 ``source="cylinders"``: the state is the cylinders' strokes.  Per sub-step, with the commanded
@@ -280,7 +280,8 @@ class BoomSimulation:
         self.pending: Command | None = None      # future-stamped, waiting for its stamp
         self.tau = 0.0
         self._begun_at: float | None = None      # ROS time the active command was begun at
-        self.offset = np.zeros_like(self.q)
+        self.offset = np.zeros_like(self.q)      # joints mode: start offset, blended out
+        self._blend_from = 0.0                   # ... from this reference time on
         self.stopped = False
         self.events: list[Event] = []
 
@@ -342,7 +343,6 @@ class BoomSimulation:
     def stop(self) -> None:
         """The e-stop: abort everything and close the valves at once; stay stopped."""
         self._abort_all("stop", "emergency stop")
-        self.active = self.pending = None
         self.stopped = True
         self._close_valves()
 
@@ -396,13 +396,23 @@ class BoomSimulation:
                           f"from the boom at {self.boom.joint_names[j]} (start_tolerance_deg "
                           f"{math.degrees(self.start_tolerance):g})")
 
+    def _joints_position(self, tau: float) -> np.ndarray:
+        """Joints mode: the active reference at ``tau`` plus what is left of the start offset."""
+        ref = self.active.joints
+        blend = max(0.0, 1.0 - (tau - self._blend_from) / BLEND_TIME)
+        return np.clip(ref.at(tau, ref.positions) + blend * self.offset, self.boom.joint_min,
+                       self.boom.joint_max)
+
     def _begin(self, command: Command, tau0: float, now: float, report: bool,
-               within_step: bool = False) -> None:
+               within_step: bool = False, offset: np.ndarray | None = None) -> None:
         """Follow ``command`` from its time ``tau0``.  Begun between steps (``within_step``
-        False), the next step integrates only from ``now`` on, however long it is."""
+        False), the next step integrates only from ``now`` on, however long it is.  ``offset``:
+        the boom's offset from the reference at ``tau0`` (default measured now)."""
         if self.source == "cylinders" and command.cylinders is None:
             raise ValueError("cylinder mode needs the cylinder half")
-        self.offset = self.q - self._first_joint_angles(command, tau0)
+        self.offset = self.q - self._first_joint_angles(command, tau0) if offset is None \
+            else offset
+        self._blend_from = tau0
         self.active, self.reported, self.tau = command, report, tau0
         self._begun_at = None if within_step else now
         if report:
@@ -424,9 +434,16 @@ class BoomSimulation:
                                                      f"refused at the switch: stopping smoothly")
                 self._smooth_stop(None, None, now)
             return
+        # Where the boom would be at the end of this step on the old reference, against the new
+        # one there: what is left to blend out (the step itself starts the stamp in between).
+        offset = None
+        if self.active is not None and self.source == "joints":
+            offset = self._joints_position(self.tau + dt) - \
+                command.joints.at(tau0 + dt, command.joints.positions)
         if self.active is not None and self.reported:
             self._abort(self.active, "replaced", f"replaced by {command.key}")
-        self._begin(command, tau0, now, report=True, within_step=True)
+        self._begin(command, tau0, now, report=True, within_step=True, offset=offset)
+        self._blend_from = tau0 + dt
 
     def stop_reference(self, budget: float | None) -> tuple[np.ndarray, np.ndarray]:
         """Times (K,) and joint angles (K, n+1) of a smooth stop from the measured state."""
@@ -494,10 +511,7 @@ class BoomSimulation:
         command = self.active
         if command.cylinders is None:
             self.tau += dt
-            ref = command.joints
-            blend = max(0.0, 1.0 - self.tau / BLEND_TIME)
-            self.q = np.clip(ref.at(self.tau, ref.positions) + blend * self.offset,
-                             self.boom.joint_min, self.boom.joint_max)
+            self.q = self._joints_position(self.tau)
         else:
             steps = max(1, int(math.ceil(dt / MAX_SUBSTEP - 1e-9)))
             h = dt / steps

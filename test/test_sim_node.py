@@ -232,6 +232,15 @@ def ramp(q_from, q_to, duration: float, n: int = 101) -> tuple[np.ndarray, np.nd
     return t, np.asarray(q_from) + np.outer(s, np.asarray(q_to) - np.asarray(q_from))
 
 
+def hermite(q_from, v_from, q_to, duration: float, n: int = 201) -> tuple[np.ndarray,
+                                                                           np.ndarray]:
+    """Times and positions of a cubic from ``q_from`` at velocity ``v_from`` to rest at ``q_to``."""
+    t = np.linspace(0.0, duration, n)
+    s = (t / duration)[:, None]
+    return t, ((2 * s ** 3 - 3 * s ** 2 + 1) * q_from + (s ** 3 - 2 * s ** 2 + s) * duration
+               * v_from + (-2 * s ** 3 + 3 * s ** 2) * q_to)
+
+
 def reference_at(t: np.ndarray, q: np.ndarray, tau: float) -> np.ndarray:
     return np.array([np.interp(tau, t, q[:, j]) for j in range(q.shape[1])])
 
@@ -536,8 +545,12 @@ def test_future_stamp_replaces_at_the_stamp_with_continuous_positions(probe, sim
         first = probe.send(t1, q1, cylinders=False)
         starts1 = stamp_seconds(values(probe.event(first, "started"))["starts_at"])
         handover = probe.now() + 0.6
-        q_h = reference_at(t1, q1, (handover - starts1) * TIME_SCALE)
-        t2, q2 = ramp(q_h, here + np.deg2rad([-5.0, 12.0, 0.0, 0.0, 0.0, 0.0]), 20.0)
+        # The new trajectory starts where the old reference is at the handover, with its
+        # velocity (as the planner plans it).
+        tau_h = (handover - starts1) * TIME_SCALE
+        q_h = reference_at(t1, q1, tau_h)
+        v_h = np.gradient(q1, t1, axis=0)[int(round(tau_h / (t1[1] - t1[0])))]
+        t2, q2 = hermite(q_h, v_h, here + np.deg2rad([-5.0, 12.0, 0.0, 0.0, 0.0, 0.0]), 20.0)
         n0 = len(probe.states)
         second = probe.send(t2, q2, stamp=handover, cylinders=False)
         accepted = values(probe.event(second, "accepted"))
@@ -559,7 +572,7 @@ def test_future_stamp_replaces_at_the_stamp_with_continuous_positions(probe, sim
         print(f"\nreplacement: largest deviation from the references over "
               f"{len(errors)} joint states around the switch: "
               f"{math.degrees(max(errors)):.4f} deg")
-        assert max(errors) < math.radians(0.1)
+        assert max(errors) < math.radians(0.05)
         assert probe.event(second, "finished", timeout=30).level == DiagnosticStatus.OK
     finally:
         assert terminate(proc) == 0

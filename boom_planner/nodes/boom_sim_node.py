@@ -7,7 +7,7 @@ Topics (relative names; QoS from ``ros/topics.py``)::
     sub  boom/stop, boom/resume  std_msgs/Empty
     sub  boom/stopped            std_msgs/Bool (latched)  true: stay stopped until boom/resume
     pub  boom/stopped            std_msgs/Bool (latched)  the sim's stop state, when it changes
-    pub  boom/execution          diagnostic_msgs/DiagnosticStatus  what it does with each trajectory
+    pub  boom/execution          diagnostic_msgs/DiagnosticStatus  each trajectory's fate
     pub  joint_states            sensor_msgs/JointState    state_rate_hz (50 Hz), optional noise
     pub  boom/outlet             geometry_msgs/PointStamped FK + optional gravity droop
     pub  boom/cylinder_states    sensor_msgs/JointState    cylinder_i: stroke (m), rod speed
@@ -299,8 +299,8 @@ class BoomSimNode(Node):
         self._cyl_pub = publisher(self, JointState, "/boom/cylinder_states")
         self._running = True
         self._wake = threading.Event()
-        self._loop_thread = threading.Thread(target=self._loop, args=(1.0 / rate, 1.0 / state_rate),
-                                             name="boom_sim_loop", daemon=True)
+        self._loop_thread = threading.Thread(target=self._loop, name="boom_sim_loop", daemon=True,
+                                             args=(1.0 / rate, 1.0 / state_rate))
         self._loop_thread.start()
         # rclpy's wait returns only for ROS work, and Python runs a SIGINT handler only when the
         # main thread is back in Python: without a timer an idle executor never sees Ctrl-C.
@@ -423,8 +423,9 @@ class BoomSimNode(Node):
         self._warned_no_lease.add(topic)
         self.get_logger().warning(
             f"a publisher of {topic} offers no liveliness lease of at most "
-            f"{self.dead_man_lease:g} s (policy {info.last_policy_kind}): its trajectories run "
-            f"without the dead-man")
+            f"{self.dead_man_lease:g} s (incompatible: "
+            f"{getattr(info.last_policy_kind, 'name', info.last_policy_kind)}): its trajectories "
+            f"run without the dead-man")
 
     def _publish_events(self) -> None:
         """Publish the simulation's events (called with the lock held, so they stay ordered)."""
@@ -487,10 +488,12 @@ class BoomSimNode(Node):
         """Integrate at ``rate_hz`` while there is work, publish the state at ``state_rate_hz``."""
         last = next_state = time.monotonic()
         while self._running:
-            now = time.monotonic()
-            wall, last = min(now - last, MAX_TICK), now
             stamp = None
             with self._lock:
+                # Wall time and ROS time of the step read together, inside the lock: the state is
+                # the state of ``stamp``, however long the lock took.
+                now = time.monotonic()
+                wall, last = min(now - last, MAX_TICK), now
                 busy = self.sim.busy
                 if busy:
                     stamp = self.get_clock().now()
