@@ -19,9 +19,12 @@ hydraulics and the events are in :mod:`boom_planner.simulation`; this node turns
 its commands and its events into messages.  A trajectory's ``time_from_start`` is simulated time
 (``time_scale: 10.0`` runs a 110 s unfolding in 11 s of wall time); header stamps are ROS time.
 
-Bounds: a trajectory message is looked at before it is deserialized (its stamp and point count
-are read from the CDR bytes): more than ``max_trajectory_points`` points is refused at once
-without building the message, so a huge trajectory costs neither time nor memory.  The state is
+Bounds (:func:`boom_planner.simulation.check_reference`): ``max_trajectory_points``,
+``max_trajectory_duration``, the joint limits and stroke ranges (refused whole, never clipped),
+the ground ``boom.ground_depth`` below boom_base.  A trajectory message is looked at before it is
+deserialized (its stamp and point count are read from the CDR bytes): more than
+``max_trajectory_points`` points is refused at once without building the message, so a huge
+trajectory costs neither time nor memory.  The state is
 integrated and published by a thread of its own, not an executor timer, so no command callback
 delays ``joint_states``; at rest (no trajectory, nothing pending) it only publishes.
 
@@ -229,9 +232,6 @@ class BoomSimNode(Node):
             integer_range=[IntegerRange(from_value=2, to_value=100000, step=0)]))
         max_duration = declare(self, "max_trajectory_duration", 600.0, fp(
             1.0, 3600.0, "Trajectories longer than this (simulated s) are refused (too_long)"))
-        ground = declare(self, "ground_depth", 3.8, fp(
-            0.0, 100.0, "Depth of the ground plane below boom_base (m): trajectories with an "
-                        "arm point below it are refused (until boom.ground_depth exists)"))
         self.dead_man_lease = declare(self, "dead_man_lease", 0.5, fp(
             0.05, 10.0, "Liveliness lease the sim requests on the command topics (s): "
                         "publishers offering at most this are covered by the dead-man", True))
@@ -259,7 +259,7 @@ class BoomSimNode(Node):
             raise StartupError(f"parameter initial_pose_deg: {config.boom.joint_names[j]} at "
                                f"{pose[j]:g} deg is outside its limits")
         limits = CommandLimits(max_points=max_points, max_duration=max_duration,
-                               ground_depth=ground, max_age=max_age)
+                               ground_depth=config.boom.ground_depth, max_age=max_age)
         self.sim = BoomSimulation(config, q0, source, feedback, math.radians(tolerance),
                                   limits, time_scale)
         self.sim.droop = droop
@@ -338,8 +338,6 @@ class BoomSimNode(Node):
                     sim.limits = replace(sim.limits, max_points=int(p.value))
                 elif p.name == "max_trajectory_duration":
                     sim.limits = replace(sim.limits, max_duration=float(p.value))
-                elif p.name == "ground_depth":
-                    sim.limits = replace(sim.limits, ground_depth=float(p.value))
                 elif p.name == "start_tolerance_deg":
                     sim.start_tolerance = math.radians(float(p.value))
                 elif p.name == "dead_man_timeout":
