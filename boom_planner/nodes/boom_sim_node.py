@@ -107,8 +107,10 @@ NODE_NAME = "boom_sim_node"
 #: time; seen in tests at 1.14-2.44 s).  A late trajectory still starts from its first point on
 #: arrival, and only if that point is where the boom is (``start_tolerance_deg``).
 MAX_COMMAND_AGE = 5.0
-#: Longest wall time one tick may integrate (s): a stalled process does not jump the boom.
-MAX_TICK = 0.1
+#: Longest wall time one tick integrates (s).  Beyond it a stalled process loses simulated
+#: time; below it the hydraulics catch up in their sub-steps, so the boom stays where its
+#: time-aligned reference (the planner's prediction) has it on a loaded machine.
+MAX_TICK = 0.5
 #: Period at which the executor wakes to notice a SIGINT/SIGTERM (s).
 SIGNAL_POLL = 0.1
 #: Serialized bytes a trajectory point may take per joint value beyond the fixed part (a
