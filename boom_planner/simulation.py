@@ -406,7 +406,7 @@ class BoomSimulation:
     def _begin(self, command: Command, tau0: float, now: float, report: bool,
                within_step: bool = False, offset: np.ndarray | None = None) -> None:
         """Follow ``command`` from its time ``tau0``.  Begun between steps (``within_step``
-        False), the next step integrates only from ``now`` on, however long it is.  ``offset``:
+        False), the next step integrates from ``now`` on (not from the previous step).  ``offset``:
         the boom's offset from the reference at ``tau0`` (default measured now)."""
         if self.source == "cylinders" and command.cylinders is None:
             raise ValueError("cylinder mode needs the cylinder half")
@@ -502,8 +502,8 @@ class BoomSimulation:
         if self.active is None:
             self.qd[:] = 0.0
             return
-        if self._begun_at is not None:
-            dt = min(dt, max(now - self._begun_at, 0.0) * self.time_scale)
+        if self._begun_at is not None:      # the first step runs from the begin, however long
+            dt = max(now - self._begun_at, 0.0) * self.time_scale
             self._begun_at = None
             if dt <= 0.0:
                 return
