@@ -413,7 +413,9 @@ def test_huge_trajectory_refused_without_stalling_joint_states(probe, sim):
         rss_after = rss_kib(sim.pid)
         print(f"\n100 000 points: refused, largest joint-state gap {gap * 1000:.0f} ms, "
               f"sim RSS {rss_before} -> {rss_after} KiB")
-        assert gap < 0.5            # 20 ms nominally; the message took 4-5 s to parse before
+        # 20 ms nominally, 40-420 ms measured on the shared 2-core machine while the child
+        # builds and sends 7 MB; before, the sim parsed the message for 4-5 s.
+        assert gap < 1.0
         assert rss_after - rss_before < 50_000
     finally:
         source.kill()
