@@ -7,7 +7,7 @@ Topics (relative names; QoS from ``ros/topics.py``)::
     sub  boom/stop, boom/resume  std_msgs/Empty
     sub  boom/stopped            std_msgs/Bool (latched)  true: stay stopped until boom/resume
     pub  boom/stopped            std_msgs/Bool (latched)  the sim's stop state, when it changes
-    pub  boom/execution          diagnostic_msgs/DiagnosticStatus  what it does with each trajectory
+    pub  boom/execution          diagnostic_msgs/DiagnosticStatus  each trajectory's fate
     pub  joint_states            sensor_msgs/JointState    state_rate_hz (50 Hz), optional noise
     pub  boom/outlet             geometry_msgs/PointStamped FK + optional gravity droop
     pub  boom/cylinder_states    sensor_msgs/JointState    cylinder_i: stroke (m), rod speed
@@ -19,9 +19,12 @@ hydraulics and the events are in :mod:`boom_planner.simulation`; this node turns
 its commands and its events into messages.  A trajectory's ``time_from_start`` is simulated time
 (``time_scale: 10.0`` runs a 110 s unfolding in 11 s of wall time); header stamps are ROS time.
 
-Bounds: a trajectory message is looked at before it is deserialized (its stamp and point count
-are read from the CDR bytes): more than ``max_trajectory_points`` points is refused at once
-without building the message, so a huge trajectory costs neither time nor memory.  The state is
+Bounds (:func:`boom_planner.simulation.check_reference`): ``max_trajectory_points``,
+``max_trajectory_duration``, the joint limits and stroke ranges (refused whole, never clipped),
+the ground ``boom.ground_depth`` below boom_base.  A trajectory message is looked at before it is
+deserialized (its stamp and point count are read from the CDR bytes): more than
+``max_trajectory_points`` points is refused at once without building the message, so a huge
+trajectory costs neither time nor memory.  The state is
 integrated and published by a thread of its own, not an executor timer, so no command callback
 delays ``joint_states``; at rest (no trajectory, nothing pending) it only publishes.
 
@@ -104,8 +107,10 @@ NODE_NAME = "boom_sim_node"
 #: time; seen in tests at 1.14-2.44 s).  A late trajectory still starts from its first point on
 #: arrival, and only if that point is where the boom is (``start_tolerance_deg``).
 MAX_COMMAND_AGE = 5.0
-#: Longest wall time one tick may integrate (s): a stalled process does not jump the boom.
-MAX_TICK = 0.1
+#: Longest wall time one tick integrates (s).  Beyond it a stalled process loses simulated
+#: time; below it the hydraulics catch up in their sub-steps, so the boom stays where its
+#: time-aligned reference (the planner's prediction) has it on a loaded machine.
+MAX_TICK = 0.5
 #: Period at which the executor wakes to notice a SIGINT/SIGTERM (s).
 SIGNAL_POLL = 0.1
 #: Serialized bytes a trajectory point may take per joint value beyond the fixed part (a
@@ -229,9 +234,6 @@ class BoomSimNode(Node):
             integer_range=[IntegerRange(from_value=2, to_value=100000, step=0)]))
         max_duration = declare(self, "max_trajectory_duration", 600.0, fp(
             1.0, 3600.0, "Trajectories longer than this (simulated s) are refused (too_long)"))
-        ground = declare(self, "ground_depth", 3.8, fp(
-            0.0, 100.0, "Depth of the ground plane below boom_base (m): trajectories with an "
-                        "arm point below it are refused (until boom.ground_depth exists)"))
         self.dead_man_lease = declare(self, "dead_man_lease", 0.5, fp(
             0.05, 10.0, "Liveliness lease the sim requests on the command topics (s): "
                         "publishers offering at most this are covered by the dead-man", True))
@@ -259,7 +261,7 @@ class BoomSimNode(Node):
             raise StartupError(f"parameter initial_pose_deg: {config.boom.joint_names[j]} at "
                                f"{pose[j]:g} deg is outside its limits")
         limits = CommandLimits(max_points=max_points, max_duration=max_duration,
-                               ground_depth=ground, max_age=max_age)
+                               ground_depth=config.boom.ground_depth, max_age=max_age)
         self.sim = BoomSimulation(config, q0, source, feedback, math.radians(tolerance),
                                   limits, time_scale)
         self.sim.droop = droop
@@ -299,8 +301,8 @@ class BoomSimNode(Node):
         self._cyl_pub = publisher(self, JointState, "/boom/cylinder_states")
         self._running = True
         self._wake = threading.Event()
-        self._loop_thread = threading.Thread(target=self._loop, args=(1.0 / rate, 1.0 / state_rate),
-                                             name="boom_sim_loop", daemon=True)
+        self._loop_thread = threading.Thread(target=self._loop, name="boom_sim_loop", daemon=True,
+                                             args=(1.0 / rate, 1.0 / state_rate))
         self._loop_thread.start()
         # rclpy's wait returns only for ROS work, and Python runs a SIGINT handler only when the
         # main thread is back in Python: without a timer an idle executor never sees Ctrl-C.
@@ -338,8 +340,6 @@ class BoomSimNode(Node):
                     sim.limits = replace(sim.limits, max_points=int(p.value))
                 elif p.name == "max_trajectory_duration":
                     sim.limits = replace(sim.limits, max_duration=float(p.value))
-                elif p.name == "ground_depth":
-                    sim.limits = replace(sim.limits, ground_depth=float(p.value))
                 elif p.name == "start_tolerance_deg":
                     sim.start_tolerance = math.radians(float(p.value))
                 elif p.name == "dead_man_timeout":
@@ -423,8 +423,9 @@ class BoomSimNode(Node):
         self._warned_no_lease.add(topic)
         self.get_logger().warning(
             f"a publisher of {topic} offers no liveliness lease of at most "
-            f"{self.dead_man_lease:g} s (policy {info.last_policy_kind}): its trajectories run "
-            f"without the dead-man")
+            f"{self.dead_man_lease:g} s (incompatible: "
+            f"{getattr(info.last_policy_kind, 'name', info.last_policy_kind)}): its trajectories "
+            f"run without the dead-man")
 
     def _publish_events(self) -> None:
         """Publish the simulation's events (called with the lock held, so they stay ordered)."""
@@ -487,10 +488,12 @@ class BoomSimNode(Node):
         """Integrate at ``rate_hz`` while there is work, publish the state at ``state_rate_hz``."""
         last = next_state = time.monotonic()
         while self._running:
-            now = time.monotonic()
-            wall, last = min(now - last, MAX_TICK), now
             stamp = None
             with self._lock:
+                # Wall time and ROS time of the step read together, inside the lock: the state is
+                # the state of ``stamp``, however long the lock took.
+                now = time.monotonic()
+                wall, last = min(now - last, MAX_TICK), now
                 busy = self.sim.busy
                 if busy:
                     stamp = self.get_clock().now()
