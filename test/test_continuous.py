@@ -117,6 +117,10 @@ def jog_for(probe, seconds_: float, linear, angular=(0.0, 0.0, 0.0), frame="boom
     return began, time.monotonic()
 
 
+def seconds_of(msg) -> float:
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
 def outlet_velocity(probe, t0: float, t1: float) -> np.ndarray:
     """The sim's outlet velocity (m per simulated second) between wall times t0 and t1."""
     samples = [(t, m) for t, m in probe.since("/boom/outlet") if t0 <= t <= t1]
@@ -141,8 +145,10 @@ def test_jog_moves_the_outlet_as_commanded_and_stops_when_the_stream_ends(
     assert math.degrees(math.acos(min(1.0, cosine))) <= 3.0, velocity
     # Stream cut: at rest within the braking the acceleration limits give, after the command
     # goes stale (jog.timeout, ROS time) and the steps already streamed (JOG_STEPS periods).
-    cut = probe.last("/joint_states")
-    qd = np.abs(np.asarray(cut.velocity))
+    recent = [m for _, m in probe.since("/joint_states")[-6:]]
+    cut = recent[-1]
+    span = (seconds_of(cut) - seconds_of(recent[0])) * TIME_SCALE
+    qd = np.abs(positions(cut) - positions(recent[0])) / span
     braking = float(np.max(qd / MAX_ACC))
     coast = (0.3 + (JOG_STEPS + 1) / 20.0) * TIME_SCALE
     reach = float(joint_levers(CONFIG.boom) @ (qd * (coast + braking / 2.0) * 1.2))
@@ -299,10 +305,13 @@ def test_a_killed_planner_stops_the_boom_and_a_restarted_one_takes_over(probe, s
     assert aborted["reason"] == "dead_man"
     wait_for(lambda: at_rest(probe), 10, "the boom at rest")
     assert time.monotonic() - killed <= 1.0 + 3.0      # dead_man_timeout + settling, wall
+    states0 = probe.count("/boom/planner_state")
     stack[0] = start("planner_node", name="continuous_planner_2")
     wait_for(lambda: any(s.level == DiagnosticStatus.OK and values(s).get("state") == "ready"
-                         for _, s in probe.since("/boom/planner_state")[-2:]), 30,
+                         for _, s in probe.since("/boom/planner_state", states0)), 30,
              "the restarted planner ready")
+    wait_for(lambda: probe.pubs["/boom/goal"].get_subscription_count() > 0, 10,
+             "the restarted planner's goal subscription")
     status = probe.status(probe.goal((30.0, 10.0, 12.0)))
     assert status.level == DiagnosticStatus.OK, status.message
     assert values(status)["handover"] == "rest"
