@@ -26,7 +26,7 @@ from ros_probe import (CONFIG, Spinner, positions, seconds, start, terminate, va
 pytestmark = pytest.mark.ros
 
 TIME_SCALE = 4.0
-POSE_DEG = [0.0, 60.0, 150.0, 170.0, 180.0, 180.0]
+POSE_DEG = [0.0, 65.0, 140.0, 160.0, 160.0, 165.0]     # deployed, every arm joint off its limits
 POSE = np.deg2rad(POSE_DEG)
 MAX_ACC = CONFIG.trajectory.max_acceleration
 PERIOD = CONFIG.trajectory.sample_period
@@ -130,15 +130,17 @@ def outlet_velocity(probe, t0: float, t1: float) -> np.ndarray:
     return np.array([b.point.x - a.point.x, b.point.y - a.point.y, b.point.z - a.point.z]) / dt
 
 
+# Speeds the pump delivers at these poses (a faster command is scaled down by the pump's flow,
+# which the jog reports; the unconstrained case is what is asserted here).
 @pytest.mark.parametrize("frame, linear, angular, expected", [
-    ("boom_base", (0.3, 0.3, 0.0), (0.0, 0.0, 0.0), None),
-    ("boom_cylindrical", (0.0, 0.0, 0.3), (0.0, 0.0, 0.0), (0.0, 0.0, 0.3)),
+    ("boom_base", (0.1, 0.1, 0.0), (0.0, 0.0, 0.0), None),
+    ("boom_cylindrical", (0.0, 0.0, 0.15), (0.0, 0.0, 0.0), (0.0, 0.0, 0.15)),
 ])
 def test_jog_moves_the_outlet_as_commanded_and_stops_when_the_stream_ends(
         probe, stack, frame, linear, angular, expected):
     wait_for(lambda: at_rest(probe), 60, "the boom at rest")
-    began, ended = jog_for(probe, 3.0, linear, angular, frame)
-    velocity = outlet_velocity(probe, began + 1.2, ended - 0.1)
+    began, ended = jog_for(probe, 3.5, linear, angular, frame)
+    velocity = outlet_velocity(probe, began + 1.5, ended - 0.1)
     want = np.array(expected if expected is not None else linear)
     assert abs(np.linalg.norm(velocity) - np.linalg.norm(want)) <= 0.05 * np.linalg.norm(want)
     cosine = velocity @ want / np.linalg.norm(velocity) / np.linalg.norm(want)
