@@ -108,7 +108,7 @@ DRAWN_OBSTACLES = 200
 #: Markers are redrawn at most this often (Hz).
 MARKER_RATE = 2.0
 #: Control periods of the jog command in each streamed trajectory (braking to rest follows).
-JOG_STEPS = 3
+JOG_STEPS = 5
 #: Execution events remembered to match trajectories on (their stamps).
 EXECUTION_MEMORY = 64
 

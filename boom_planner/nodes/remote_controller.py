@@ -68,6 +68,8 @@ EXIT_OK, EXIT_REFUSED, EXIT_USAGE, EXIT_FAILED = 0, 1, 2, 3
 #: angular.z about the slewing axis).
 CYLINDRICAL = "boom_cylindrical"
 JOG_FRAMES = ("boom_base", CYLINDRICAL)
+#: s a one-shot remote keeps offering its goal after sending it (see RemoteController.linger).
+GOAL_LINGER = 4.0
 #: Nodes that must hear a stop.
 STOP_LISTENERS = ("planner_node", "boom_sim_node")
 
@@ -114,6 +116,7 @@ class RemoteController(Node):
         self.outlets: list[tuple[float, np.ndarray]] = []
         self.planner_state: DiagnosticStatus | None = None
         self.stopped = False
+        self._last_goal: float | None = None
         subscription(self, DiagnosticStatus, "/boom/plan_status", self.statuses.append)
         subscription(self, DiagnosticStatus, "/boom/execution", self.executions.append)
         subscription(self, DiagnosticStatus, "/boom/planner_state", self._on_state)
@@ -184,8 +187,19 @@ class RemoteController(Node):
         publisher.wait_for_all_acked(Duration(seconds=2.0))
         return heard
 
+    def linger(self) -> None:
+        """Keep offering the goals sent (latched) until :data:`GOAL_LINGER` s after the last:
+        Fast DDS may discover a new participant only at its next announcement (~3 s), so a
+        recorder that was already running can match a one-shot remote late; it then still
+        receives the goal from the publisher's history."""
+        if self._last_goal is None:
+            return
+        self.spin_for(max(0.0, self._last_goal + GOAL_LINGER - time.monotonic()))
+        self._goal_pub.wait_for_all_acked(Duration(seconds=2.0))
+
     def publish_goal(self, xyz: Sequence[float], frame: str = "boom_base") -> str:
         """Publish one goal now; returns its stamp key (``sec.nanosec``)."""
+        self._last_goal = time.monotonic()
         msg = PointStamped()
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.header.frame_id = frame
@@ -545,7 +559,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     rclpy.init(args=argv)
     remote = RemoteController()
     try:
-        return run(remote, args, goals)
+        code = run(remote, args, goals)
+        remote.linger()
+        return code
     except (KeyboardInterrupt, ExternalShutdownException):
         return EXIT_FAILED
     finally:

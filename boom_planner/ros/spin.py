@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import signal
 import sys
+import threading
 from typing import Any, Callable
 
 import rclpy
@@ -13,17 +14,21 @@ from rclpy.signals import SignalHandlerOptions
 
 from .parameters import StartupError
 
+#: How often (s) the spin loop looks at the stop request between callbacks.
+SPIN_PERIOD = 0.1
+#: Set by SIGINT / SIGTERM: the spin loop ends, then the node shuts down.
+_stop_requested = threading.Event()
 
-def _interrupt(signum: int, frame: Any) -> None:
-    """The first SIGINT/SIGTERM ends the spin; later ones (a second Ctrl-C, ``timeout -s INT``
-    and launch both sending) are ignored so that they cannot interrupt the clean shutdown."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    raise KeyboardInterrupt
+
+def _request_stop(signum: int, frame: Any) -> None:
+    """SIGINT / SIGTERM only ask the spin loop to end: no exception is raised into whatever
+    the main thread is doing (an rclpy call holding a lock), and a second signal (two Ctrl-C,
+    ``timeout -s INT`` and launch both sending) asks again, harmlessly."""
+    _stop_requested.set()
 
 
 def init_for_spinning(args: list[str] | None) -> None:
-    """``rclpy.init`` for a node's main(): SIGINT and SIGTERM end the spin as KeyboardInterrupt.
+    """``rclpy.init`` for a node's main() with this module's signal handling.
 
     With rclpy's own handlers the context is shut down from the signal while executor threads
     may be inside a callback; a timer publishing then fails ("publisher's context is invalid")
@@ -31,29 +36,37 @@ def init_for_spinning(args: list[str] | None) -> None:
     first, :func:`stop_spinning` lets the running callbacks finish, then the context goes.
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGINT, _interrupt)
-    signal.signal(signal.SIGTERM, _interrupt)
+    signal.signal(signal.SIGINT, _request_stop)
+    signal.signal(signal.SIGTERM, _request_stop)
 
 
 def stop_spinning(executor: Executor | None, node: Node | None) -> None:
-    """Shut the executor down (waiting for running callbacks), destroy the node, shut down.
+    """Wait for the callbacks the executor already started, shut it down, destroy the node,
+    shut rclpy down.
 
-    rclpy's shutdown puts back the signal handlers it found at ``init`` (the default ones, which
-    kill the process): the process is leaving, so SIGINT and SIGTERM stay ignored until it has.
+    rclpy 7.1's ``Executor.shutdown`` does not wait for running callbacks, and its
+    ``MultiThreadedExecutor`` never shuts its thread pool down: a callback still in the pool
+    then fails on the destroyed guard condition ("The following exception was never retrieved:
+    cannot use Destroyable ...").  So the pool is drained first.  rclpy's shutdown puts
+    back the signal handlers it found at ``init`` (the default ones): SIGINT stays ignored
+    while the process leaves, SIGTERM kills it (what ``ros2 launch`` escalates to).
     """
     if executor is not None:
+        pool = getattr(executor, "_executor", None)
+        if pool is not None:
+            pool.shutdown(wait=True)
         executor.shutdown()
     if node is not None:
         node.destroy_node()
     rclpy.try_shutdown()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
 def run_node(name: str, make_node: Callable[[], Node], threads: int,
              args: list[str] | None = None) -> int:
     """The Jazzy ``main()`` of every node: init, spin a ``MultiThreadedExecutor`` (``threads``
-    threads, so that callbacks in separate groups run side by side), clean shutdown.
+    threads, so that callbacks in separate groups run side by side) until SIGINT/SIGTERM or an
+    external shutdown, clean shutdown.
 
     Exit 0 after SIGINT/SIGTERM or an external shutdown; 2 with one line on stderr when the node
     cannot start (bad parameters: :class:`StartupError`, or rcl refusing the arguments).
@@ -68,11 +81,12 @@ def run_node(name: str, make_node: Callable[[], Node], threads: int,
         node = make_node()
         executor = MultiThreadedExecutor(num_threads=threads)
         executor.add_node(node)
-        executor.spin()
+        while not _stop_requested.is_set() and rclpy.ok():
+            executor.spin_once(timeout_sec=SPIN_PERIOD)
     except StartupError as exc:
         print(f"{name}: refusing to start: {exc}", file=sys.stderr)
         return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
     finally:
         stop_spinning(executor, node)
