@@ -1,4 +1,9 @@
-"""What a bag holds (``boom-bag info``): a summary read from metadata and the storage index."""
+"""What a bag holds (``boom-bag info``): the storage files' topics, counts and time range.
+
+The numbers are what the storage files hold, counted message by message (see :mod:`.reader`); where ``metadata.yaml`` says
+otherwise (a count, the starting time, a topic) the summary carries one warning line each, and
+an empty bag says so.
+"""
 
 from __future__ import annotations
 
@@ -36,6 +41,7 @@ class BagSummary:
     end_ns: int
     message_count: int
     topics: list[TopicSummary]
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def duration_ns(self) -> int:
@@ -44,26 +50,31 @@ class BagSummary:
 
 def bag_info(bag_path: str | Path) -> BagSummary:
     path = Path(bag_path)
-    with open_bag(path) as reader:
+    with open_bag(path) as bag:
+        try:
+            bag.count_messages()
+        except Exception as exc:
+            raise BagError(path, f"bag is corrupt or truncated: {' '.join(str(exc).split())}") \
+                from None
         topics = [
             TopicSummary(
-                name=c.topic,
-                msgtype=c.msgtype,
-                count=c.msgcount,
-                serialization_format=c.ext.serialization_format,
-                type_hash=c.digest,
-                offered_qos=list(c.ext.offered_qos_profiles),
+                name=t.name,
+                msgtype=t.msgtype,
+                count=t.count,
+                serialization_format=t.connection.ext.serialization_format,
+                type_hash=t.connection.digest,
+                offered_qos=list(t.connection.ext.offered_qos_profiles),
             )
-            for c in reader.connections
-            if isinstance(c.ext, ConnectionExtRosbag2)
+            for t in bag.topics
+            if isinstance(t.connection.ext, ConnectionExtRosbag2)
         ]
-        count = reader.message_count
-        start = reader.start_time if count else 0
-        end = reader.end_time - 1 if count else 0  # rosbags' end_time is exclusive
-        distro = reader.ros_distro
+        warnings = bag.disagreements()
+        summary = (bag.start_ns, bag.end_ns, bag.message_count, bag.ros_distro)
     storage, version, files = _storage_of(path)
     size = sum(f.stat().st_size for f in (path.iterdir() if path.is_dir() else [path]))
-    return BagSummary(path, storage, files, size, version, distro, start, end, count, topics)
+    start, end, count, distro = summary
+    return BagSummary(path, storage, files, size, version, distro, start, end, count, topics,
+                      warnings)
 
 
 def _storage_of(path: Path) -> tuple[str, int | None, list[str]]:
@@ -101,7 +112,8 @@ def format_info(summary: BagSummary) -> str:
         f"Duration:          {summary.duration_ns / 1e9:.9f}s",
         f"Start:             {_stamp(summary.start_ns) if summary.message_count else '-'}",
         f"End:               {_stamp(summary.end_ns) if summary.message_count else '-'}",
-        f"Messages:          {summary.message_count}",
+        f"Messages:          {summary.message_count}"
+        + ("" if summary.message_count else " (the bag is empty)"),
     ]
     if not summary.topics:
         lines.append("Topic information:")
@@ -112,4 +124,5 @@ def format_info(summary: BagSummary) -> str:
             f"{head}Topic: {t.name} | Type: {t.msgtype} | Count: {t.count} | "
             f"Serialization Format: {t.serialization_format} | QoS: {qos}"
         )
+    lines += [f"Warning:           {w}" for w in summary.warnings]
     return "\n".join(lines)

@@ -4,6 +4,11 @@
 player never deserialises.  Publisher QoS: a boom topic gets the QoS of :mod:`.topics` (what the
 nodes use); any other topic, or every topic with ``qos_from_bag``, gets a profile built from
 the QoS its publishers offered when it was recorded (latched topics stay transient_local).
+
+Every message the storage files hold is played, in timestamp order (see :mod:`.reader`: neither
+the metadata's QoS strings nor its ``starting_time`` decide what is played); ``start_offset``
+counts from the first stored message.  A bag that holds messages of the played topics but of
+which none was published is an error (:class:`NothingPlayed`), never a silent success.
 """
 
 from __future__ import annotations
@@ -19,8 +24,12 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from .errors import BagError
 from .qos import playback_qos
-from .reader import check_types, open_bag, read_raw, select_connections
+from .reader import check_types, open_bag, read_raw
 from boom_planner.ros.topics import TOPICS
+
+
+class NothingPlayed(BagError):
+    """The bag holds messages on the played topics, yet none was published."""
 
 
 class BagPlayer:
@@ -55,20 +64,26 @@ class BagPlayer:
         self.node_name = node_name
         self.published = 0
         self._stop_requested = False
-        with open_bag(self.path) as reader:  # validate now: path, topics, types
-            connections = select_connections(reader, self.path, topics)
-            self._classes = check_types(connections, self.path)
-            self._start_ns = reader.start_time if reader.message_count else 0
+        with open_bag(self.path) as bag:  # validate now: path, topics, types
+            selected = bag.select(topics)
+            self._classes = check_types(selected, self.path)
+            self._start_ns = bag.start_ns
             self._plan = {}
-            for conn in connections:
-                spec = TOPICS.get(conn.topic)
-                if spec is not None and spec.msgtype == conn.msgtype and not qos_from_bag:
+            self.stored = 0
+            for topic in selected:
+                self.stored += topic.count
+                if topic.name in self._plan:
+                    raise BagError(self.path, f"topic {topic.name} is stored with two types "
+                                              f"({self._plan[topic.name][0]}, {topic.msgtype})")
+                spec = TOPICS.get(topic.name)
+                if spec is not None and spec.msgtype == topic.msgtype and not qos_from_bag:
                     qos = spec.qos
                 else:
                     fallback = spec.qos if spec is not None else None
-                    qos = playback_qos(conn.ext.offered_qos_profiles, fallback)
-                self._plan[conn.topic] = (conn.msgtype, qos)
+                    qos = playback_qos(topic.connection.ext.offered_qos_profiles, fallback)
+                self._plan[topic.name] = (topic.msgtype, qos)
         self.topics = list(self._plan)
+        self.per_topic: dict[str, int] = {t: 0 for t in self.topics}
         self.node: Node | None = None
         self._publishers: dict = {}
 
@@ -97,6 +112,9 @@ class BagPlayer:
                 if not self.loop:
                     break
             self._wait_for_acks(1.0)
+            if self.published == 0 and self.stored and not self._stop_requested:
+                raise NothingPlayed(self.path, f"published none of the {self.stored} stored "
+                                               f"message(s) of {', '.join(self.topics)}")
             return self.published
         finally:
             node, self.node = self.node, None
@@ -107,7 +125,7 @@ class BagPlayer:
         first_ns = self._start_ns + int(self.start_offset * 1e9)
         t0_wall = None
         t0_bag = None
-        for conn, stamp, data in read_raw(self.path, self.topics):
+        for topic, stamp, data in read_raw(self.path, self.topics):
             if stamp < first_ns:
                 continue
             if t0_wall is None:
@@ -120,8 +138,9 @@ class BagPlayer:
                 time.sleep(min(remaining, 0.05))
             if not self._running():
                 return
-            self._publishers[conn.topic].publish(data)
+            self._publishers[topic.name].publish(data)
             self.published += 1
+            self.per_topic[topic.name] += 1
 
     def _wait_for_subscribers(self, timeout: float) -> None:
         deadline = time.monotonic() + timeout
