@@ -1,8 +1,8 @@
 """Recording boom topics into a rosbag2 bag (MCAP or sqlite3) as Jazzy's ``ros2 bag`` writes it.
 
 Messages are received serialised (``raw=True``: CDR bytes, never deserialised) and written with
-``rosbags.rosbag2.Writer`` (bag version 9, the Jazzy format) and type names, definitions and
-``RIHS01_`` hashes from the rosbags Jazzy typestore.  Each topic is subscribed once a publisher
+:class:`.writer.JazzyWriter` (bag version 9, what Jazzy's rosbag2 writes) and type names,
+definitions and ``RIHS01_`` hashes from the rosbags Jazzy typestore.  Each topic is subscribed once a publisher
 is discovered, with a QoS adapted to the offered ones (see :func:`.qos.subscription_qos`), and
 those offered profiles are stored in the bag, as ``ros2 bag record`` does.
 
@@ -23,20 +23,19 @@ from typing import Sequence
 import rclpy
 import rclpy.executors
 from rclpy.node import Node
-from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin
 from rosbags.typesys import Stores, get_typestore
 
 from .errors import BagError
 from .qos import compatible, subscription_qos, to_bag_qos
 from .reader import message_class
+from .writer import JazzyWriter
 from boom_planner.ros.topics import TOPICS
 
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 #: ``zstd``: MCAP chunks compressed inside the file (rosbag2's ``mcap`` storage reads them; the
 #: bag stays one uncompressed-looking ``.mcap``, unlike rosbag2's file/message compression).
 COMPRESSIONS = ("none", "zstd")
-#: rosbag2 metadata version written by Jazzy (rosbag2 0.26: QoS profiles as a YAML list).
-BAG_VERSION = 9
 
 
 def default_bag_name() -> str:
@@ -96,7 +95,7 @@ class BagRecorder:
         self.node: Node | None = None
         self.message_count = 0
         self.counts: dict[str, int] = {}
-        self._writer: Writer | None = None
+        self._writer: JazzyWriter | None = None
         self._connections: dict[str, object] = {}
         self._subscriptions: dict[str, object] = {}
         self._sub_qos: dict = {}
@@ -106,7 +105,7 @@ class BagRecorder:
     # -- lifecycle -------------------------------------------------------------------------
     def start(self) -> None:
         """Open the bag and create the node (rclpy must be initialised)."""
-        writer = Writer(self.output, version=BAG_VERSION, storage_plugin=STORAGES[self.storage])
+        writer = JazzyWriter(self.output, STORAGES[self.storage])
         if self.compression == "zstd":
             writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
         try:
