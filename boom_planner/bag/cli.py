@@ -11,14 +11,16 @@
                     [--plan-timeout S]
 
 ``replay`` (see :mod:`.replay`) feeds the bag's planner inputs to a planner_node it starts (or
-to a ``--running`` one) and compares the outputs with the recorded ones; ``--check-invariants``
+to a ``--running`` one) and compares the outputs with the recorded ones (those the bag recorded;
+a line ``not compared: TOPIC: why`` names each of the others); ``--check-invariants``
 also checks every replayed trajectory (limits, collisions, final outlet), ``--recorded`` checks
 the recorded trajectories instead, with no planner.  Each difference or broken invariant is one
 line on stdout, then a summary; exit 0 when all agree, 1 when something differs or the planner
 stopped answering.
 
 Bad input (missing/truncated bag, unknown type, topic not in bag, bad argument) prints one line
-``boom-bag: error: ...`` to stderr and exits 2.  Ctrl-C / SIGTERM end recording and playback
+``boom-bag: error: ...`` to stderr and exits 2; ``play`` that published nothing from a bag that
+holds messages on the played topics exits 1.  Ctrl-C / SIGTERM end recording and playback
 cleanly (exit 0); the bag is closed and readable.
 """
 
@@ -192,7 +194,7 @@ def _play(args: argparse.Namespace) -> int:
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
-    from .player import BagPlayer
+    from .player import BagPlayer, NothingPlayed
 
     player = BagPlayer(
         args.bag,
@@ -208,9 +210,13 @@ def _play(args: argparse.Namespace) -> int:
         player.play()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except NothingPlayed as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 1
     finally:
         rclpy.try_shutdown()
-    print(f"published {player.published} messages from {args.bag}", flush=True)
+    topics = ", ".join(f"{t} {n}" for t, n in player.per_topic.items())
+    print(f"published {player.published} messages from {args.bag} ({topics})", flush=True)
     return 0
 
 
@@ -247,7 +253,7 @@ def _replay(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print(f"{PROG}: replay interrupted", file=sys.stderr)
         return 1
-    for line in result.findings:
+    for line in result.findings + result.notes:
         print(line)
     parts = []
     if result.compared:

@@ -59,12 +59,13 @@ class Difference:
 
 
 def compare_outputs(recorded: dict[str, Sequence[Any]], replayed: dict[str, Sequence[Any]],
-                    tolerances: Tolerances) -> list[Difference]:
-    """Every difference between recorded and replayed messages ``{topic: [msg, ...]}``."""
+                    tolerances: Tolerances, topics: Sequence[str] = OUTPUTS) -> list[Difference]:
+    """Every difference between recorded and replayed messages ``{topic: [msg, ...]}`` on
+    ``topics`` (the outputs the bag recorded; a topic it did not record is not compared)."""
     differences: list[Difference] = []
     first_old = _first_goal_id(recorded.get("/boom/plan_status", ()))
     first_new = _first_goal_id(replayed.get("/boom/plan_status", ()))
-    for topic in OUTPUTS:
+    for topic in (t for t in OUTPUTS if t in topics):
         old, new = list(recorded.get(topic, ())), list(replayed.get(topic, ()))
         if len(old) != len(new):
             differences.append(Difference(topic, None, f"{len(new)} message(s) replayed, "

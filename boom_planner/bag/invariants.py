@@ -11,6 +11,10 @@ own :func:`~boom_planner.ros.messages.update_marker_obstacles`):
 * collision-free: :meth:`CollisionModel.verify` over the points and the straight legs between
   them, sampled at ``trajectory.check_step`` (as the planner checks its paths);
 * the outlet of the final point within ``goal_tolerance`` (1 cm) of the goal.
+
+A bag that recorded trajectories but no plan statuses (``ros2 bag record /boom/goal
+/joint_states /boom/joint_trajectory``) pairs each trajectory with the last goal recorded before
+it instead (``trajectory_stamps``: the bag times of the trajectories).
 """
 
 from __future__ import annotations
@@ -56,17 +60,23 @@ def goal_scenes(inputs: Sequence[Event], file_scene: Scene, frame_id: str,
 
 def check_invariants(inputs: Sequence[Event], outputs: dict[str, Sequence[Any]],
                      config: PlannerConfig, file_scene: Scene, frame_id: str,
-                     goal_tolerance: float = GOAL_TOLERANCE) -> list[Difference]:
-    """Every broken invariant of the trajectories in ``outputs`` (``{topic: [msg, ...]}``)."""
+                     goal_tolerance: float = GOAL_TOLERANCE,
+                     trajectory_stamps: Sequence[int] | None = None) -> list[Difference]:
+    """Every broken invariant of the trajectories in ``outputs`` (``{topic: [msg, ...]}``); with
+    ``trajectory_stamps``, trajectories are paired with goals by time, not by plan status."""
     goals = goal_scenes(inputs, file_scene, frame_id, config.collision.default_clearance)
-    planned = [s for s in outputs.get("/boom/plan_status", ()) if s.level == DiagnosticStatus.OK]
     trajectories = list(outputs.get(TRAJECTORY, ()))
     findings: list[Difference] = []
-    if len(planned) != len(trajectories):
-        findings.append(Difference(TRAJECTORY, None, f"{len(trajectories)} trajectories for "
-                                                     f"{len(planned)} OK plan status(es)"))
-    for i, (status, trajectory) in enumerate(zip(planned, trajectories)):
-        stamp = status_values(status).get("goal_stamp", "")
+    if trajectory_stamps is not None:
+        stamps = [_goal_before(inputs, t) for t in trajectory_stamps]
+    else:
+        planned = [s for s in outputs.get("/boom/plan_status", ())
+                   if s.level == DiagnosticStatus.OK]
+        stamps = [status_values(s).get("goal_stamp", "") for s in planned]
+        if len(planned) != len(trajectories):
+            findings.append(Difference(TRAJECTORY, None, f"{len(trajectories)} trajectories for "
+                                                         f"{len(planned)} OK plan status(es)"))
+    for i, (stamp, trajectory) in enumerate(zip(stamps, trajectories)):
         matches = goals.get(stamp)
         if not matches:
             findings.append(Difference(TRAJECTORY, i, f"planned for goal stamp {stamp!r}, "
@@ -78,6 +88,12 @@ def check_invariants(inputs: Sequence[Event], outputs: dict[str, Sequence[Any]],
             findings.append(Difference(TRAJECTORY, i, f"goal ({goal[0]:g}, {goal[1]:g}, "
                                                       f"{goal[2]:g}): {problem}"))
     return findings
+
+
+def _goal_before(inputs: Sequence[Event], stamp: int) -> str:
+    """The header stamp key of the last goal recorded before bag time ``stamp`` ('' if none)."""
+    before = [e for e in inputs if e.topic == "/boom/goal" and e.stamp <= stamp]
+    return stamp_text(before[-1].msg.header.stamp) if before else ""
 
 
 def trajectory_problem(msg: Any, goal: np.ndarray, config: PlannerConfig, scene: Scene,

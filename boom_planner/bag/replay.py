@@ -24,10 +24,20 @@ Feeding is made deterministic instead of timed:
   from, up to ``Tolerances.start``), or without one the last joint state recorded before the
   goal; none is held when the recording had none fresher than ``max_state_age`` at the goal
   (a stale-state refusal is replayed as one);
-* before each goal, and after each obstacle, stop or resume message, the replay waits until the
-  planner's ``boom/markers`` (published on change and every 0.5 s, stamped) show that it has the
-  held joint state (the boom line strip, or none) and the obstacles fed so far: the planner has
-  then taken every input before the goal.
+* before each goal, and after each obstacle, stop, resume or jog message, the replay waits
+  until the planner's ``boom/markers`` (published on change and every 0.5 s, stamped) show that
+  it has the held joint state (the boom line strip, or none) and the obstacles fed so far: the
+  planner has then taken every input before the goal.  A planner that publishes the latched
+  ``boom/planner_state`` must also say there that it is ready (or, when the replay holds no
+  joint state, that it waits for one); a planner without that topic is judged by the markers
+  alone.
+
+Only the outputs the bag recorded are compared (see :mod:`.session`); the result names the
+topics not compared and why.  Without recorded plan statuses, the trajectory recorded after a
+goal (before the next one) is taken as that goal's plan.
+
+The replay's node is spun by one thread that the replay stops and joins before the node is
+destroyed, so that no callback runs on a destroyed handle at exit.
 
 What cannot be replayed this way shows up as a difference: a goal superseded by the next one, or
 a stop that arrived while a plan was running (inputs recorded during a plan are fed after its
@@ -83,6 +93,8 @@ NODE_PARAMETERS = ("frame_id", "obstacles_file", "max_state_age", "seed")
 NODE_DEFAULTS = {"frame_id": "boom_base", "obstacles_file": "", "max_state_age": 0.5}
 #: Rate (Hz) at which the held joint state is republished.
 HOLD_RATE = 20.0
+#: Longest wait (s) of one spin of the replay's executor: how soon it notices a stop.
+SPIN_PERIOD = 0.05
 #: Marker namespaces of the planner's boom line strip and its obstacles.
 BOOM_NS, OBSTACLES_NS = "boom", "obstacles"
 
@@ -106,11 +118,17 @@ class ReplayResult:
     checked: bool
     differences: list[Difference] = field(default_factory=list)
     violations: list[Difference] = field(default_factory=list)
+    not_compared: dict[str, str] = field(default_factory=dict)
 
     @property
     def findings(self) -> list[str]:
         return [str(d) for d in self.differences] + \
             [f"invariant: {v}" for v in self.violations]
+
+    @property
+    def notes(self) -> list[str]:
+        """One line per topic not compared, with the reason."""
+        return [f"not compared: {topic}: {why}" for topic, why in self.not_compared.items()]
 
     @property
     def ok(self) -> bool:
@@ -165,6 +183,7 @@ class _ReplayNode(Node):
         self.cond = threading.Condition()
         self.outputs: dict[str, list[Any]] = {t: [] for t in OUTPUTS}
         self.markers: list[tuple[int, MarkerArray]] = []     # (received ns, msg)
+        self.planner_state: DiagnosticStatus | None = None
         self.held: bytes | None = None
         self.publishers_ = {
             name: self.create_publisher(message_class(TOPICS[name].msgtype), self.name_of(name),
@@ -175,7 +194,10 @@ class _ReplayNode(Node):
                                      TOPICS[name].qos) for name in OUTPUTS]
         self.subscriptions_.append(self.create_subscription(
             MarkerArray, self.name_of("/boom/markers"), self._on_markers,
-            TOPICS["/boom/markers"].qos))
+            TOPICS["/boom/markers"].subscribe))
+        self._state_subscription = self.create_subscription(
+            DiagnosticStatus, self.name_of("/boom/planner_state"), self._on_planner_state,
+            TOPICS["/boom/planner_state"].subscribe)
         self.create_timer(1.0 / HOLD_RATE, self._hold)
 
     def name_of(self, topic: str) -> str:
@@ -191,6 +213,15 @@ class _ReplayNode(Node):
             self.markers.append((time.time_ns(), msg))
             del self.markers[:-20]
             self.cond.notify_all()
+
+    def _on_planner_state(self, msg: DiagnosticStatus) -> None:
+        with self.cond:
+            self.planner_state = msg
+            self.cond.notify_all()
+
+    def reports_state(self) -> bool:
+        """Whether the planner publishes ``boom/planner_state`` (else: markers alone)."""
+        return self._state_subscription.get_publisher_count() > 0
 
     def _hold(self) -> None:
         held = self.held
@@ -214,9 +245,13 @@ class _ReplayNode(Node):
                 self.cond.wait(min(remaining, 0.1))
         return True
 
-    def connected(self) -> bool:
-        return all(p.get_subscription_count() > 0 for p in self.publishers_.values()) and \
+    def connected(self, inputs: Sequence[str]) -> bool:
+        """The planner subscribes to ``inputs`` and publishes every output and its markers."""
+        return all(self.publishers_[t].get_subscription_count() > 0 for t in inputs) and \
             all(s.get_publisher_count() > 0 for s in self.subscriptions_)
+
+    def unheard(self, inputs: Sequence[str]) -> list[str]:
+        return [t for t in inputs if self.publishers_[t].get_subscription_count() == 0]
 
 
 # ---------------------------------------------------------------------------- the replay
@@ -235,8 +270,8 @@ class _Replayer:
         self.expected_q: np.ndarray | None = None
         recorded = session.outputs.get("/boom/plan_status", [])
         self._recorded_status = [(e.stamp, e.msg) for e in recorded]
-        self._recorded_trajectories = [e.msg for e in
-                                       session.outputs.get("/boom/joint_trajectory", [])]
+        self._trajectory_events = session.outputs.get("/boom/joint_trajectory", [])
+        self._recorded_trajectories = [e.msg for e in self._trajectory_events]
         self._ok_seen = 0
 
     def run(self) -> None:
@@ -261,7 +296,8 @@ class _Replayer:
     # ---- one goal --------------------------------------------------------------------------
     def _goal(self, goal: Event, previous_goal: int) -> None:
         stamp = stamp_text(goal.msg.header.stamp)
-        status_time, trajectory = self._recorded_plan(stamp)
+        status_time, trajectory = self._recorded_plan(stamp) if self.session.has_statuses \
+            else self._plan_after(goal)
         state = self._start_state(goal, previous_goal, status_time, trajectory)
         self.node.hold(None if state is None else state.data)
         self.expected_q = None if state is None else self._usable(state)
@@ -282,6 +318,16 @@ class _Replayer:
                 index, self._ok_seen = self._ok_seen, self._ok_seen + 1
                 trajectories = self._recorded_trajectories
                 return t, trajectories[index] if index < len(trajectories) else None
+        return None, None
+
+    def _plan_after(self, goal: Event) -> tuple[int | None, Any]:
+        """Without recorded statuses: the first trajectory recorded after ``goal`` (and before
+        the next goal), with its bag time."""
+        for event in self._trajectory_events:
+            if event.stamp >= goal.stamp:
+                if self.session.goal_of(event.stamp) is goal:
+                    return event.stamp, event.msg
+                break
         return None, None
 
     def _usable(self, state: Event) -> np.ndarray | None:
@@ -341,8 +387,29 @@ class _Replayer:
                             if m.type in (Marker.CUBE, Marker.SPHERE, Marker.CYLINDER))
             return len(drawn) == len(scene) and solids == want_obstacles
 
-        if not self.node.wait(lambda: any(shows(t, m) for t, m in self.node.markers),
+        reports_state = self.node.reports_state()
+
+        def state_agrees() -> bool:
+            if not reports_state:
+                return True
+            state = self.node.planner_state
+            if state is None:
+                return False
+            value = status_values(state).get("state", "")
+            if want_boom is None:
+                return value == "waiting"
+            return value not in ("waiting", "starting")
+
+        if not self.node.wait(lambda: state_agrees() and any(shows(t, m)
+                                                             for t, m in self.node.markers),
                               self.sync_timeout):
+            if not state_agrees():
+                state = self.node.planner_state
+                raise ReplayError(
+                    f"the planner's boom/planner_state did not say "
+                    f"{'it waits for joint states' if want_boom is None else 'it is ready'} "
+                    f"within {self.sync_timeout:g} s (before {what}; it says "
+                    f"{state.message if state is not None else 'nothing'!r})")
             raise ReplayError(f"the planner's boom/markers did not show the replayed joint state "
                               f"and obstacles within {self.sync_timeout:g} s (before {what}); "
                               f"is something else publishing to it?")
@@ -364,14 +431,15 @@ def replay_bag(bag: str | Path, *, params_file: str | Path | None = None,
     began = time.monotonic()
     session = load_session(bag)
     if not session.has_outputs and not check:
-        raise BagError(bag, "no recorded outputs (/boom/plan_status) to compare with; "
-                            "use --check-invariants")
+        raise BagError(bag, f"no recorded outputs ({', '.join(OUTPUTS)}) to compare with; "
+                            f"use --check-invariants")
     if not start_planner and seed is not None:
         raise ValueError("a seed needs a planner started by the replay")
     params_file = params_file or bag_params_file(bag)
     _, params_path = file_parameters(params_file)    # a bad file fails here, in one line
     ns = namespace if namespace is not None else (f"/boom_replay_{os.getpid()}"
                                                   if start_planner else "")
+    fed = sorted({"/boom/goal", "/joint_states"} | {e.topic for e in session.inputs})
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     log = tempfile.TemporaryFile("w+")
@@ -383,20 +451,20 @@ def replay_bag(bag: str | Path, *, params_file: str | Path | None = None,
                 extra += ["-p", f"seed:={int(seed)}"]
             process = _start_planner(params_path, extra, log)
         node = _ReplayNode(ns, context)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-        spinner = threading.Thread(target=executor.spin, daemon=True)
-        spinner.start()
+        spinner = _Spinner(node, context)
         try:
             setup = _live_setup(node, ns, params_path, process, log, startup_timeout)
-            if not node.wait(node.connected, startup_timeout):
+            if not node.wait(lambda: node.connected(fed), startup_timeout):
+                unheard = node.unheard(fed)
                 raise ReplayError(f"planner_node in namespace '{ns or '/'}' did not connect "
-                                  f"to the replay within {startup_timeout:g} s")
+                                  f"to the replay within {startup_timeout:g} s"
+                                  + (f" (no subscriber on {', '.join(unheard)})"
+                                     if unheard else ""))
             _Replayer(node, session, setup, tolerances, plan_timeout, sync_timeout).run()
             _wait_for_trajectories(node, sync_timeout)
             outputs = {t: list(node.outputs[t]) for t in OUTPUTS}
         finally:
-            executor.shutdown(timeout_sec=1.0)
+            spinner.stop()
             node.destroy_node()
     finally:
         if process is not None:
@@ -404,25 +472,55 @@ def replay_bag(bag: str | Path, *, params_file: str | Path | None = None,
         log.close()
         rclpy.try_shutdown(context=context)
     recorded = {t: [e.msg for e in session.outputs.get(t, [])] for t in OUTPUTS}
-    differences = compare_outputs(recorded, outputs, tolerances) if session.has_outputs else []
+    differences = compare_outputs(recorded, outputs, tolerances, session.compared) \
+        if session.has_outputs else []
     violations = check_invariants(session.inputs, outputs, setup.config, setup.file_scene,
                                   setup.frame_id, goal_tolerance) if check else []
     return ReplayResult(Path(bag), len(session.goals), time.monotonic() - began, outputs,
-                        session.has_outputs, check, differences, violations)
+                        session.has_outputs, check, differences, violations,
+                        session.not_compared())
+
+
+class _Spinner:
+    """Spins a node in one thread until :meth:`stop`, which returns once the thread has left
+    the executor, so that the node can then be destroyed with no callback running.
+
+    (``executor.shutdown(timeout)`` on an executor spinning in another thread may return before
+    that thread leaves its wait set; destroying the node then raised ``InvalidHandle`` in the
+    thread, 6 of 90 runs.)
+    """
+
+    def __init__(self, node: Node, context: Context) -> None:
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(node)
+        self._stopping = threading.Event()
+        self.thread = threading.Thread(target=self._spin, name="boom_bag_replay_spin",
+                                       daemon=True)
+        self.thread.start()
+
+    def _spin(self) -> None:
+        while not self._stopping.is_set():
+            self.executor.spin_once(timeout_sec=SPIN_PERIOD)
+
+    def stop(self) -> None:
+        self._stopping.set()
+        self.thread.join()
+        self.executor.shutdown(timeout_sec=0)
 
 
 def check_recorded(bag: str | Path, *, params_file: str | Path | None = None,
                    goal_tolerance: float = GOAL_TOLERANCE) -> list[Difference]:
     """The invariants checked on a bag's recorded outputs, with no planner running."""
     session = load_session(bag)
-    if not session.outputs.get("/boom/joint_trajectory") and not session.has_outputs:
-        raise BagError(bag, "no recorded outputs (/boom/plan_status, /boom/joint_trajectory) "
-                            "to check")
+    if "/boom/joint_trajectory" not in session.recorded:
+        raise BagError(bag, "no recorded outputs (/boom/joint_trajectory) to check")
     params, path = file_parameters(params_file or bag_params_file(bag))
     setup = planner_setup(params, path)
     outputs = {t: [e.msg for e in session.outputs.get(t, [])] for t in OUTPUTS}
+    stamps = None if session.has_statuses else \
+        [e.stamp for e in session.outputs.get("/boom/joint_trajectory", [])]
     return check_invariants(session.inputs, outputs, setup.config, setup.file_scene,
-                            setup.frame_id, goal_tolerance)
+                            setup.frame_id, goal_tolerance, stamps)
 
 
 # ------------------------------------------------------------------------------ helpers

@@ -1,8 +1,12 @@
 """A recorded planner session: a bag's planner inputs and outputs, in recorded order.
 
-The planner's inputs are ``/boom/goal``, ``/joint_states``, ``/boom/obstacles``, ``/boom/stop``
-and ``/boom/resume``; its outputs ``/boom/joint_trajectory``, ``/boom/cylinder_commands`` and
-``/boom/plan_status``.  Other topics in the bag are ignored.
+The planner's inputs are ``/boom/goal``, ``/joint_states``, ``/boom/obstacles``, ``/boom/stop``,
+``/boom/resume`` and ``/boom/jog``; its outputs ``/boom/joint_trajectory``,
+``/boom/cylinder_commands`` and ``/boom/plan_status``.  A replay compares only the outputs the
+bag recorded (a topic is recorded when the bag has it, even with no message: ``ros2 bag record
+/boom/goal /joint_states /boom/joint_trajectory`` gives a bag whose trajectories are compared and
+whose plan statuses are not); :meth:`Session.not_compared` says which topics were not compared
+and why.  Other topics in the bag are ignored.
 
 A bag may carry the planner's parameter file as ``params.yaml`` in its directory (the session
 generator ``test/data/record_sessions.py`` puts it there): :func:`bag_params_file`.
@@ -19,8 +23,19 @@ from rclpy.serialization import deserialize_message
 from .errors import BagError
 from .reader import check_types, open_bag, read_raw
 
-INPUTS = ("/boom/goal", "/joint_states", "/boom/obstacles", "/boom/stop", "/boom/resume")
+INPUTS = ("/boom/goal", "/joint_states", "/boom/obstacles", "/boom/stop", "/boom/resume",
+          "/boom/jog")
 OUTPUTS = ("/boom/joint_trajectory", "/boom/cylinder_commands", "/boom/plan_status")
+#: Topics a session may have recorded that a replay does not compare, and why.
+UNCOMPARED = {
+    "/boom/planner_state": "the planner's state follows the timing of its joint states, which a "
+                           "replay holds still",
+    "/boom/markers": "drawings of the planner's state (a replay synchronises on them)",
+    "/boom/stopped": "published by the planner and the sim alike; a bag does not say by which",
+    "/boom/execution": "published by the sim, which a replay does not run",
+    "/boom/outlet": "published by the sim, which a replay does not run",
+    "/boom/cylinder_states": "published by the sim, which a replay does not run",
+}
 #: Name of the planner parameter file kept in a bag directory.
 PARAMS_NAME = "params.yaml"
 
@@ -37,38 +52,62 @@ class Event:
 
 @dataclass
 class Session:
-    """The inputs (one list, recorded order) and outputs (per topic) of a bag."""
+    """The inputs (one list, recorded order) and outputs (per topic) of a bag, and the names of
+    the topics it recorded."""
 
     path: Path
     inputs: list[Event] = field(default_factory=list)
     outputs: dict[str, list[Event]] = field(default_factory=dict)
+    recorded: frozenset[str] = frozenset()
 
     @property
     def goals(self) -> list[Event]:
         return [e for e in self.inputs if e.topic == "/boom/goal"]
 
     @property
+    def compared(self) -> tuple[str, ...]:
+        """The planner outputs the bag recorded: the ones a replay compares."""
+        return tuple(t for t in OUTPUTS if t in self.recorded)
+
+    @property
     def has_outputs(self) -> bool:
-        return bool(self.outputs.get("/boom/plan_status"))
+        return bool(self.compared)
+
+    @property
+    def has_statuses(self) -> bool:
+        return "/boom/plan_status" in self.recorded
+
+    def not_compared(self) -> dict[str, str]:
+        """``{topic: why}`` for each planner output not recorded and each recorded topic that a
+        replay does not compare."""
+        why = {t: "not recorded in the bag" for t in OUTPUTS if t not in self.recorded}
+        why.update({t: reason for t, reason in UNCOMPARED.items() if t in self.recorded})
+        return why
+
+    def goal_of(self, stamp: int) -> Event | None:
+        """The last goal recorded before bag time ``stamp``."""
+        before = [g for g in self.goals if g.stamp <= stamp]
+        return before[-1] if before else None
 
 
 def load_session(bag_path: str | Path) -> Session:
     """Read the planner topics of a bag; BagError (naming the file) if it has no goals."""
     path = Path(bag_path)
-    with open_bag(path) as reader:
-        connections = [c for c in reader.connections if c.topic in INPUTS + OUTPUTS]
-        classes = check_types(connections, path)
-    session = Session(path)
-    if not connections:
+    with open_bag(path) as bag:
+        topics = [t for t in bag.topics if t.name in INPUTS + OUTPUTS]
+        classes = check_types(topics, path)
+        recorded = frozenset(t.name for t in bag.topics)
+    session = Session(path, recorded=recorded)
+    if not topics:
         raise BagError(path, f"no planner topics in bag (needs {INPUTS[0]}; "
                              f"also replays {', '.join(INPUTS[1:])})")
-    for conn, stamp, data in read_raw(path, [c.topic for c in connections]):
+    for topic, stamp, data in read_raw(path, sorted({t.name for t in topics})):
         try:
-            msg = deserialize_message(data, classes[conn.msgtype])
+            msg = deserialize_message(data, classes[topic.msgtype])
         except Exception as exc:
-            raise BagError(path, f"cannot deserialise a {conn.msgtype} on {conn.topic}: "
+            raise BagError(path, f"cannot deserialise a {topic.msgtype} on {topic.name}: "
                                  f"{' '.join(str(exc).split())}") from None
-        event = Event(conn.topic, stamp, data, msg)
+        event = Event(topic.name, stamp, data, msg)
         if event.topic in INPUTS:
             session.inputs.append(event)
         else:
