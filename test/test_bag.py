@@ -662,3 +662,59 @@ def test_replay_without_recorded_outputs_checks_invariants(tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr
     assert re.fullmatch(rf"{bag}: replayed 3 goal\(s\) in [0-9.]+ s: invariants hold\n",
                         r.stdout), r.stdout
+
+
+# ------------------------------------------------------------------- one-shot goals recorded
+GOAL_RUNS = 20
+#: One-shot publishers alive at a time (each its own participant, like separate processes).
+GOAL_BATCH = 4
+
+
+def test_goal_sent_before_the_recorder_matched_is_recorded(tmp_path):
+    """Item 1 of issue 17, GOAL_RUNS times against one running ``boom-bag record``: each run is
+    a new DDS participant (its own rclpy Context, as a freshly started ``remote_controller``;
+    GOAL_BATCH of them at a time) that publishes one goal with the table's goal QoS at once, before it can have matched the
+    recorder (Fast DDS takes up to one announcement period, ~3 s, to match a new participant:
+    measured in about half the runs here), then stays until the goal is acknowledged.  Goals are
+    published reliable + transient_local (depth 10) and the recorder subscribes transient_local
+    when every publisher offers it, so each goal reaches the bag from the publisher's history."""
+    bag_dir = tmp_path / "goals"
+    recorder = start_recorder(bag_dir, "--topics", "/boom/goal")
+    sent, unmatched = [], 0
+    try:
+        assert recorder.stdout.readline().startswith("recording to "), recorder.args
+        for batch in range(0, GOAL_RUNS, GOAL_BATCH):
+            remotes = []
+            try:
+                for run_index in range(batch, min(batch + GOAL_BATCH, GOAL_RUNS)):
+                    context = rclpy.Context()
+                    rclpy.init(context=context)
+                    remote = rclpy.create_node("one_shot_remote", context=context)
+                    pub = remote.create_publisher(PointStamped, "/boom/goal",
+                                                  TOPICS["/boom/goal"].qos)
+                    remotes.append((context, remote, pub))
+                    unmatched += pub.get_subscription_count() == 0
+                    pub.publish(goal(run_index))
+                    sent.append(goal(run_index))
+                end = time.monotonic() + 2 * DEADLINE
+                for _, _, pub in remotes:
+                    while pub.get_subscription_count() == 0 and time.monotonic() < end:
+                        time.sleep(0.01)
+                    assert pub.wait_for_all_acked(rclpy.duration.Duration(seconds=DEADLINE))
+            finally:
+                for context, remote, _ in remotes:
+                    remote.destroy_node()
+                    rclpy.shutdown(context=context)
+        time.sleep(0.5)    # acked: in the recorder's reader; let its callback write it
+        recorder.send_signal(signal.SIGINT)
+        out, err = recorder.communicate(timeout=DEADLINE)
+    finally:
+        if recorder.poll() is None:
+            recorder.kill()
+            recorder.wait()
+    assert recorder.returncode == 0 and "Traceback" not in err, err
+    assert f"wrote {GOAL_RUNS} messages" in out, out + err
+    got = [m for _, _, _, m in read_messages(bag_dir)]    # in order of arrival
+    assert sorted(got, key=lambda m: m.header.stamp.sec) == sent
+    print(f"\n{GOAL_RUNS} one-shot goals, {GOAL_RUNS} recorded; {unmatched} sent before the "
+          f"publisher had matched the recorder")
