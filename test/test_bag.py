@@ -123,6 +123,24 @@ def status(i: int) -> DiagnosticStatus:
     )
 
 
+def mcap_channel_metadata(path: Path) -> dict[str, dict[str, str]]:
+    """``{topic: {key: value}}`` of an MCAP file's channels, read by rosbags' MCAP reader."""
+    from io import BytesIO
+
+    from rosbags.rosbag2.storage_mcap import read_string
+
+    with Reader(path) as raw:
+        channels = raw.storage.channels.values()
+        result = {}
+        for channel in channels:
+            bio, entries = BytesIO(channel.metadata), {}
+            while bio.tell() < len(channel.metadata):
+                key = read_string(bio)
+                entries[key] = read_string(bio)
+            result[channel.topic] = entries
+    return result
+
+
 def write_bag(path: Path, entries, storage=StoragePlugin.MCAP, extra_types=()):
     """A bag written directly with rosbags: entries = [(topic, msgtype, t_ns, msg_or_bytes)]."""
     with Writer(path, version=9, storage_plugin=storage) as w:
@@ -182,6 +200,18 @@ def test_record_session_metadata_and_contents(node, tmp_path, storage):
 
     meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert meta["version"] == 9  # Jazzy's rosbag2 (0.26) metadata version
+    assert meta["ros_distro"] == "jazzy"
+    storage_file = bag / meta["relative_file_paths"][0]
+    if storage == "mcap":    # Jazzy's MCAPStorage::create_topic: both entries on every channel
+        hashes = {topic: entries["topic_type_hash"]
+                  for topic, entries in mcap_channel_metadata(storage_file).items()}
+        assert hashes == {n: JAZZY.hash_rihs01(TOPICS[n].msgtype) for n in names}
+        data = storage_file.read_bytes()    # the 'rosbag2' metadata record (not compressed)
+        assert b"ros_distro: jazzy" in data and b"ros_distro: rosbags" not in data
+    else:
+        import sqlite3
+        with sqlite3.connect(storage_file) as db:
+            assert db.execute("SELECT ros_distro FROM schema").fetchall() == [("jazzy",)]
     assert meta["storage_identifier"] == storage
     assert meta["message_count"] == total
     assert meta["relative_file_paths"] == [f"session.{'mcap' if storage == 'mcap' else 'db3'}"]
@@ -653,14 +683,15 @@ def test_replay_bad_bags_and_arguments(tmp_path):
 
 def test_replay_without_recorded_outputs_checks_invariants(tmp_path):
     """A bag of inputs only (as a remote + sim give): replayed, only the invariants checked."""
-    from boom_planner.bag.session import INPUTS
+    from boom_planner.bag.session import INPUTS, OUTPUTS
 
     bag = tmp_path / "inputs_only"
     copy_bag(DATA / "obstacles", bag, topics=INPUTS)
     r = run("replay", str(bag), "--check-invariants", "--params-file",
             str(DATA / "obstacles" / "params.yaml"), timeout=240)
     assert r.returncode == 0, r.stdout + r.stderr
-    assert re.fullmatch(rf"{bag}: replayed 3 goal\(s\) in [0-9.]+ s: invariants hold\n",
+    assert re.fullmatch("".join(f"not compared: {t}: not recorded in the bag\n" for t in OUTPUTS)
+                        + rf"{bag}: replayed 3 goal\(s\) in [0-9.]+ s: invariants hold\n",
                         r.stdout), r.stdout
 
 
@@ -718,3 +749,196 @@ def test_goal_sent_before_the_recorder_matched_is_recorded(tmp_path):
     assert sorted(got, key=lambda m: m.header.stamp.sec) == sent
     print(f"\n{GOAL_RUNS} one-shot goals, {GOAL_RUNS} recorded; {unmatched} sent before the "
           f"publisher had matched the recorder")
+
+
+# ------------------------------------------------------------------ bags written by rosbag2
+EXTERNAL = DATA / "external"
+
+
+def info_lines(bag: Path) -> list[str]:
+    r = run("info", str(bag))
+    assert r.returncode == 0, r.stderr
+    return r.stdout.splitlines()
+
+
+def test_info_shows_what_the_storage_holds():
+    """rosbag2's own bags (test/data/external/README.md): counts from the storage files even
+    where metadata.yaml's QoS strings differ from the files' (talker) or its starting_time is
+    wrong (wbag, a split bag); an empty bag says it is empty."""
+    for name in ("mcap_talker", "sqlite3_talker"):
+        lines = info_lines(EXTERNAL / name)
+        assert "Messages:          20" in lines, lines
+        counts = dict(re.findall(r"Topic: (\S+) \| Type: \S+ \| Count: (\d+)", "\n".join(lines)))
+        assert counts == {"/topic": "10", "/rosout": "10", "/parameter_events": "0"}
+        assert not [line for line in lines if line.startswith("Warning")], lines
+    lines = info_lines(EXTERNAL / "mcap_wbag")
+    text = "\n".join(lines)
+    assert "Messages:          6074" in lines and "Files:             wbag_0.mcap, wbag_1.mcap, " \
+        "wbag_2.mcap, wbag_3.mcap, wbag_4.mcap" in lines
+    assert "Start:             " in text and "(0.000001000)" in text     # first stored: 1000 ns
+    assert "End:               " in text and "(0.000002998)" in text
+    counts = dict(re.findall(r"Topic: (\S+) \| Type: std_msgs/msg/String \| Count: (\d+)", text))
+    assert counts == {"AAA": "804", "BBB": "742", "CCC": "742", "DDD": "753", "EEE": "804",
+                      "FFF": "772", "GGG": "731", "HHH": "726"}
+    assert [line for line in lines if line.startswith("Warning")] == [
+        "Warning:           metadata.yaml starting_time 2623 ns, the first stored message is "
+        "at 1000 ns"]
+    lines = info_lines(EXTERNAL / "sqlite3_empty_bag")
+    assert "Messages:          0 (the bag is empty)" in lines
+    text = "\n".join(info_lines(EXTERNAL / "mcap_cdr_test"))    # test_msgs is not installed
+    assert "Topic: /test_topic | Type: test_msgs/msg/BasicTypes | Count: 3" in text
+    assert "Topic: /array_topic | Type: test_msgs/msg/Arrays | Count: 4" in text
+    r = run("info", str(EXTERNAL / "mcap_wrong_rmw_test"))
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "wrong_format" in r.stderr
+
+
+def test_info_warns_where_metadata_disagrees(tmp_path):
+    bag = tmp_path / "claims_500"
+    shutil.copytree(DATA / "section6", bag)
+    meta_file = bag / "metadata.yaml"
+    meta = yaml.safe_load(meta_file.read_text())
+    info = meta["rosbag2_bagfile_information"]
+    stored = info["message_count"]
+    info["message_count"] = 500
+    info["topics_with_message_count"][0]["message_count"] += 403
+    meta_file.write_text(yaml.safe_dump(meta))
+    lines = info_lines(bag)
+    assert f"Messages:          {stored}" in lines, lines
+    topic = info["topics_with_message_count"][0]
+    name, claimed = topic["topic_metadata"]["name"], topic["message_count"]
+    warnings = [line for line in lines if line.startswith("Warning")]
+    assert warnings == [
+        f"Warning:           metadata.yaml claims 500 messages, the storage holds {stored}",
+        f"Warning:           {name}: metadata.yaml claims {claimed} messages, the storage "
+        f"holds {claimed - 403}"], warnings
+
+
+def play_and_count(node, bag: Path, topics: dict[str, type], *args: str,
+                   keep=lambda topic, msg: True) -> tuple[subprocess.CompletedProcess, dict]:
+    """``boom-bag play BAG ARGS`` while an rclpy subscriber (reliable, keep all) counts what
+    arrives on each of ``topics`` ({name: message class}) and passes ``keep``."""
+    from rclpy.qos import HistoryPolicy, QoSProfile
+
+    qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
+    counts = {name: 0 for name in topics}
+
+    def count(name):
+        def callback(msg):
+            counts[name] += keep(name, msg)
+        return callback
+
+    subs = [node.create_subscription(cls, name, count(name), qos) for name, cls in topics.items()]
+    try:
+        proc = subprocess.Popen([BOOM_BAG, "play", str(bag), "--wait-for-subscribers", "10",
+                                 *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                text=True)
+        while proc.poll() is None:
+            rclpy.spin_once(node, timeout_sec=0.01)
+        spin_for(node, 1.0)
+        out, err = proc.communicate()
+    finally:
+        for sub in subs:
+            node.destroy_subscription(sub)
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err), counts
+
+
+def test_play_publishes_every_stored_message_of_rosbag2_bags(node):
+    from rcl_interfaces.msg import Log
+    from std_msgs.msg import String
+
+    talker = [(t, m) for t, _, _, m in read_messages(EXTERNAL / "mcap_talker")]
+    (logger,) = {m.name for t, m in talker if t == "/rosout"}
+    for name in ("mcap_talker", "sqlite3_talker"):
+        r, counts = play_and_count(
+            node, EXTERNAL / name, {"/topic": String, "/rosout": Log},
+            "--topics", "/topic", "/rosout", "--rate", "10",
+            keep=lambda topic, msg: topic != "/rosout" or msg.name == logger)
+        assert r.returncode == 0, r.stderr
+        assert counts == {"/topic": 10, "/rosout": 10}, (name, counts)
+        assert "published 20 messages" in r.stdout, r.stdout
+    wbag = [(t, s) for t, _, s, _ in read_messages(EXTERNAL / "mcap_wbag")]
+    assert [s for _, s in wbag] == sorted(s for _, s in wbag)     # one stream, in time order
+    expected = {t: [x for x, _ in wbag].count(t) for t in sorted({x for x, _ in wbag})}
+    r, counts = play_and_count(node, EXTERNAL / "mcap_wbag", {t: String for t in expected})
+    assert r.returncode == 0, r.stderr
+    assert counts == expected and sum(counts.values()) == 6074, counts
+    r, counts = play_and_count(node, EXTERNAL / "sqlite3_empty_bag", {"/rosout": Log},
+                               "--topics", "/rosout")
+    assert r.returncode == 0 and "published 0 messages" in r.stdout, r.stdout + r.stderr
+    r = run("play", str(EXTERNAL / "mcap_cdr_test"))
+    assert r.returncode == 2 and "test_msgs/msg/" in r.stderr and r.stderr.count("\n") == 1
+
+
+def test_play_that_publishes_nothing_fails(tmp_path):
+    r = run("play", str(EXTERNAL / "mcap_talker"), "--topics", "/topic", "--start-offset", "60")
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert "published none of the 10 stored message(s) of /topic" in r.stderr, r.stderr
+
+
+def test_replay_refuses_bags_without_planner_topics():
+    for name in ("mcap_talker", "mcap_wbag", "sqlite3_empty_bag"):
+        r = run("replay", str(EXTERNAL / name))
+        assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stdout + r.stderr
+        assert "no planner topics in bag" in r.stderr and "Traceback" not in r.stderr
+
+
+# ------------------------------------------------------- replay compares what was recorded
+def test_replay_compares_only_recorded_outputs(tmp_path):
+    from boom_planner.bag.session import INPUTS
+
+    no_cylinders = tmp_path / "no_cylinders"
+    copy_bag(DATA / "obstacles", no_cylinders,
+             topics=INPUTS + ("/boom/joint_trajectory", "/boom/plan_status"))
+    r = run("replay", str(no_cylinders), timeout=240)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert r.stdout.splitlines() == [
+        "not compared: /boom/cylinder_commands: not recorded in the bag",
+        f"{no_cylinders}: replayed 3 goal(s) in " + r.stdout.split(" goal(s) in ")[1].split(
+            " s:")[0] + " s: outputs agree with the recording"], r.stdout
+    # What the README's `ros2 bag record /boom/goal /joint_states /boom/joint_trajectory` gives
+    # (of a session without obstacles: that command does not record them).
+    readme = tmp_path / "readme"
+    copy_bag(DATA / "section6", readme,
+             topics=("/boom/goal", "/joint_states", "/boom/joint_trajectory"))
+    r = run("replay", str(readme), "--check-invariants", timeout=240)
+    assert r.returncode == 0, r.stdout + r.stderr
+    lines = r.stdout.splitlines()
+    assert len(lines) == 3 and "replayed 1 goal(s)" in lines[2], lines
+    assert lines[:2] == ["not compared: /boom/cylinder_commands: not recorded in the bag",
+                         "not compared: /boom/plan_status: not recorded in the bag"], lines
+    assert lines[2].endswith("outputs agree with the recording; invariants hold"), lines
+    recorded = run("replay", str(readme), "--recorded")
+    assert recorded.returncode == 0, recorded.stdout + recorded.stderr
+    assert recorded.stdout == f"{readme}: recorded outputs: invariants hold\n"
+
+
+def test_replay_compares_a_recorded_trajectory_without_statuses(tmp_path):
+    """Without plan statuses the trajectory after a goal is that goal's: a tampered one is
+    still found."""
+    bag = tmp_path / "tampered"
+
+    def edit(topic, i, msg):
+        if topic == "/boom/joint_trajectory" and i == 2:
+            msg.points[1].positions[0] += 0.01
+            return msg
+        return None
+
+    copy_bag(DATA / "obstacles", bag, edit,
+             topics=("/boom/goal", "/joint_states", "/boom/obstacles", "/boom/joint_trajectory"))
+    r = run("replay", str(bag), timeout=240)
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert r.stdout.splitlines()[0].startswith("/boom/joint_trajectory[2]: point 1 positions[0]")
+
+
+REPLAY_RUNS = 10
+
+
+def test_replay_shuts_down_cleanly_every_time():
+    """No thread traceback at exit (InvalidHandle in 6 of 90 runs before), REPLAY_RUNS times."""
+    codes, tracebacks = [], []
+    for _ in range(REPLAY_RUNS):
+        r = run("replay", str(DATA / "obstacles"), timeout=240)
+        codes.append(r.returncode)
+        if "Traceback" in r.stderr or "Exception" in r.stderr:
+            tracebacks.append(r.stderr)
+    assert codes == [0] * REPLAY_RUNS and not tracebacks, (codes, tracebacks[:1])

@@ -216,7 +216,9 @@ def _play(args: argparse.Namespace) -> int:
     finally:
         rclpy.try_shutdown()
     topics = ", ".join(f"{t} {n}" for t, n in player.per_topic.items())
-    print(f"published {player.published} messages from {args.bag} ({topics})", flush=True)
+    empty = "; the bag holds none" if not player.stored else ""
+    print(f"published {player.published} messages from {args.bag} ({topics}){empty}",
+          flush=True)
     return 0
 
 

@@ -20,12 +20,36 @@ from typing import Sequence
 import rclpy
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from .errors import BagError
 from .qos import playback_qos
 from .reader import check_types, open_bag, read_raw
 from boom_planner.ros.topics import TOPICS
+
+
+#: Keep-last depth of the player's reliable volatile publishers: a burst buffer.
+PLAY_DEPTH = 1000
+#: Longest wait (s) for the readers of a reliable topic to acknowledge a full history.
+ACK_TIMEOUT = 5.0
+
+
+def _burst_buffered(qos: QoSProfile) -> QoSProfile:
+    """``qos`` with a history of at least PLAY_DEPTH if it is reliable and volatile.
+
+    A keep_last writer overwrites its oldest sample when its history is full, acknowledged or
+    not: a burst longer than the depth (rosbag2's ``wbag``: 6 074 messages within 2 us, played
+    with depth 10) lost ~5 % at a reliable subscriber.  With a deeper history, and a wait for
+    the readers' acknowledgements whenever ``depth`` messages went out since the last wait, none
+    is lost.  (Waiting every 10 messages instead made that bag take up to 130 s: an
+    acknowledgement can take a heartbeat period.)  Latched topics keep their depth: it is what
+    a late subscriber receives.
+    """
+    if qos.reliability != ReliabilityPolicy.RELIABLE or \
+            qos.durability != DurabilityPolicy.VOLATILE or qos.depth >= PLAY_DEPTH:
+        return qos
+    return QoSProfile(history=qos.history, depth=PLAY_DEPTH, reliability=qos.reliability,
+                      durability=qos.durability, liveliness=qos.liveliness)
 
 
 class NothingPlayed(BagError):
@@ -81,9 +105,10 @@ class BagPlayer:
                 else:
                     fallback = spec.qos if spec is not None else None
                     qos = playback_qos(topic.connection.ext.offered_qos_profiles, fallback)
-                self._plan[topic.name] = (topic.msgtype, qos)
+                self._plan[topic.name] = (topic.msgtype, _burst_buffered(qos))
         self.topics = list(self._plan)
         self.per_topic: dict[str, int] = {t: 0 for t in self.topics}
+        self._unacked: dict[str, int] = {t: 0 for t in self.topics}
         self.node: Node | None = None
         self._publishers: dict = {}
 
@@ -111,7 +136,7 @@ class BagPlayer:
                 self._play_once()
                 if not self.loop:
                     break
-            self._wait_for_acks(1.0)
+            self._wait_for_acks(ACK_TIMEOUT)
             if self.published == 0 and self.stored and not self._stop_requested:
                 raise NothingPlayed(self.path, f"published none of the {self.stored} stored "
                                                f"message(s) of {', '.join(self.topics)}")
@@ -138,9 +163,24 @@ class BagPlayer:
                 time.sleep(min(remaining, 0.05))
             if not self._running():
                 return
-            self._publishers[topic.name].publish(data)
-            self.published += 1
-            self.per_topic[topic.name] += 1
+            self._publish(topic.name, data)
+
+    def _publish(self, topic: str, data: bytes) -> None:
+        """Publish; on a reliable volatile topic, first let the readers acknowledge a full
+        history (see :func:`_burst_buffered`)."""
+        publisher, qos = self._publishers[topic], self._plan[topic][1]
+        if qos.reliability == ReliabilityPolicy.RELIABLE and \
+                qos.durability == DurabilityPolicy.VOLATILE:
+            if self._unacked[topic] >= qos.depth:
+                try:
+                    publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT))
+                except Exception:   # noqa: BLE001 - rclpy raises if the rmw cannot wait
+                    pass
+                self._unacked[topic] = 0
+            self._unacked[topic] += 1
+        publisher.publish(data)
+        self.published += 1
+        self.per_topic[topic] += 1
 
     def _wait_for_subscribers(self, timeout: float) -> None:
         deadline = time.monotonic() + timeout

@@ -59,6 +59,8 @@ from boom_planner.nodes.remote_controller import RemoteController
 HERE = Path(__file__).resolve().parent
 PAPER_GOAL = (45.5, 0.0, 1.5)
 TIME_SCALE = 25.0
+#: Recorded beside the planner's inputs and outputs (a replay does not compare them).
+STATE_TOPICS = ("/boom/planner_state", "/boom/stopped", "/boom/execution")
 #: Planner parameters of every session (over the shipped config/boom_46m.yaml).
 PARAMS = {"planner_node": {"ros__parameters": {"seed": 0}}}
 SIM_PARAMS = ("-p", f"time_scale:={TIME_SCALE}", "-p", "state_rate_hz:=10.0")
@@ -79,7 +81,7 @@ class Session:
         beside = Path(sys.executable).with_name("boom-bag")
         self.recorder = subprocess.Popen(
             [str(beside) if beside.exists() else "boom-bag", "record", "-o", str(bag),
-             "--compression", "zstd", "--topics", *INPUTS, *OUTPUTS])
+             "--compression", "zstd", "--topics", *INPUTS, *OUTPUTS, *STATE_TOPICS])
         self.planner = subprocess.Popen(node_command("planner_node", params))
         self.sim = subprocess.Popen(node_command("boom_sim_node", params, *SIM_PARAMS, *pose))
         self.remote = RemoteController("record_sessions_remote")
@@ -97,17 +99,20 @@ class Session:
             raise SystemExit(f"record_sessions: timeout waiting for {what}")
 
     def start(self) -> None:
-        """Wait until planner, sim and recorder are up and the recorder hears every topic."""
+        """Wait until planner, sim and recorder are up and the recorder hears every planner
+        topic that has a publisher (it subscribes to a topic once it sees one)."""
         missing = self.remote.wait_ready(DEADLINE)
         if missing:
             raise SystemExit(f"record_sessions: not ready: {missing}")
 
         def recorded(name: str) -> bool:
+            if not self.remote.get_publishers_info_by_topic(name):
+                return True
             infos = self.remote.get_subscriptions_info_by_topic(name)
             return any(i.node_name == "boom_bag_recorder" for i in infos)
 
         self.until(lambda: all(recorded(n) for n in INPUTS + OUTPUTS),
-                   "the recorder to subscribe to every planner topic")
+                   "the recorder to subscribe to every published planner topic")
         # A subscription on the graph is not yet matched with its publishers: give the
         # recorder's a second to match and record joint states before the first goal (else the
         # bag holds goals the planner answered from states it does not hold).
