@@ -704,10 +704,10 @@ GOAL_BATCH = 4
 def test_goal_sent_before_the_recorder_matched_is_recorded(tmp_path):
     """Item 1 of issue 17, GOAL_RUNS times against one running ``boom-bag record``: each run is
     a new DDS participant (its own rclpy Context, as a freshly started ``remote_controller``;
-    GOAL_BATCH of them at a time) that publishes one goal with the table's goal QoS at once, before it can have matched the
-    recorder (Fast DDS takes up to one announcement period, ~3 s, to match a new participant:
-    measured in about half the runs here), then stays until the goal is acknowledged.  Goals are
-    published reliable + transient_local (depth 10) and the recorder subscribes transient_local
+    GOAL_BATCH of them at a time) that publishes one goal with the table's goal QoS at once,
+    before it can have matched the recorder (Fast DDS took one announcement period, ~3 s, to
+    match a new participant in about half the runs here), then stays until the goal is
+    acknowledged.  Goals are published reliable + transient_local (bounded depth) and the recorder subscribes transient_local
     when every publisher offers it, so each goal reaches the bag from the publisher's history."""
     bag_dir = tmp_path / "goals"
     recorder = start_recorder(bag_dir, "--topics", "/boom/goal")
@@ -720,7 +720,8 @@ def test_goal_sent_before_the_recorder_matched_is_recorded(tmp_path):
                 for run_index in range(batch, min(batch + GOAL_BATCH, GOAL_RUNS)):
                     context = rclpy.Context()
                     rclpy.init(context=context)
-                    remote = rclpy.create_node("one_shot_remote", context=context)
+                    remote = rclpy.create_node(f"one_shot_remote_{run_index}",
+                                               context=context)
                     pub = remote.create_publisher(PointStamped, "/boom/goal",
                                                   TOPICS["/boom/goal"].qos)
                     remotes.append((context, remote, pub))

@@ -1,8 +1,8 @@
 """What a bag holds (``boom-bag info``): the storage files' topics, counts and time range.
 
-The numbers are what the storage files hold, counted message by message (see :mod:`.reader`); where ``metadata.yaml`` says
-otherwise (a count, the starting time, a topic) the summary carries one warning line each, and
-an empty bag says so.
+The numbers are what the storage files hold, counted message by message (see :mod:`.reader`);
+where ``metadata.yaml`` says otherwise (a count, the starting time, a topic) the summary carries
+one warning line each, and an empty bag says so.
 """
 
 from __future__ import annotations

@@ -2,9 +2,12 @@
 
 Messages are received serialised (``raw=True``: CDR bytes, never deserialised) and written with
 :class:`.writer.JazzyWriter` (bag version 9, what Jazzy's rosbag2 writes) and type names,
-definitions and ``RIHS01_`` hashes from the rosbags Jazzy typestore.  Each topic is subscribed once a publisher
-is discovered, with a QoS adapted to the offered ones (see :func:`.qos.subscription_qos`), and
-those offered profiles are stored in the bag, as ``ros2 bag record`` does.
+definitions and ``RIHS01_`` hashes from the rosbags Jazzy typestore.  Each topic is subscribed
+once a publisher is discovered, with a QoS adapted to the offered ones (see
+:func:`.qos.subscription_qos`: transient_local when every publisher offers it, so that the goals
+of a one-shot ``remote_controller --goal`` that came up before the recorder had matched it
+reach the bag from the remote's history), and those offered profiles are stored in the bag, as
+``ros2 bag record`` does.
 
 The writer is closed in ``stop()`` (call it in ``finally``): that writes the MCAP summary and
 footer / commits sqlite3, and writes ``metadata.yaml``.  Every ``flush_interval`` seconds

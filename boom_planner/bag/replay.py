@@ -396,8 +396,8 @@ class _Replayer:
             if state is None:
                 return False
             value = status_values(state).get("state", "")
-            if want_boom is None:
-                return value == "waiting"
+            if want_boom is None:       # a stopped planner says so before it says it waits
+                return value in ("waiting", "stopped")
             return value not in ("waiting", "starting")
 
         if not self.node.wait(lambda: state_agrees() and any(shows(t, m)
