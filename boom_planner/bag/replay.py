@@ -184,7 +184,7 @@ class _ReplayNode(Node):
         self.outputs: dict[str, list[Any]] = {t: [] for t in OUTPUTS}
         self.markers: list[tuple[int, MarkerArray]] = []     # (received ns, msg)
         self.planner_state: DiagnosticStatus | None = None
-        self.held: bytes | None = None
+        self.held: JointState | None = None
         self.publishers_ = {
             name: self.create_publisher(message_class(TOPICS[name].msgtype), self.name_of(name),
                                         TOPICS[name].qos) for name in INPUTS}
