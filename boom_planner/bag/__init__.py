@@ -1,8 +1,10 @@
 """``boom-bag``: rosbag2 (Jazzy format) recording and playback of the boom topics.
 
-One concept per module (the topic/QoS table is :mod:`boom_planner.ros.topics`): :mod:`.qos` (QoS conversions and
-policies), :mod:`.reader` (reading + validation), :mod:`.info` (summaries), :mod:`.recorder`,
-:mod:`.player`, :mod:`.cli`.  Importing this package does not import rclpy nodes or init ROS.
+One concept per module (the topic/QoS table is :mod:`boom_planner.ros.topics`): :mod:`.qos`
+(QoS conversions and policies), :mod:`.reader` (what the storage files hold, validated),
+:mod:`.info` (summaries), :mod:`.writer` (what Jazzy's rosbag2 writes), :mod:`.recorder`,
+:mod:`.player`, :mod:`.session`, :mod:`.compare`, :mod:`.invariants`, :mod:`.replay`,
+:mod:`.cli`.  Importing this package does not import rclpy nodes or init ROS.
 """
 
 from .errors import BagError
