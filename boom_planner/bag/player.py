@@ -134,7 +134,7 @@ class BagPlayer:
                 self._wait_for_subscribers(self.wait_for_subscribers)
             while self._running():
                 self._play_once()
-                if not self.loop:
+                if not self.loop or not self.stored:   # nothing to loop over
                     break
             self._wait_for_acks(ACK_TIMEOUT)
             if self.published == 0 and self.stored and not self._stop_requested:
