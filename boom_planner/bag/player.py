@@ -4,6 +4,11 @@
 player never deserialises.  Publisher QoS: a boom topic gets the QoS of :mod:`.topics` (what the
 nodes use); any other topic, or every topic with ``qos_from_bag``, gets a profile built from
 the QoS its publishers offered when it was recorded (latched topics stay transient_local).
+
+Every message the storage files hold is played, in timestamp order (see :mod:`.reader`: neither
+the metadata's QoS strings nor its ``starting_time`` decide what is played); ``start_offset``
+counts from the first stored message.  A bag that holds messages of the played topics but of
+which none was published is an error (:class:`NothingPlayed`), never a silent success.
 """
 
 from __future__ import annotations
@@ -15,12 +20,40 @@ from typing import Sequence
 import rclpy
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from .errors import BagError
 from .qos import playback_qos
-from .reader import check_types, open_bag, read_raw, select_connections
+from .reader import check_types, open_bag, read_raw
 from boom_planner.ros.topics import TOPICS
+
+
+#: Keep-last depth of the player's reliable volatile publishers: a burst buffer.
+PLAY_DEPTH = 1000
+#: Longest wait (s) for the readers of a reliable topic to acknowledge a full history.
+ACK_TIMEOUT = 5.0
+
+
+def _burst_buffered(qos: QoSProfile) -> QoSProfile:
+    """``qos`` with a history of at least PLAY_DEPTH if it is reliable and volatile.
+
+    A keep_last writer overwrites its oldest sample when its history is full, acknowledged or
+    not: a burst longer than the depth (rosbag2's ``wbag``: 6 074 messages within 2 us, played
+    with depth 10) lost ~5 % at a reliable subscriber.  With a deeper history, and a wait for
+    the readers' acknowledgements whenever ``depth`` messages went out since the last wait, none
+    is lost.  (Waiting every 10 messages instead made that bag take up to 130 s: an
+    acknowledgement can take a heartbeat period.)  Latched topics keep their depth: it is what
+    a late subscriber receives.
+    """
+    if qos.reliability != ReliabilityPolicy.RELIABLE or \
+            qos.durability != DurabilityPolicy.VOLATILE or qos.depth >= PLAY_DEPTH:
+        return qos
+    return QoSProfile(history=qos.history, depth=PLAY_DEPTH, reliability=qos.reliability,
+                      durability=qos.durability, liveliness=qos.liveliness)
+
+
+class NothingPlayed(BagError):
+    """The bag holds messages on the played topics, yet none was published."""
 
 
 class BagPlayer:
@@ -55,20 +88,27 @@ class BagPlayer:
         self.node_name = node_name
         self.published = 0
         self._stop_requested = False
-        with open_bag(self.path) as reader:  # validate now: path, topics, types
-            connections = select_connections(reader, self.path, topics)
-            self._classes = check_types(connections, self.path)
-            self._start_ns = reader.start_time if reader.message_count else 0
+        with open_bag(self.path) as bag:  # validate now: path, topics, types
+            selected = bag.select(topics)
+            self._classes = check_types(selected, self.path)
+            self._start_ns = bag.start_ns
             self._plan = {}
-            for conn in connections:
-                spec = TOPICS.get(conn.topic)
-                if spec is not None and spec.msgtype == conn.msgtype and not qos_from_bag:
+            self.stored = 0
+            for topic in selected:
+                self.stored += topic.count
+                if topic.name in self._plan:
+                    raise BagError(self.path, f"topic {topic.name} is stored with two types "
+                                              f"({self._plan[topic.name][0]}, {topic.msgtype})")
+                spec = TOPICS.get(topic.name)
+                if spec is not None and spec.msgtype == topic.msgtype and not qos_from_bag:
                     qos = spec.qos
                 else:
                     fallback = spec.qos if spec is not None else None
-                    qos = playback_qos(conn.ext.offered_qos_profiles, fallback)
-                self._plan[conn.topic] = (conn.msgtype, qos)
+                    qos = playback_qos(topic.connection.ext.offered_qos_profiles, fallback)
+                self._plan[topic.name] = (topic.msgtype, _burst_buffered(qos))
         self.topics = list(self._plan)
+        self.per_topic: dict[str, int] = {t: 0 for t in self.topics}
+        self._unacked: dict[str, int] = {t: 0 for t in self.topics}
         self.node: Node | None = None
         self._publishers: dict = {}
 
@@ -94,9 +134,12 @@ class BagPlayer:
                 self._wait_for_subscribers(self.wait_for_subscribers)
             while self._running():
                 self._play_once()
-                if not self.loop:
+                if not self.loop or not self.stored:   # nothing to loop over
                     break
-            self._wait_for_acks(1.0)
+            self._wait_for_acks(ACK_TIMEOUT)
+            if self.published == 0 and self.stored and not self._stop_requested:
+                raise NothingPlayed(self.path, f"published none of the {self.stored} stored "
+                                               f"message(s) of {', '.join(self.topics)}")
             return self.published
         finally:
             node, self.node = self.node, None
@@ -107,7 +150,7 @@ class BagPlayer:
         first_ns = self._start_ns + int(self.start_offset * 1e9)
         t0_wall = None
         t0_bag = None
-        for conn, stamp, data in read_raw(self.path, self.topics):
+        for topic, stamp, data in read_raw(self.path, self.topics):
             if stamp < first_ns:
                 continue
             if t0_wall is None:
@@ -120,8 +163,24 @@ class BagPlayer:
                 time.sleep(min(remaining, 0.05))
             if not self._running():
                 return
-            self._publishers[conn.topic].publish(data)
-            self.published += 1
+            self._publish(topic.name, data)
+
+    def _publish(self, topic: str, data: bytes) -> None:
+        """Publish; on a reliable volatile topic, first let the readers acknowledge a full
+        history (see :func:`_burst_buffered`)."""
+        publisher, qos = self._publishers[topic], self._plan[topic][1]
+        if qos.reliability == ReliabilityPolicy.RELIABLE and \
+                qos.durability == DurabilityPolicy.VOLATILE:
+            if self._unacked[topic] >= qos.depth:
+                try:
+                    publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT))
+                except Exception:   # noqa: BLE001 - rclpy raises if the rmw cannot wait
+                    pass
+                self._unacked[topic] = 0
+            self._unacked[topic] += 1
+        publisher.publish(data)
+        self.published += 1
+        self.per_topic[topic] += 1
 
     def _wait_for_subscribers(self, timeout: float) -> None:
         deadline = time.monotonic() + timeout
