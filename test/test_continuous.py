@@ -319,3 +319,16 @@ def test_a_killed_planner_stops_the_boom_and_a_restarted_one_takes_over(probe, s
     assert values(status)["handover"] == "rest"
     done = values(probe.execution(values(status)["trajectory_stamp"], "finished", timeout=120))
     assert float(done["outlet_error_m"]) <= 0.05
+
+
+def test_the_sim_declares_only_the_parameters_it_uses(probe, stack):
+    from rcl_interfaces.srv import ListParameters
+    client = probe.create_client(ListParameters, "/boom_sim_node/list_parameters")
+    assert client.wait_for_service(timeout_sec=10.0)
+    future = client.call_async(ListParameters.Request())
+    wait_for(future.done, 10, "list_parameters")
+    names = future.result().result.names
+    probe.destroy_client(client)
+    assert "boom.ground_depth" in names and "hydraulics.pump_flow_lpm" in names or \
+        any(n.startswith("hydraulics.") for n in names)
+    assert not [n for n in names if n.split(".")[0] in ("pso", "weights", "jog")], names

@@ -101,6 +101,9 @@ from boom_planner.ros.spin import run_node
 from boom_planner.ros.topics import TOPICS, publisher, relative, subscription
 
 NODE_NAME = "boom_sim_node"
+#: Core parameter groups the sim declares: the boom (and its ground), its hydraulics, the
+#: trajectory limits it brakes with.
+SIM_PARAMETER_GROUPS = ("boom", "hydraulics", "trajectory")
 #: Default max_command_age (s).  Above Fast DDS's default heartbeat period (3 s): a reliable
 #: sample whose first send is lost is repaired at the next heartbeat, and 1 s refused the
 #: README's demo now and then (cylinder commands 2.65 s after their stamp, joint trajectory on
@@ -195,7 +198,9 @@ class BoomSimNode(Node):
 
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        values = declare_core_parameters(self, read_only=lambda name: True)
+        # The machine and its drive only: the sim plans nothing (no pso.*, weights.*, jog.*).
+        values = declare_core_parameters(self, read_only=lambda name: True,
+                                         groups=SIM_PARAMETER_GROUPS)
         try:
             config = config_from_params(values)
         except ConfigError as exc:

@@ -82,8 +82,11 @@ def declare(node: Node, name: str, default: Any, descriptor: ParameterDescriptor
         raise StartupError(f"parameter {name}: {exc}") from None
 
 
-def declare_core_parameters(node: Node, read_only: Callable[[str], bool]) -> dict[str, Any]:
-    """Declare every core schema parameter; returns ``{name: value}`` after overrides."""
+def declare_core_parameters(node: Node, read_only: Callable[[str], bool],
+                            groups: tuple[str, ...] | None = None) -> dict[str, Any]:
+    """Declare the core schema parameters (those of ``groups``, e.g. ``("boom", "hydraulics")``,
+    or all); returns ``{name: value}`` of the whole schema after overrides, the undeclared ones
+    at the shipped defaults (a node declares only the parameters it uses)."""
     try:
         defaults = read_parameter_file(default_params_file())
     except ConfigError as exc:
@@ -94,6 +97,9 @@ def declare_core_parameters(node: Node, read_only: Callable[[str], bool]) -> dic
         if default is None:
             raise StartupError(f"parameter {param.name}: no default in "
                                f"{default_params_file().name}")
+        if groups is not None and param.name.split(".", 1)[0] not in groups:
+            values[param.name] = default
+            continue
         values[param.name] = declare(node, param.name, _ros_default(param, default),
                                      _descriptor(param, read_only(param.name)))
     return values
