@@ -4,7 +4,7 @@
 
     boom-plan --config CONFIG.yaml [--obstacles SCENE.yaml] --start D D D D D D --goal X Y Z
               [--seed N] [--algorithm improved|standard] [--profile NAME] [--json]
-              [--plot OUT.png] [--convergence OUT.png] [--cylinders]
+              [--plot OUT.png] [--convergence OUT.png [--convergence-seeds N]] [--cylinders]
     boom-plan --config CONFIG.yaml [--obstacles SCENE.yaml] --batch GOALS.csv [--seed N]
               --json-lines
 
@@ -57,7 +57,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--json-lines", action="store_true", help="one JSON object per goal")
     parser.add_argument("--plot", type=Path, help="draw the boom (Figs. 4-7) to this PNG")
     parser.add_argument("--convergence", type=Path,
-                        help="draw best fitness against iteration (Fig. 8) to this PNG")
+                        help="draw best fitness against iteration (Fig. 8: improved and "
+                        "standard PSO from the same uniform swarms, median and inter-quartile "
+                        "band over seeds, as bench/fig8.md) to this PNG")
+    parser.add_argument("--convergence-seeds", type=int, default=30, metavar="N",
+                        help="paired seeds of --convergence (default 30)")
     parser.add_argument("--cylinders", action="store_true",
                         help="add the cylinder trajectory (stroke, rod speed, valve current)")
     return parser
@@ -160,6 +164,8 @@ def run(argv: Sequence[str] | None = None) -> int:
         raise UsageError("--batch cannot be combined with --start/--goal")
     if args.batch is None and args.goal is None:
         raise UsageError("give --goal X Y Z or --batch GOALS.csv")
+    if args.convergence_seeds < 1:
+        raise UsageError(f"--convergence-seeds must be at least 1, got {args.convergence_seeds}")
     config, scene = load_setup(args)
     planner = Planner(config, scene)
     if args.batch is not None:
@@ -183,7 +189,7 @@ def run(argv: Sequence[str] | None = None) -> int:
                                cylinders=out.get("cylinders") if args.cylinders else None)
         if args.convergence is not None:
             plotting.plot_convergence(config, scene, start, np.asarray(args.goal),
-                                      args.convergence)
+                                      args.convergence, seeds=args.convergence_seeds)
     print(json.dumps(out) if args.json or args.json_lines else summary_line(out))
     return 0
 

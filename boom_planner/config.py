@@ -58,8 +58,13 @@ PARAMETERS: tuple[Parameter, ...] = (
     _p("pso.w0", "float", "Initial inertia weight w0 (Eq. 4/5)", low=0.0, high=2.0),
     _p("pso.c1", "float", "Cognitive coefficient c1 (Eq. 4)", low=0.0, high=4.0),
     _p("pso.c2", "float", "Social coefficient c2 (Eq. 4)", low=0.0, high=4.0),
-    _p("pso.inertia_schedule", "str", "Eq. 5 reading: half_cosine (pi t/Tmax) or paper (t/Tmax)",
-       choices=("half_cosine", "paper")),
+    _p("pso.inertia_schedule", "str", "Eq. 5 reading of the improved PSO: paper "
+       "w0 (1 + cos(t/Tmax))/2 as printed, or half_cosine w0 (1 + cos(pi t/Tmax))/2 (w to 0)",
+       choices=("paper", "half_cosine")),
+    _p("pso.eq7_reading", "str", "Eq. 7 reading of the improved PSO: times_c (factor "
+       "(1 - |p - x|/span)^2 multiplies c1, c2), instead_of_c (the factor alone, no c1, c2) or "
+       "literal (((1 - |p - x|)/span)^2 as printed, angles in degrees, no c1, c2)",
+       choices=("times_c", "instead_of_c", "literal")),
     _p("pso.warm_start_fraction", "float", "Share of the swarm seeded around the start",
        low=0.0, high=1.0),
     _p("pso.warm_start_spread_deg", "float", "Std-dev of the warm-start seeding (deg)",
@@ -146,7 +151,8 @@ class PSOSettings:
     w0: float = 0.729
     c1: float = 1.49
     c2: float = 1.49
-    inertia_schedule: str = "half_cosine"
+    inertia_schedule: str = "paper"
+    eq7_reading: str = "times_c"
     warm_start_fraction: float = 0.5
     warm_start_spread_deg: float = 10.0
     stall_iterations: int = 10

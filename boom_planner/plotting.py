@@ -5,8 +5,9 @@ Only ``boom-plan --plot/--convergence`` and the benchmark import this module (ma
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
 import matplotlib
 
@@ -114,49 +115,82 @@ def plot_plan(planner: Planner, result: PlanResult, path: Path,
     plt.close(fig)
 
 
-def convergence_histories(config: PlannerConfig, scene: Scene, start: np.ndarray,
-                          goal: np.ndarray, seeds: int = 9) -> dict[str, np.ndarray]:
-    """Best fitness per iteration, ``(seeds, Tmax + 1)``, for the improved and standard PSO.
+#: Seeds of the convergence plot: the paired runs of ``bench/fig8.py`` (>= 30).
+CONVERGENCE_SEEDS = 30
+#: A run ends in the goal's basin when its outlet is this close to the goal (m); the second
+#: panel of Fig. 8 keeps the seeds on which both variants do (as ``bench/fig8.md``).
+GOAL_BASIN = 1.0
+
+
+def convergence_runs(config: PlannerConfig, scene: Scene, start: np.ndarray, goal: np.ndarray,
+                     seeds: int = CONVERGENCE_SEEDS
+                     ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Best fitness per iteration, ``(seeds, Tmax + 1)``, and the final outlet error (m),
+    ``(seeds,)``, for the improved (``config``'s Eq. 5 and Eq. 7 readings) and the standard PSO,
+    seed ``k`` of both from the same initial swarm.
 
     Runs the swarm alone (no early stop, no refinement) from the paper's uniform initial swarm,
     exactly as Fig. 8 compares them.  Not from the planner's warm start: that puts a particle on
     the damped-least-squares solution nearest the start, which on Section 5 neither variant
     improves on (both flat at 0.1522 from iteration 0), so it would compare nothing.
     """
-    from dataclasses import replace
     histories: dict[str, np.ndarray] = {}
+    errors: dict[str, np.ndarray] = {}
     for algorithm in ("improved", "standard"):
         cfg = config.with_algorithm(algorithm)
         settings = replace(cfg.pso, stall_iterations=0)
         planner = Planner(cfg, scene)
-        runs = []
+        runs, error = [], []
         for seed in range(seeds):
-            rng = np.random.default_rng(seed)
             fitness = planner.fitness(start, goal)
             result = minimise(fitness, planner.boom.joint_min, planner.boom.joint_max, settings,
-                              rng)
+                              np.random.default_rng(seed))
             runs.append(result.history)
-        histories[algorithm] = np.vstack(runs)
-    return histories
+            error.append(fitness.evaluate(result.x).position_error[0])
+        histories[algorithm], errors[algorithm] = np.vstack(runs), np.asarray(error)
+    return histories, errors
 
 
-def plot_convergence(config: PlannerConfig, scene: Scene, start: np.ndarray, goal: np.ndarray,
-                     path: Path, seeds: int = 9) -> dict[str, np.ndarray]:
-    """Fig. 8: median best fitness against iteration with the inter-quartile band."""
-    histories = convergence_histories(config, scene, start, goal, seeds)
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for algorithm, color in (("improved", "tab:red"), ("standard", "tab:blue")):
-        h = histories[algorithm]
-        q25, med, q75 = np.percentile(h, [25, 50, 75], axis=0)
-        x = np.arange(h.shape[1])
-        ax.plot(x, med, color=color, label=f"{algorithm} PSO (median of {h.shape[0]})")
-        ax.fill_between(x, q25, q75, color=color, alpha=0.2)
-    ax.set_yscale("log")
-    ax.set_xlabel("iteration")
-    ax.set_ylabel("best fitness (Eq. 14)")
-    ax.legend()
-    ax.grid(alpha=0.3, which="both")
+def draw_convergence(histories: Mapping[str, np.ndarray], path: Path, title: str = "",
+                     same_basin: np.ndarray | None = None) -> None:
+    """Fig. 8: median best fitness against iteration with the inter-quartile band over seeds,
+    one curve per entry of ``histories`` (label -> ``(seeds, iterations + 1)``).  With
+    ``same_basin`` (a mask over the seeds) a second panel shows only those seeds."""
+    panels = [("all seeds", slice(None))]
+    if same_basin is not None:
+        panels.append((f"seeds on which both end within {GOAL_BASIN:g} m of the goal", same_basin))
+    fig, axes = plt.subplots(1, len(panels), figsize=(7 * len(panels), 4.5), squeeze=False)
+    colors = ("tab:red", "tab:blue", "tab:green", "tab:purple", "tab:orange", "tab:brown")
+    for ax, (panel, rows) in zip(axes[0], panels):
+        for (label, h), color in zip(histories.items(), colors):
+            h = h[rows]
+            if h.shape[0] == 0:
+                continue
+            q25, med, q75 = np.percentile(h, [25, 50, 75], axis=0)
+            x = np.arange(h.shape[1])
+            ax.plot(x, med, color=color, label=f"{label} (median of {h.shape[0]})")
+            ax.fill_between(x, q25, q75, color=color, alpha=0.2, lw=0)
+        ax.set_yscale("log")
+        ax.set_xlabel("iteration")
+        ax.set_ylabel("best fitness (Eq. 14)")
+        ax.set_title(panel)
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3, which="both")
+    if title:
+        fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_convergence(config: PlannerConfig, scene: Scene, start: np.ndarray, goal: np.ndarray,
+                     path: Path, seeds: int = CONVERGENCE_SEEDS) -> dict[str, np.ndarray]:
+    """Fig. 8 for one start and goal (shaded: the inter-quartile band; right: the seeds on
+    which both variants end in the goal's basin); returns the histories."""
+    histories, errors = convergence_runs(config, scene, start, goal, seeds)
+    improved = config.pso
+    both = (errors["improved"] < GOAL_BASIN) & (errors["standard"] < GOAL_BASIN)
+    draw_convergence({f"improved PSO (Eq. 5 {improved.inertia_schedule}, Eq. 7 "
+                      f"{improved.eq7_reading})": histories["improved"],
+                      "standard PSO (Eq. 4)": histories["standard"]}, path, same_basin=both)
     return histories

@@ -6,23 +6,27 @@ Standard PSO, Eq. 4::
 
     v <- w0 v + c1 r1 (p - x) + c2 r2 (g - x),     x <- x + v
 
-Improved PSO:
+Improved PSO, ``v <- w(t) v + a1 r1 (p - x) + a2 r2 (g - x)`` clamped by Eq. 6, where the
+printed equations allow several readings (all selectable, :func:`inertia`, :func:`pulls`):
 
-* Eq. 5, inertia schedule.  As printed, ``w = w0 (1 + cos(t/Tmax)) / 2`` only lowers ``w`` from
-  0.729 to 0.56 over a run (cos 1 = 0.54), which hardly changes the search; the usual form of a
-  cosine-annealed inertia is ``w0 (1 + cos(pi t / Tmax)) / 2``, which takes ``w`` from ``w0`` to
-  0 (exploration first, exploitation last).  Both are offered (``pso.inertia_schedule``:
-  ``half_cosine`` or ``paper``); the benchmark compares them.
+* Eq. 5, ``pso.inertia_schedule``: ``paper``, as printed, ``w = w0 (1 + cos(t/Tmax)) / 2``
+  (0.729 down to 0.56, cos 1 = 0.54); ``half_cosine``, ``w0 (1 + cos(pi t/Tmax)) / 2``, the
+  usual cosine annealing from ``w0`` to 0.
 * Eq. 6, velocity clamp: ``|v_d| <= (x_d^max - x_d^min) / 2``.
-* Eq. 7, distance-dependent coefficients.  As printed the factor is
-  ``((1 - |p - x|) / (x^max - x^min))^2``, which mixes radians with a pure number and changes
-  with the unit of the angles.  The consistent reading is ``(1 - |p - x| / (x^max - x^min))^2``:
-  1 when the particle sits on its memory, falling to 0 when it is a whole range away, so far
-  particles are pulled gently and near ones firmly.  Eq. 7 prints the factor in place of ``c1``
-  and ``c2``, yet Section 5 sets ``c1 = c2 = 1.49`` for the improved PSO's runs, which would then
-  be unused; the factor is read as modulating them: ``c1 k1 r1 (p - x) + c2 k2 r2 (g - x)``.
-  (Without ``c1``/``c2`` the pull never exceeds 1 and, with the inertia annealed towards 0,
-  the swarm stalls early.)
+* Eq. 7, ``pso.eq7_reading``.  As printed the factor ``((1 - |p - x|) / (x^max - x^min))^2``
+  mixes an angle with a pure number, so it changes with the unit; the dimensionless reading is
+  ``k = (1 - |p - x| / (x^max - x^min))^2`` (1 on the memory, 0 a whole range away).
+  ``times_c``: ``a1 = c1 k(p)``, ``a2 = c2 k(g)`` (Section 5 sets ``c1 = c2 = 1.49`` for the
+  improved PSO too); ``instead_of_c``: ``a1 = k(p)``, ``a2 = k(g)``, as Eq. 7 prints it;
+  ``literal``: the printed factor with the angles in degrees (Table 1's unit), in place of c.
+
+Default: ``paper`` with ``times_c``, Eq. 5 as printed, chosen by ``bench/fig8.py`` (Fig. 8
+with this swarm and the product's Eq. 14 fitness, 100 paired seeds from the paper's uniform
+swarm, ``bench/fig8.md``).  No reading reproduces Fig. 8's claim there; this one comes
+closest and is the only improved reading that is not significantly behind the standard PSO on
+Section 5:
+
+FIG8_NUMBERS
 
 Beyond the paper, a run stops early after ``stall_iterations`` iterations whose relative gain of
 the best fitness stays below ``stall_tolerance`` (the planner's refinement finishes the job).
@@ -58,7 +62,10 @@ class PSOResult:
 
 
 def inertia(settings: PSOSettings, t: int) -> float:
-    """Inertia weight at iteration ``t``: constant (Eq. 4) or scheduled (Eq. 5, see module)."""
+    """Inertia weight at iteration ``t``: constant ``w0`` (Eq. 4) or scheduled (Eq. 5).
+
+    ``paper``: ``w0 (1 + cos(t / Tmax)) / 2``; ``half_cosine``: ``w0 (1 + cos(pi t / Tmax)) / 2``.
+    """
     if settings.algorithm == "standard":
         return settings.w0
     phase = t / settings.iterations
@@ -68,8 +75,32 @@ def inertia(settings: PSOSettings, t: int) -> float:
 
 
 def attraction(memory: np.ndarray, x: np.ndarray, span: np.ndarray) -> np.ndarray:
-    """Eq. 7's factor, consistent reading: ``(1 - |memory - x| / span)^2``, dimensionless."""
+    """Eq. 7's factor, dimensionless reading: ``(1 - |memory - x| / span)^2``."""
     return (1.0 - np.abs(memory - x) / span) ** 2
+
+
+def literal_attraction(memory: np.ndarray, x: np.ndarray, span: np.ndarray) -> np.ndarray:
+    """Eq. 7's factor as printed, ``((1 - |memory - x|) / span)^2``, with the angles (radians
+    in, as the planner's swarm flies) converted to degrees, Table 1's unit."""
+    return ((1.0 - np.rad2deg(np.abs(memory - x))) / np.rad2deg(span)) ** 2
+
+
+def pulls(settings: PSOSettings, p: np.ndarray, g: np.ndarray, x: np.ndarray,
+          span: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Coefficients of ``r1 (p - x)`` and ``r2 (g - x)`` in the velocity update.
+
+    Eq. 4: ``c1``, ``c2``.  Eq. 7 (improved PSO), by ``settings.eq7_reading``: ``times_c``
+    ``c1 k(p), c2 k(g)``; ``instead_of_c`` ``k(p), k(g)``; ``literal`` the printed factor in
+    degrees, in place of ``c1``, ``c2`` (``k`` = :func:`attraction`).
+    """
+    if settings.algorithm == "standard":
+        return np.full_like(x, settings.c1), np.full_like(x, settings.c2)
+    if settings.eq7_reading == "literal":
+        return literal_attraction(p, x, span), literal_attraction(g, x, span)
+    k1, k2 = attraction(p, x, span), attraction(g, x, span)
+    if settings.eq7_reading == "instead_of_c":
+        return k1, k2
+    return settings.c1 * k1, settings.c2 * k2
 
 
 def minimise(fun: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: np.ndarray,
@@ -110,14 +141,10 @@ def minimise(fun: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: 
         g = p[best]
         r1 = rng.random((n, dim))
         r2 = rng.random((n, dim))
-        w = inertia(settings, t)
-        if improved:                                       # Eq. 7
-            k1 = attraction(p, x, span)
-            k2 = attraction(g, x, span)
-            v = w * v + settings.c1 * k1 * r1 * (p - x) + settings.c2 * k2 * r2 * (g - x)
+        a1, a2 = pulls(settings, p, g, x, span)
+        v = inertia(settings, t) * v + a1 * r1 * (p - x) + a2 * r2 * (g - x)
+        if improved:
             np.clip(v, -v_max, v_max, out=v)               # Eq. 6
-        else:                                              # Eq. 4
-            v = w * v + settings.c1 * r1 * (p - x) + settings.c2 * r2 * (g - x)
         x = x + v
         out = (x < lower) | (x > upper)
         x = np.clip(x, lower, upper)

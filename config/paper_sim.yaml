@@ -24,7 +24,9 @@
       w0: 0.729
       c1: 1.49
       c2: 1.49
-      inertia_schedule: half_cosine   # half_cosine: w0 (1 + cos(pi t/Tmax))/2 | paper: w0 (1 + cos(t/Tmax))/2
+      # The improved PSO's readings of Eq. 5 and 7 (boom_planner/pso.py; compared in bench/fig8.md).
+      inertia_schedule: paper         # paper: w0 (1 + cos(t/Tmax))/2 as printed | half_cosine: w0 (1 + cos(pi t/Tmax))/2
+      eq7_reading: times_c            # times_c: c (1 - |p - x|/span)^2 | instead_of_c: no c1, c2 | literal: as printed, degrees
       warm_start_fraction: 0.5        # share of the swarm seeded around the current configuration
       warm_start_spread_deg: 10.0
       # Stop early after stall_iterations without a relative gain of stall_tolerance: the DLS
