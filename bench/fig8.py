@@ -32,7 +32,7 @@ import numpy as np
 
 from boom_planner.config import PlannerConfig, load_config
 from boom_planner.planner import Planner
-from boom_planner.plotting import GOAL_BASIN, draw_convergence
+from boom_planner.plotting import GOAL_BASIN, draw_convergence, improved_label
 from boom_planner.pso import minimise
 from boom_planner.scene import Scene, load_scene
 
@@ -200,8 +200,12 @@ def paired(improved: dict[str, np.ndarray], standard: dict[str, np.ndarray]
     """Paired comparison of the final fitness over all seeds, and over the seeds on which both
     runs end in the goal's basin (how well each converges once the basin is the same)."""
     a, b = improved["history"][:, -1], standard["history"][:, -1]
-    same = (improved["error"] < BASIN) & (standard["error"] < BASIN)
-    return {"improved_better_share": float(np.mean(a < b)),
+    basin_a, basin_b = improved["error"] < BASIN, standard["error"] < BASIN
+    same = basin_a & basin_b
+    return {"seeds_only_improved_in_basin": int(np.sum(basin_a & ~basin_b)),
+            "seeds_only_standard_in_basin": int(np.sum(basin_b & ~basin_a)),
+            "sign_p_improved_fewer_in_basin": sign_lower(basin_a, basin_b),
+            "improved_better_share": float(np.mean(a < b)),
             "wilcoxon_p_improved_lower": wilcoxon_lower(a, b),
             "wilcoxon_p_improved_higher": wilcoxon_lower(b, a),
             "sign_p_improved_lower": sign_lower(a, b),
@@ -280,7 +284,9 @@ def reproduces(result: dict[str, Any], name: str) -> bool:
 
 
 def _paired_cells(p: dict[str, float]) -> str:
-    return (f"{100 * p['improved_better_share']:.0f} % | {_p(p['wilcoxon_p_improved_lower'])} "
+    return (f"{p['seeds_only_improved_in_basin']} / {p['seeds_only_standard_in_basin']}, "
+            f"p {_p(p['sign_p_improved_fewer_in_basin'])} | "
+            f"{100 * p['improved_better_share']:.0f} % | {_p(p['wilcoxon_p_improved_lower'])} "
             f"({_p(p['wilcoxon_p_improved_higher'])}) | {_p(p['sign_p_improved_lower'])} | "
             f"{p['seeds_both_in_goal_basin']}: {100 * p['improved_better_share_in_basin']:.0f} % "
             f"| {_p(p['wilcoxon_p_improved_lower_in_basin'])} "
@@ -312,19 +318,22 @@ def markdown(result: dict[str, Any]) -> str:
              "short) and within 1 mm; share of runs within 1 % of the best fitness known on the "
              "case (the lowest any run here ended at) and their median iterations to get there; "
              "median iterations to within 1 % of the run's own final value.  Against the "
-             "standard PSO on the same seeds: share of seeds where the reading ends lower, "
+             "standard PSO on the same seeds: on how many seeds only the reading / only the "
+             "standard PSO ends in the goal's basin, with the sign-test p that the reading "
+             "ends there less often; share of seeds where the reading ends lower, "
              "one-sided Wilcoxon signed-rank p that it ends lower (in brackets: higher), "
              "sign-test p (lower); then the same over the seeds on which both runs end in the "
              "goal's basin (count: share lower, Wilcoxon p).", ""]
     header = ("| reading | final median | final IQR | median at it. 50 | goal's basin | ≤ 1 mm | "
-              "within 1 % of best / its. | its. to own final | better than standard | "
+              "within 1 % of best / its. | its. to own final | basin: only improved / only "
+              "standard | better than standard | "
               "Wilcoxon p lower (higher) | sign p | both in basin: better | in basin: Wilcoxon "
               "p lower (higher) |")
     for case in CASES:
         c = result["cases"][case.name]
         lines += [f"## {case.description} (best known fitness {c['best_known']:.4g})", "",
                   f"![Fig. 8, {case.description}](convergence_{case.name}.png)", "",
-                  header, "|---" * 13 + "|"]
+                  header, "|---" * 14 + "|"]
         for name, r in c["readings"].items():
             label = READINGS[name].label + (" **(default)**" if name == shipped else "")
             row = (f"| {label} | {_f(r['final_median'])} | {_f(r['final_iqr'][0])}–"
@@ -335,7 +344,7 @@ def markdown(result: dict[str, Any]) -> str:
                    f"{_f(r['iterations_to_best_known_median'], 3)} | "
                    f"{_f(r['iterations_to_own_final_median'], 3)} |")
             row += (" " + _paired_cells(r["paired_vs_standard"]) if "paired_vs_standard" in r
-                    else " – | – | – | – | – |")
+                    else " – | – | – | – | – | – |")
             lines.append(row)
         lines.append("")
     lines += ["## Which term of Eq. 14 decides it", "",
@@ -343,9 +352,10 @@ def markdown(result: dict[str, Any]) -> str:
               "only some of Eq. 14's terms switched on (the others' α set to 0; a broken "
               "clearance or crossed arms stay infeasible throughout).", "",
               "| case | fitness | final median improved / standard | goal's basin improved / "
-              "standard | ≤ 1 mm improved / standard | better than standard | Wilcoxon p lower "
+              "standard | ≤ 1 mm improved / standard | basin: only improved / only standard | "
+              "better than standard | Wilcoxon p lower "
               "(higher) | sign p | both in basin: better | in basin: Wilcoxon p lower (higher) |",
-              "|---" * 10 + "|"]
+              "|---" * 11 + "|"]
     for case in CASES:
         for name, a in result["ablation"][case.name].items():
             lines.append(f"| {case.name} | {name} | {_f(a['final_median']['improved'])} / "
@@ -396,7 +406,7 @@ def main(argv: list[str] | None = None) -> int:
         result["cases"][case.name], runs = readings_on(case, config, scene, args.seeds)
         both = (runs[shipped]["error"] < BASIN) & (runs["standard"]["error"] < BASIN)
         histories = {name: r["history"] for name, r in runs.items()}
-        draw_convergence({f"improved PSO ({shipped})": histories[shipped],
+        draw_convergence({improved_label(config.pso): histories[shipped],
                           "standard PSO (Eq. 4)": histories["standard"]},
                          args.plots / f"convergence_{case.name}.png",
                          title=f"Fig. 8, {case.description}", same_basin=both)

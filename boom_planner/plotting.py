@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .config import PlannerConfig  # noqa: E402
+from .config import PlannerConfig, PSOSettings  # noqa: E402
 from .kinematics import joint_points  # noqa: E402
 from .planner import Planner, PlanResult  # noqa: E402
 from .pso import minimise  # noqa: E402
@@ -183,14 +183,18 @@ def draw_convergence(histories: Mapping[str, np.ndarray], path: Path, title: str
     plt.close(fig)
 
 
+def improved_label(settings: PSOSettings) -> str:
+    """Legend of the improved PSO's curve: its readings of Eq. 5 and Eq. 7."""
+    return (f"improved PSO (Eq. 5 {settings.inertia_schedule}, Eq. 7 "
+            f"{settings.eq7_reading})")
+
+
 def plot_convergence(config: PlannerConfig, scene: Scene, start: np.ndarray, goal: np.ndarray,
                      path: Path, seeds: int = CONVERGENCE_SEEDS) -> dict[str, np.ndarray]:
     """Fig. 8 for one start and goal (shaded: the inter-quartile band; right: the seeds on
     which both variants end in the goal's basin); returns the histories."""
     histories, errors = convergence_runs(config, scene, start, goal, seeds)
-    improved = config.pso
     both = (errors["improved"] < GOAL_BASIN) & (errors["standard"] < GOAL_BASIN)
-    draw_convergence({f"improved PSO (Eq. 5 {improved.inertia_schedule}, Eq. 7 "
-                      f"{improved.eq7_reading})": histories["improved"],
+    draw_convergence({improved_label(config.pso): histories["improved"],
                       "standard PSO (Eq. 4)": histories["standard"]}, path, same_basin=both)
     return histories

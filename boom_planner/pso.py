@@ -20,13 +20,30 @@ printed equations allow several readings (all selectable, :func:`inertia`, :func
   improved PSO too); ``instead_of_c``: ``a1 = k(p)``, ``a2 = k(g)``, as Eq. 7 prints it;
   ``literal``: the printed factor with the angles in degrees (Table 1's unit), in place of c.
 
-Default: ``paper`` with ``times_c``, Eq. 5 as printed, chosen by ``bench/fig8.py`` (Fig. 8
-with this swarm and the product's Eq. 14 fitness, 100 paired seeds from the paper's uniform
-swarm, ``bench/fig8.md``).  No reading reproduces Fig. 8's claim there; this one comes
-closest and is the only improved reading that is not significantly behind the standard PSO on
-Section 5:
+Default: ``paper`` with ``times_c``, Eq. 5 as printed, chosen by ``bench/fig8.py``: Fig. 8
+with this swarm and the product's Eq. 14 fitness, from the paper's uniform initial swarm, 100
+paired seeds (``bench/fig8.md``).  No reading reproduces Fig. 8's claim there (improved ahead
+at the end with p < 0.05 on Section 5); this one comes closest, the only improved reading not
+behind the standard PSO on Section 5 and the least behind among Fig. 7's two boxes.  Share of
+seeds on which the reading ends below the standard PSO, one-sided paired Wilcoxon p that it
+ends lower (in brackets: higher)::
 
-FIG8_NUMBERS
+    Eq. 5, Eq. 7                Section 5              two boxes
+    paper, times_c (default)    55 %, 0.59 (0.41)      46 %, 0.98 (0.021)
+    paper, instead_of_c         41 %, 0.94 (0.063)     25 %, 1 (4.5e-07)
+    half_cosine, instead_of_c   34 %, 1 (1.8e-04)      25 %, 1 (1.6e-08)
+    half_cosine, times_c        37 %, 0.99 (0.0099)    33 %, 1 (1.4e-06)
+    paper, literal               3 %, 1 (5.1e-26)       3 %, 1 (5.4e-24)
+
+Why not: the final fitness is decided by the second basin of Eq. 13's outlet error (the boom
+slewed to +-180 deg, arm 1 flat, arm 2 folded back, 10.5 m short of the goal), where about half
+of the runs end for every reading and with any subset of Eq. 14's terms.  The improved PSO, its
+pull ``c k <= c`` and its inertia falling, settles sooner (median iterations to within 1 % of
+its own final fitness 68 vs 78 on Section 5) and ends in the wrong basin more often (seeds on which only the standard / only the improved PSO reaches the goal's basin:
+13 / 6 on Section 5, 23 / 6 among the boxes, sign test p = 0.0012).  Where both end in the
+goal's basin it does converge further, as Fig. 8 says: with Eq. 13 alone on 93 % of those seeds
+(p = 6e-11), with Eq. 14 as shipped on 64 % (p = 0.033; boxes 55 %, p = 0.08), while adding
+any one of f1 .. f4 alone to Eq. 13 takes that lead away (40-56 %).
 
 Beyond the paper, a run stops early after ``stall_iterations`` iterations whose relative gain of
 the best fitness stays below ``stall_tolerance`` (the planner's refinement finishes the job).
