@@ -312,6 +312,18 @@ def markdown(result: dict[str, Any]) -> str:
              f"Wilcoxon p < {ALPHA}, and not behind among the boxes: median not higher, "
              f"p(improved higher) ≥ {ALPHA}) **by: "
              f"{', '.join(f'`{n}`' for n in winners) if winners else 'no reading'}.**", "",
+             "How to read it: a run's final fitness is bimodal.  It ends either in the goal's "
+             "basin or in the second basin of Eq. 13's outlet error, about half of the runs for "
+             "every reading and every subset of Eq. 14's terms (ablation below).  A seed on "
+             "which only one variant reaches the goal's basin decides that pair by about 10, so "
+             "the final medians and the paired tests over all seeds measure how often each "
+             "variant finds the goal's basin (column *basin: only improved / only standard*); "
+             "the *both in basin* columns measure how far each converges once the basin is the "
+             "same, Fig. 8's claim proper.  The swarm alone, from a uniform swarm, hardly "
+             "ever gets within 1 % of the best fitness known (on Section 5 the planner's warm "
+             "start, the damped-least-squares solution nearest the start, scores 0.1522 before "
+             "any iteration), which is why the planner warm-starts the swarm and refines its "
+             "result.", "",
              "Columns: final best fitness (median, inter-quartile range); median at iteration "
              f"{EARLY}; share of runs ending in the goal's basin (outlet within {BASIN:g} m; the "
              "other basin is the boom slewed to ±180°, arm 1 flat, arm 2 folded back, 10.5 m "
@@ -386,7 +398,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--markdown", type=Path, default=HERE / "fig8.md")
     parser.add_argument("--plots", type=Path, default=HERE,
                         help="directory of the convergence PNGs")
+    parser.add_argument("--markdown-only", action="store_true",
+                        help="rewrite --markdown from an earlier run's --out JSON, run nothing")
     args = parser.parse_args(argv)
+    if args.markdown_only:
+        args.markdown.write_text(markdown(json.loads(args.out.read_text())))
+        return 0
     if args.seeds < 1:
         parser.error("--seeds must be at least 1")
     began = time.perf_counter()
