@@ -3,20 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 6296453891
+    nanoseconds: 7083579795
   files:
   - duration:
-      nanoseconds: 6296453891
-    message_count: 77
+      nanoseconds: 7083579795
+    message_count: 85
     path: obstacles.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797411039629065368
-  message_count: 77
+      nanoseconds_since_epoch: 1797413031870015095
+  message_count: 85
   relative_file_paths:
   - obstacles.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797411039629065368
+    nanoseconds_since_epoch: 1797413031870015095
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 3
@@ -88,6 +88,29 @@ rosbag2_bagfile_information:
       type: diagnostic_msgs/msg/DiagnosticStatus
       type_description_hash: 
         RIHS01_b0e3e692ea2d54a8af2f4ef1930e81556a2db55216b771f8a7d2724ed47bf0e4
+  - message_count: 72
+    topic_metadata:
+      name: /joint_states
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: sensor_msgs/msg/JointState
+      type_description_hash: 
+        RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
   - message_count: 3
     topic_metadata:
       name: /boom/goal
@@ -180,27 +203,4 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/Empty
       type_description_hash: 
         RIHS01_20b625256f32d5dbc0d04fee44f43c41e51c70d3502f84b4a08e7a9c26a96312
-  - message_count: 64
-    topic_metadata:
-      name: /joint_states
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: sensor_msgs/msg/JointState
-      type_description_hash: 
-        RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
   version: 9
