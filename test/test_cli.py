@@ -46,7 +46,8 @@ def test_readable_line_and_plots(tmp_path):
     plot, convergence = tmp_path / "boom.png", tmp_path / "fig8.png"
     out = run("--config", "config/paper_sim.yaml", "--obstacles", "config/scenes/two_boxes.yaml",
               "--start", "0", "60", "150", "150", "162", "150", "--goal", "30", "0", "20",
-              "--plot", str(plot), "--convergence", str(convergence), "--cylinders")
+              "--plot", str(plot), "--convergence", str(convergence), "--convergence-seeds", "3",
+              "--cylinders")
     assert out.returncode == 0, out.stderr
     line = out.stdout.strip()
     assert line.startswith("OK") and "min clearance" in line and "mm" in line
