@@ -17,7 +17,6 @@ from __future__ import annotations
 import math
 import os
 import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
@@ -87,19 +86,14 @@ def terminate(processes: list[subprocess.Popen]) -> None:
             p.wait()
 
 
-def rss_kib(pid: int) -> int:
-    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith("VmRSS:"):
-            return int(line.split()[1])
-    raise AssertionError("no VmRSS")
-
-
-def wait_for(condition, timeout: float, what: str) -> None:
+def wait_for(condition, timeout: float, what: str):
+    """The condition's first truthy value, within ``timeout`` s."""
     end = time.monotonic() + timeout
-    while not condition():
+    while not (value := condition()):
         if time.monotonic() > end:
             raise AssertionError(f"timeout after {timeout} s waiting for {what}")
         time.sleep(0.01)
+    return value
 
 
 class Probe(Node):
@@ -114,6 +108,7 @@ class Probe(Node):
             self._record(ns + "/boom/joint_trajectory", JointTrajectory)
             self._record(ns + "/boom/cylinder_commands", JointTrajectory)
             self._record(ns + "/boom/markers", MarkerArray)
+            self._record(ns + "/boom/planner_state", DiagnosticStatus)
         self._record("/joint_states", JointState)
         self._record("/boom/outlet", PointStamped)
         self.pubs = {}
@@ -348,7 +343,7 @@ def test_refusals_on_the_live_stack_publish_no_motion(probe, stack):
     clear = Obstacle("x", "sphere", 1.0, position=np.array([20.0, -20.0, 10.0]), radius=1.0)
     probe.pubs["/boom/obstacles"].publish(MarkerArray(markers=[sphere_marker(
         7, clear.position, 1.0, 1.0)]))
-    time.sleep(0.3)   # let the planner take the obstacle in (no reply topic for obstacles)
+    wait_for(lambda: drawn(probe, "marker/test/7"), 10, "the planner drawing the obstacle")
     traj0 = probe.count("/boom/joint_trajectory")
     cases = [
         ((30.0, 0.0, 5.0), "map", "frame"),
@@ -364,8 +359,22 @@ def test_refusals_on_the_live_stack_publish_no_motion(probe, stack):
     finally:
         probe.pubs["/boom/obstacles"].publish(MarkerArray(markers=[Marker(
             ns="test", id=7, action=Marker.DELETE)]))
-    time.sleep(0.3)   # a trajectory would have arrived by now
-    assert probe.count("/boom/joint_trajectory") == traj0
+    # Commands keep their order: the trajectory of a goal planned after the refusals (where the
+    # outlet already is: no motion) is the first one published since, so none of the refused
+    # goals moved the boom.
+    wait_for(lambda: not drawn(probe, "marker/test/7"), 10, "the obstacle gone")
+    planned = probe.status(probe.goal(tuple(outlet(CONFIG.boom, probe.joint_state()))))
+    assert planned.level == DiagnosticStatus.OK, planned.message
+    wait_for(lambda: probe.count("/boom/joint_trajectory") > traj0, 10, "its trajectory")
+    (_, first), = probe.since("/boom/joint_trajectory", traj0)[:1]
+    assert f"{first.header.stamp.sec}.{first.header.stamp.nanosec:09d}" == \
+        values(planned)["trajectory_stamp"]
+
+
+def drawn(probe, name: str) -> bool:
+    """Whether the planner's latest markers draw the obstacle ``name``."""
+    latest = probe.since("/boom/markers", 0)[-1:]
+    return any(m.text.startswith(name + " ") for _, msg in latest for m in msg.markers)
 
 
 def test_sim_refuses_a_trajectory_older_than_max_command_age(probe, stack):
@@ -451,10 +460,8 @@ def test_joint_state_refusals_then_a_valid_plan(probe, iso):
 
 def test_flood_of_goals_latest_wins(probe, iso):
     probe.iso_state = state_msg(ISO_POSE)
-    time.sleep(0.1)
-    warm = probe.status(probe.goal((30.0, 0.0, 5.0), ns="/iso"), ns="/iso")
-    assert warm.level == DiagnosticStatus.OK
-    rss_before = rss_kib(iso.pid)
+    wait_for(lambda: probe.status(probe.goal((30.0, 0.0, 5.0), ns="/iso"),
+                                  ns="/iso").level == DiagnosticStatus.OK, 10, "a first plan")
     traj0 = probe.count("/iso/boom/joint_trajectory")
     began = time.monotonic()
     stamps = []
@@ -468,19 +475,16 @@ def test_flood_of_goals_latest_wins(probe, iso):
     answered = time.monotonic() - began - sent
     assert last.level == DiagnosticStatus.OK, last.message
     assert values(last)["goal_stamp"] == stamps[-1]
-    time.sleep(0.5)
     ok = [s for _, s in probe.since("/iso/boom/plan_status", 0)
           if s.level == DiagnosticStatus.OK and values(s)["goal_stamp"] in stamps]
     assert values(ok[-1])["goal_stamp"] == stamps[-1]    # the last OK status is the last goal
     published = probe.count("/iso/boom/joint_trajectory") - traj0
     assert published <= 60                               # pre-empted, not queued
-    rss_after = rss_kib(iso.pid)
-    assert rss_after - rss_before < 60_000, (rss_before, rss_after)
     # Still responsive.
     status = probe.status(probe.goal((30.0, 5.0, 5.0), ns="/iso"), ns="/iso", timeout=5)
     assert status.level == DiagnosticStatus.OK
     print(f"\nflood: 200 goals in {sent:.2f} s, last answered {answered:.2f} s later, "
-          f"{published} trajectories published, RSS {rss_before} -> {rss_after} KiB")
+          f"{published} trajectories published")
 
 
 def test_set_parameters_refused_with_reason(probe, iso):

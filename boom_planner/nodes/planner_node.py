@@ -85,7 +85,8 @@ from boom_planner.ros.messages import (cylinder_message, joint_vector, marker_ob
 from boom_planner.ros.parameters import (StartupError, core_names, declare,
                                         declare_core_parameters, plain)
 from boom_planner.ros.spin import run_node
-from boom_planner.ros.topics import TOPICS, publisher, relative, subscription
+from boom_planner.ros.topics import (OBSTACLES_VOLATILE, TOPICS, publisher, relative,
+                                     subscription)
 
 NODE_NAME = "planner_node"
 #: Re-plan from rest when the boom moved more than this (rad, any joint) while the swarm ran.
@@ -227,12 +228,12 @@ class PlannerNode(Node):
         subscription(self, DiagnosticStatus, "/boom/execution", self._on_execution,
                      callback_group=state_group)
         # Latched site models (transient local) and `ros2 topic pub` (volatile) both connect: a
-        # latched publisher is heard on both subscriptions, its second copy is dropped.
+        # latched publisher is heard on both subscriptions (one callback group, so in order),
+        # its second copy is dropped (ros/topics.py, OBSTACLES_LATCHED).
         subscription(self, MarkerArray, "/boom/obstacles", self._on_obstacles,
                      callback_group=scene_group)
         self.create_subscription(MarkerArray, relative("/boom/obstacles"), self._on_obstacles,
-                                 TOPICS["/boom/joint_trajectory"].subscribe,
-                                 callback_group=scene_group)
+                                 OBSTACLES_VOLATILE, callback_group=scene_group)
         subscription(self, Empty, "/boom/stop", self._on_stop, callback_group=stop_group)
         subscription(self, Empty, "/boom/resume", self._on_resume, callback_group=stop_group)
         subscription(self, Bool, "/boom/stopped", self._on_stopped, callback_group=stop_group)
@@ -362,7 +363,8 @@ class PlannerNode(Node):
         key = (info.get("source_timestamp", 0), info.get("publication_sequence_number", 0))
         if key in self._seen_obstacle_messages:
             return
-        self._seen_obstacle_messages = self._seen_obstacle_messages[-63:] + [key]
+        self._seen_obstacle_messages = \
+            self._seen_obstacle_messages[1 - 2 * OBSTACLES_VOLATILE.depth:] + [key]
         markers = dict(self._markers)
         changed = False
         for marker in msg.markers:

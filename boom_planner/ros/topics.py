@@ -58,6 +58,12 @@ GOAL_PUBLISHER = _profile(100, latched=True)
 GOAL_SUBSCRIBER = _profile(100)
 #: Every goal gets a status; a burst of goals (a flood at 100 Hz) must not overrun a subscriber.
 STATUS = _profile(100)
+#: Obstacles: a latched site model (transient local) and ``ros2 topic pub`` (volatile) must both
+#: connect, so the planner subscribes both ways; a latched publisher's messages then arrive on
+#: both, and the first copy of each is used.  That keeps their order only while neither
+#: subscription drops one, hence a deep history on both sides of the reader.
+OBSTACLES_LATCHED = _profile(100, latched=True)
+OBSTACLES_VOLATILE = _profile(100)
 #: Jog commands: the newest counts, a lost one is replaced by the next (10-50 Hz).
 JOG_SUBSCRIBER = _profile(1, reliable=False)
 
@@ -81,9 +87,9 @@ _SPECS = (
     TopicSpec("/boom/goal", "geometry_msgs/msg/PointStamped", GOAL_PUBLISHER, GOAL_SUBSCRIBER),
     TopicSpec("/boom/jog", "geometry_msgs/msg/TwistStamped", RELIABLE_10, JOG_SUBSCRIBER),
     TopicSpec("/joint_states", "sensor_msgs/msg/JointState", RELIABLE_10, SENSOR_DATA),
-    # Obstacles: a site model publishes them latched, ``ros2 topic pub`` volatile; the planner
-    # subscribes both ways (see planner_node) so that either kind connects.
-    TopicSpec("/boom/obstacles", "visualization_msgs/msg/MarkerArray", LATCHED, LATCHED),
+    # Obstacles: published latched; subscribed latched and volatile (see OBSTACLES_LATCHED).
+    TopicSpec("/boom/obstacles", "visualization_msgs/msg/MarkerArray", LATCHED,
+              OBSTACLES_LATCHED),
     # Motion commands are volatile, never latched: a latched trajectory would be replayed to a
     # sim or controller that starts (or restarts) late and move the boom without a new goal.
     TopicSpec("/boom/joint_trajectory", "trajectory_msgs/msg/JointTrajectory", RELIABLE_10,
