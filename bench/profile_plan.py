@@ -17,8 +17,12 @@ from typing import Any, Callable, Iterator
 import numpy as np
 
 import boom_planner.collision as collision
+import boom_planner.goal_pose as goal_pose
 import boom_planner.kinematics as kinematics
 import boom_planner.objectives as objectives
+import boom_planner.path_check as path_check
+import boom_planner.path_finder as path_finder
+import boom_planner.path_strategies as path_strategies
 import boom_planner.planner as planner_module
 import boom_planner.pso as pso
 import boom_planner.refine as refine
@@ -46,13 +50,14 @@ TARGETS: tuple[tuple[Any, str, str, str | None], ...] = (
     (trajectory, "check_samples", "path sampling", None),
     (refine, "refine_position", "DLS / null-space steps", "refinement"),
     (refine, "descend_on_goal", "DLS / null-space steps", "refinement"),
-    (Planner, "initial_swarm", "seeding", "initial swarm"),
+    (goal_pose.GoalPoseSearch, "initial_swarm", "seeding", "initial swarm"),
     (pso, "minimise", "PSO update", "swarm (Eq. 14 PSO)"),
-    (Planner, "find_path", "path glue", "path check + via-points"),
+    (path_finder.PathFinder, "find", "path glue", "path check + via-points"),
     (trajectory, "time_parameterise", "timing + hydraulics", "trajectory timing"),
 )
 #: Modules that import the patched functions by name.
-IMPORTERS = (kinematics, objectives, collision, planner_module, pso, refine, trajectory)
+IMPORTERS = (kinematics, objectives, collision, goal_pose, path_check, path_finder,
+             path_strategies, planner_module, pso, refine, trajectory)
 #: Phase of work done outside every phase (the final FCL check of the chosen configuration).
 NO_PHASE = "final check + glue"
 

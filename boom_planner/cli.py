@@ -9,8 +9,9 @@
               --json-lines
 
 Start angles in degrees, goals in metres in ``boom_base`` (z up).  ``GOALS.csv`` has the header
-``s0,s1,s2,s3,s4,s5,gx,gy,gz``.  Exit 0 when the run worked, even if some goals failed (each
-says why); exit 2 with one line naming the bad argument or config key.
+``s0,...,s{n-1},gx,gy,gz``, one start angle per joint of the configured boom
+(``s0,s1,s2,s3,s4,s5,gx,gy,gz`` for a five-arm boom).  Exit 0 when the run worked, even if
+some goals failed (each says why); exit 2 with one line naming the bad argument or config key.
 """
 
 from __future__ import annotations
@@ -28,7 +29,13 @@ from .config import ConfigError, PlannerConfig, default_config_path, load_config
 from .planner import Planner, PlanResult
 from .scene import Scene, load_scene
 
-BATCH_HEADER = ("s0", "s1", "s2", "s3", "s4", "s5", "gx", "gy", "gz")
+#: The goal columns of a batch CSV, after one start column per joint (:func:`batch_header`).
+GOAL_COLUMNS = ("gx", "gy", "gz")
+
+
+def batch_header(n_joints: int) -> tuple[str, ...]:
+    """The header a batch CSV for a boom of ``n_joints`` joints starts with."""
+    return tuple(f"s{k}" for k in range(n_joints)) + GOAL_COLUMNS
 
 
 class UsageError(Exception):
@@ -93,8 +100,8 @@ def parse_start(values: Sequence[float] | None, config: PlannerConfig, name: str
     return start
 
 
-def batch_rows(path: Path) -> Iterator[tuple[int, list[str]]]:
-    """Rows of a goals CSV after its header (which must be :data:`BATCH_HEADER`)."""
+def batch_rows(path: Path, n_joints: int) -> Iterator[tuple[int, list[str]]]:
+    """Rows of a goals CSV after its header (which must be :func:`batch_header`)."""
     try:
         handle = path.open(newline="")
     except OSError as exc:
@@ -102,9 +109,10 @@ def batch_rows(path: Path) -> Iterator[tuple[int, list[str]]]:
     with handle:
         reader = csv.reader(handle)
         header = next(reader, None)
-        if header is None or tuple(h.strip() for h in header) != BATCH_HEADER:
+        expected = batch_header(n_joints)
+        if header is None or tuple(h.strip() for h in header) != expected:
             raise UsageError(f"--batch: {path} must start with the header "
-                             f"{','.join(BATCH_HEADER)}")
+                             f"{','.join(expected)}")
         for number, row in enumerate(reader, start=2):
             if row and any(cell.strip() for cell in row):
                 yield number, row
@@ -112,13 +120,14 @@ def batch_rows(path: Path) -> Iterator[tuple[int, list[str]]]:
 
 def plan_row(planner: Planner, number: int, row: list[str], seed: int) -> dict[str, Any]:
     """Plan one CSV row; a malformed row is a failed goal, not a failed run."""
+    n = planner.boom.n_joints
     try:
-        if len(row) != len(BATCH_HEADER):
-            raise ValueError(f"expected {len(BATCH_HEADER)} values, got {len(row)}")
+        if len(row) != n + len(GOAL_COLUMNS):
+            raise ValueError(f"expected {n + len(GOAL_COLUMNS)} values, got {len(row)}")
         values = [float(cell) for cell in row]
     except ValueError as exc:
         return {"success": False, "row": number, "message": f"row {number}: {exc}"}
-    start, goal = np.deg2rad(values[:6]), np.asarray(values[6:])
+    start, goal = np.deg2rad(values[:n]), np.asarray(values[n:])
     try:
         result = planner.plan(start, goal, seed=seed)
     except ValueError as exc:
@@ -169,7 +178,7 @@ def run(argv: Sequence[str] | None = None) -> int:
     config, scene = load_setup(args)
     planner = Planner(config, scene)
     if args.batch is not None:
-        for number, row in batch_rows(args.batch):
+        for number, row in batch_rows(args.batch, config.boom.n_joints):
             result = plan_row(planner, number, row, args.seed)
             print(json.dumps(result) if args.json_lines or args.json else summary_line(result),
                   flush=True)

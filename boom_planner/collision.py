@@ -582,8 +582,8 @@ class CollisionModel:
             fractions = np.concatenate((fractions, middle))[order]
             distances = np.concatenate((distances, new))[order]
 
-    def clear(self, q: np.ndarray) -> np.ndarray:
-        """Each configuration's own verdict, ``(N,)``: :meth:`verify`'s rules (no crossing,
+    def is_clear(self, q: np.ndarray) -> np.ndarray:
+        """Whether each configuration is clear, ``(N,)`` bool: :meth:`verify`'s rules (no crossing,
         every clearance kept, obstacles by FCL where the numpy screen finds none broken) for
         the whole batch in one pass."""
         q = np.atleast_2d(q)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
-from boom_planner.cli import main
+from boom_planner.cli import batch_rows, main
 
 BOOM_PLAN = shutil.which("boom-plan") or str(Path(sys.executable).parent / "boom-plan")
 
@@ -74,6 +74,17 @@ def test_batch_keeps_going_past_bad_rows(tmp_path):
     assert "row 5" in results[3]["message"]
     assert "expected 9 values" in results[4]["message"]
     assert "outside its limits" in results[5]["message"]
+
+
+def test_the_batch_header_follows_the_arm_count(tmp_path):
+    """One start column per joint of the configured boom: a four-arm boom's file has five."""
+    four_arms = tmp_path / "four.csv"
+    four_arms.write_text("s0,s1,s2,s3,s4,gx,gy,gz\n0,60,150,150,162,30,0,20\n")
+    assert [row for _, row in batch_rows(four_arms, 5)] == [
+        ["0", "60", "150", "150", "162", "30", "0", "20"]]
+    out = run("--config", "config/paper_sim.yaml", "--batch", str(four_arms), "--json-lines")
+    assert out.returncode == 2
+    assert "must start with the header s0,s1,s2,s3,s4,s5,gx,gy,gz" in out.stderr
 
 
 def _broken_config(tmp_path, key_path, value):

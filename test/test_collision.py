@@ -104,7 +104,7 @@ def test_batch_verdicts_are_each_configurations_own_verification():
     collision = model(BOX_ABOVE, SPHERE_BESIDE, LINE_ABOVE, GROUND, POLE)
     q = np.random.default_rng(7).uniform(BOOM.joint_min, BOOM.joint_max, (300, 6))
     q[:, 0] = np.random.default_rng(8).uniform(-0.8, 0.8, 300)
-    batch = collision.clear(q)
+    batch = collision.is_clear(q)
     alone = np.array([collision.verify(row[None, :]).collision_free for row in q])
     np.testing.assert_array_equal(batch, alone)
     assert 0.05 < batch.mean() < 0.95                # both verdicts occur

@@ -6,6 +6,7 @@ import pytest
 from boom_planner.collision import CollisionModel
 from boom_planner.config import load_config
 from boom_planner.kinematics import in_limits, joint_points, outlet
+from boom_planner.path_check import LegCheck
 from boom_planner.planner import Planner
 from boom_planner.scene import load_scene, scene_from_mapping
 from boom_planner.trajectory import check_samples, joint_levers
@@ -132,8 +133,9 @@ def test_via_points_when_the_direct_leg_collides():
     ends = planner.collision.verify(np.vstack((q_a, q_b)))
     assert ends.collision_free, "both ends must be clear for this test to mean anything"
     assert not planner.verify_path(np.vstack((q_a, q_b))).collision_free
-    path, verdict = planner.find_path(q_a, q_b, np.random.default_rng(0))
-    assert path is not None and verdict.collision_free
+    found = planner.paths.find(q_a, q_b, np.random.default_rng(0))
+    assert found is not None and found.verification.collision_free
+    path = found.waypoints
     assert len(path) >= 3
     np.testing.assert_allclose(path[[0, -1]], np.vstack((q_a, q_b)))
     samples = np.vstack([check_samples(planner.boom, a, b, 0.02) for a, b in zip(path, path[1:])])
@@ -150,13 +152,13 @@ def test_a_plan_is_pre_empted_in_its_path_stage():
     planner = Planner(CONFIG5, scene_from_mapping({"obstacles": [ball]}, 0.5, "industry"))
     goal = outlet(CONFIG5.boom, q_b)
     in_path_stage = []
-    find_path = planner.find_path
+    find = planner.paths.find
 
     def watched(*args, **kwargs):
         in_path_stage.append(True)
-        return find_path(*args, **kwargs)
+        return find(*args, **kwargs)
 
-    planner.find_path = watched
+    planner.paths.find = watched
     assert planner.plan(q_a, goal, seed=0).success         # it does reach the path stage
     assert in_path_stage
     in_path_stage.clear()
@@ -265,7 +267,7 @@ def test_a_long_motion_is_sampled_within_max_points_through_every_via_point():
 def test_unwinds_a_boom_wound_round_its_base(config, scene, start_deg, goal):
     """Benchmark starts from which neither the staged, hub and lift paths nor RRT-Connect with
     3-30 times its budget (2 000 extensions; 20 000 for the first) got out to the stretched
-    boom: the arm-joint lattice (:mod:`.roadmap`) unwinds them."""
+    boom: the arm-joint lattice (:mod:`.lattice`) unwinds them."""
     planner = Planner(config, load_scene(f"config/scenes/{scene}.yaml", 0.5, "industry"))
     goal = np.array(goal)
     result = planner.plan(np.deg2rad(start_deg), goal, seed=1)
@@ -274,48 +276,49 @@ def test_unwinds_a_boom_wound_round_its_base(config, scene, start_deg, goal):
     assert result.min_clearance >= 0.5
 
 
-def test_a_wound_in_start_goes_from_direct_legs_to_the_lattice(monkeypatch):
-    """From a start no staged motion unfolds to the stretched boom, the cheap paths (which
+def test_a_wound_in_start_leaves_the_staged_paths_until_after_the_lattice():
+    """From a start no staged motion unfolds to the stretched boom, the staged paths (which
     unfold it the same ways) are left until the lattice has been tried."""
     planner = Planner(CONFIG46, load_scene("config/scenes/power_line.yaml", 0.5, "industry"))
+    staged = planner.paths.staged
     start = np.deg2rad((268.22, 43.7, 15.42, 120.67, 80.6, 106.37))
-    assert planner.wound_in(start) and planner.wound_in(start, into=True)
+    assert staged.wound_in(start) and staged.wound_in(start, into=True)
     unfolded = np.deg2rad([90, 50, 150, 160, 170, 175])
-    assert not planner.wound_in(unfolded) and not planner.wound_in(unfolded, into=True)
-    assert not planner.wound_in(CONFIG46.boom.transport_pose)   # it unfolds stage by stage
-    asked = []
-    find_path = Planner.find_path
-
-    def watched(self, start, goal_q, rng, ways, cancelled=None):
-        asked.append(ways)
-        return find_path(self, start, goal_q, rng, ways, cancelled)
-
-    monkeypatch.setattr(Planner, "find_path", watched)
+    assert not staged.wound_in(unfolded) and not staged.wound_in(unfolded, into=True)
+    assert not staged.wound_in(CONFIG46.boom.transport_pose)   # it unfolds stage by stage
     goal = np.array((-37.006, -1.018, 0.187))
     result = planner.plan(start, goal, seed=1)
     assert_valid_plan(planner, result, goal)
-    assert asked[-1] == ("lattice",) and ("cheap",) not in asked
+    fitness = planner.fitness(start, goal)
+    poses = planner.goal_poses.settle(fitness, result.joints[None, :], start, goal)
+    rng = np.random.default_rng(0)
+    tried = [(a.strategy.name, list(a.indices)) for a in planner.paths.attempts(
+        start, poses, [0], lambda: planner.goal_poses.alternatives(fitness, start, goal, rng))]
+    lattice_at = [name for name, _ in tried].index("lattice")
+    assert all(not indices for name, indices in tried[:lattice_at] if name == "staged")
+    assert any(indices for name, indices in tried[lattice_at:] if name == "staged")
 
 
-def test_a_lattice_path_the_final_check_refuses_is_searched_again_on_verified_legs(
-        monkeypatch):
-    """Lattice and shortcut legs are taken on the numpy screen's verdict (``exact`` False) and
-    the path they make is verified; where that fails (here: the screened search returns a
-    path through the start's own folded arms) the search runs again with every leg verified."""
+def test_a_lattice_path_the_final_check_refuses_is_searched_again_on_verified_legs():
+    """Lattice and shortcut legs are first taken on the numpy screen's verdict
+    (``LegCheck.SCREENED``) and the path they make is verified; where that fails (here: the
+    screened search is made to return a path through the start's own folded arms) the search
+    runs again with every leg verified."""
     planner = Planner(CONFIG46, load_scene("config/scenes/power_line.yaml", 0.5, "industry"))
-    searched = Planner.lattice_path
+    lattice = planner.paths.lattice
+    searched = lattice.path
     modes = []
 
-    def misled_first(self, start, goal_q, cancelled, exact=True):
-        modes.append(exact)
-        if not exact:
+    def misled_first(start, goal_q, cancelled, check):
+        modes.append(check)
+        if check is LegCheck.SCREENED:
             return np.vstack((start, goal_q))
-        return searched(self, start, goal_q, cancelled, exact)
+        return searched(start, goal_q, cancelled, check)
 
-    monkeypatch.setattr(Planner, "lattice_path", misled_first)
+    lattice.path = misled_first
     goal = np.array((-37.006, -1.018, 0.187))
     start = np.deg2rad((268.22, 43.7, 15.42, 120.67, 80.6, 106.37))
     result = planner.plan(start, goal, seed=1)
     assert_valid_plan(planner, result, goal)
     assert len(result.trajectory.waypoints) > 2
-    assert modes[:2] == [False, True]
+    assert modes[:2] == [LegCheck.SCREENED, LegCheck.VERIFIED]

@@ -34,7 +34,7 @@ EDGE_MARGIN = 0.1
 EXTEND_STEP = 4.0
 
 
-class PathSearch:
+class RRTConnect:
     """RRT-Connect for one boom in one scene."""
 
     def __init__(self, boom: BoomGeometry, collision: CollisionModel, check_step: float) -> None:

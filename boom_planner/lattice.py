@@ -1,18 +1,18 @@
-"""A lattice roadmap of the boom plane: the untangling motions out of curled, wound-in poses.
+"""A lattice of the arm joints: the untangling motions out of curled, wound-in poses.
 
 Some configurations are wound round the boom's own base: arm 2 folded back under arm 1, arm 3
 passing under the pivot, the outer arms round the far side and back over arm 1.  Getting out of
 one is a long sequence of small coordinated moves between arm crossings and the ground, through
-passages so narrow that RRT-Connect (:mod:`.path_search`) with 20 000 extensions (34 s) found no
+passages so narrow that RRT-Connect (:mod:`.rrt_connect`) with 20 000 extensions (34 s) found no
 path from such a start to the stretched boom, while a breadth-first search on a 10 deg lattice
 of the arm joints found one of 53 moves that FCL verified.  In the obstacle scenes of ``bench/``,
 18 of the 19 failed goals had a start or goal configuration from which RRT-Connect (2 000
 extensions) did not reach the stretched boom; with the lattice, 149 of 150 goals are planned.
 
 The lattice covers the arm joints (arm 1's elevation and the interior angles; the slew is left
-out) at :data:`LATTICE_STEP_DEG`.  A node is free when it meets the two constraints that do not
+out) at :attr:`.LatticeBudget.step_deg`.  A node is free when it meets the two constraints that do not
 depend on the slew: no two arms cross (the path rule of :mod:`.collision`) and every arm keeps
-its clearance above the ground, with :data:`LATTICE_MARGIN` to spare.  Neighbours differ by one
+its clearance above the ground, with :attr:`.LatticeBudget.margin` to spare.  Neighbours differ by one
 step of one joint.  The lattice's edges are not checked (one step of an inner joint sweeps the
 outer arms metres and can pass a thin crossing) and obstacles that depend on the slew are not
 in it, so the caller checks every leg of a chain, and the search goes round the node a blocked
@@ -23,11 +23,11 @@ plain breadth-first waves, 60-900 ms as A* one node at a time with each leg veri
 and take 20-130 ms so, with the legs screened in one batch per chain (the two-box goal walled
 in by both boxes: 1.4 -> 0.35 s).
 
-The *hub* is the boom stretched and raised (:data:`HUB_ELEVATION_DEG`): from there it slews
+The *hub* is the boom stretched and raised (:attr:`.LatticeBudget.hub_elevation_deg`): from there it slews
 above what the scene holds near the truck and unfolds into most goals.  Built once per boom and
-ground (:func:`planar_lattice`, ~3 s and 2 MB for a five-arm boom, with 8 MB of distances to the
-hub and 15 MB for a search's steps and parents; each arm more multiplies all by ~20) and kept
-for later plans.
+ground (:meth:`LatticeStore.get`, ~3 s and 2 MB for a five-arm boom, with 8 MB of distances to
+the hub and 15 MB for a search's steps and parents; each arm more multiplies all by ~20) and
+kept by the store for later plans.
 """
 
 from __future__ import annotations
@@ -39,43 +39,25 @@ from typing import Callable
 
 import numpy as np
 
+from .budget import LatticeBudget
 from .collision import CollisionModel
 from .config import BoomGeometry, CollisionSettings
 from .kinematics import planar_points
 from .scene import Scene
-
-#: Lattice spacing (deg) of every arm joint.  7.5 deg (7.2 M nodes, 17 s to build) solved the
-#: same wound-in starts as 10 deg (1.9 M nodes, 4 s).
-LATTICE_STEP_DEG = 10.0
-#: Ground clearance (m) a lattice node keeps beyond the obstacle's own, so that the straight
-#: legs between neighbours mostly pass the verification too.
-LATTICE_MARGIN = 0.1
-#: Arm 1 elevation (deg) of the hub, the boom stretched (every interior angle 180 deg).
-HUB_ELEVATION_DEG = 80.0
-#: A search (:meth:`PlanarLattice._guided`) expands one node at a time at first and then one
-#: more at a time for every this many nodes it has expanded.  The lattice queries of the seven
-#: slowest scene goals took 0.85, 0.82, 0.88 and 1.22 s with 8, 16, 32 and 128.
-BATCH_GROWTH = 16
-#: Times a chain is searched again without the node a failed leg led to.
-REPAIRS = 12
-#: Lattice nodes checked per batch while building (``cancelled`` is polled between batches).
-#: 200 000 took 4.2 s and up to 1 s between polls, which a goal arriving during
-#: ``Planner.warm_up`` waited for; 10 000 took 2.8 s, 16 ms between polls.
-BUILD_BATCH = 10_000
 
 #: More than any node's step distance (the keys of :meth:`PlanarLattice._guided`'s groups).
 KEY_SPAN = 1 << 20
 #: Steps of a node no search has reached.
 UNREACHED = np.iinfo(np.int32).max
 
-_CACHE: dict[tuple, "PlanarLattice"] = {}
-
 
 class PlanarLattice:
     """Free nodes of the arm-joint lattice and fewest-step chains between them."""
 
-    def __init__(self, axes: list[np.ndarray], free: np.ndarray) -> None:
+    def __init__(self, axes: list[np.ndarray], free: np.ndarray,
+                 budget: LatticeBudget = LatticeBudget()) -> None:
         self.axes = axes
+        self.budget = budget
         self.shape = tuple(len(a) for a in axes)
         self.strides = np.array([int(np.prod(self.shape[d + 1:])) for d in range(len(axes))])
         self._offsets = np.concatenate((self.strides, -self.strides))   # one step up, down
@@ -87,7 +69,7 @@ class PlanarLattice:
         self._parent = np.zeros(free.size, dtype=np.int32)
         self._scratch_lock = threading.Lock()
         hub = np.full(len(axes) + 1, math.pi)
-        hub[1] = math.radians(HUB_ELEVATION_DEG)
+        hub[1] = math.radians(budget.hub_elevation_deg)
         self.hub = self.nearest(hub)
 
     @property
@@ -124,8 +106,8 @@ class PlanarLattice:
     def search(self, sources: np.ndarray, target: int,
                avoid: set[int] | frozenset[int] = frozenset(),
                admissible: Callable[[np.ndarray], np.ndarray] | None = None,
-               first_blocked: Callable[[list[tuple[int, int]]], int | None] | None = None
-               ) -> np.ndarray | None:
+               first_blocked: Callable[[list[tuple[int, int]]], int | None] | None = None,
+               repairs: int | None = None) -> np.ndarray | None:
         """A chain of free nodes from one of ``sources`` to ``target`` (both ends included),
         not through ``avoid`` and only through nodes ``admissible(nodes)`` (a mask: the caller's
         obstacles at its slew) accepts, of the fewest steps unless a leg was blocked; None when
@@ -138,13 +120,14 @@ class PlanarLattice:
         keeps its part up to ``a`` and is searched on from ``a`` without ``b`` (from all
         ``sources`` again when nothing is found from ``a``); when a second leg out of ``a`` is
         blocked, ``a`` is left out too and the search goes on from the node before it.  After
-        :data:`REPAIRS` such repairs, as many more from all ``sources`` without every node left
-        out so far.  A repaired chain's check gets only the legs not already found clear.  On
+        ``repairs`` (default :attr:`.LatticeBudget.repairs`) such repairs, as many more from all
+        ``sources`` without every node left out so far.  A repaired chain's check gets only the legs not already found clear.  On
         the power-line goals nearly all blocked legs were arm crossings mid-step; searching each
         repair from the sources took ~14 ms, as long as the first search.  Walled in by two
         boxes, the repairs from ``a`` crept along the side of one, one step each, and only
         searches from the sources got out.
         """
+        repairs = self.budget.repairs if repairs is None else repairs
         sources = np.asarray(sources, dtype=np.int64)
         sources = np.unique(sources[self.free[sources] & (self.distances_to(target)[sources] >= 0)])
         verdict = np.zeros(self.size, dtype=np.int8)    # admissible 1, refused or avoided -1
@@ -155,7 +138,7 @@ class PlanarLattice:
         proven: set[tuple[int, int]] = set()     # legs found clear
         kept: list[int] = []                     # the chain up to the blocked leg
         stuck: set[int] = set()                  # nodes a blocked leg started from
-        for repair in range(2 * REPAIRS + 1):
+        for repair in range(2 * repairs + 1):
             found = None
             if kept:
                 found = self._guided(np.array(kept[-1:]), target, verdict, admissible)
@@ -177,7 +160,7 @@ class PlanarLattice:
             if blocked == target:
                 return None
             verdict[blocked] = -1
-            kept = chain[:k + 1].tolist() if repair < REPAIRS else []
+            kept = chain[:k + 1].tolist() if repair < repairs else []
             if at in stuck:               # a second leg out of it blocked: back off from it
                 verdict[at] = -1
                 kept = kept[:-1]
@@ -194,7 +177,7 @@ class PlanarLattice:
         node's steps are fewest when it is expanded and the first chain that reaches ``target``
         is a fewest-step one).  Open nodes are grouped by (steps + distance, distance); of the
         least steps + distance, those nearest the target are expanded first, so an unobstructed
-        search dives straight at it, one more node at a time for every :data:`BATCH_GROWTH`
+        search dives straight at it, one more node at a time for every :attr:`.LatticeBudget.batch_growth`
         expanded so far: an unobstructed chain costs about its own length in expansions, and
         where obstacles wall off much of the lattice (thousands of expansions) the expansions
         go in numpy batches, as breadth-first waves would (one node at a time, a walled-in
@@ -229,7 +212,7 @@ class PlanarLattice:
                 expanded = 0
                 while heap:
                     total = heap[0][0]
-                    batch = 1 + expanded // BATCH_GROWTH
+                    batch = 1 + expanded // self.budget.batch_growth
                     parts: list[np.ndarray] = []
                     while heap and heap[0][0] == total and sum(map(len, parts)) < batch:
                         key = heapq.heappop(heap)
@@ -316,35 +299,79 @@ def _without_loops(chain: list[int]) -> np.ndarray:
     return np.array(out, dtype=np.int64)
 
 
-def planar_lattice(boom: BoomGeometry, settings: CollisionSettings, scene: Scene,
-                   cancelled: Callable[[], bool] | None = None) -> PlanarLattice | None:
-    """The lattice of ``boom`` above ``scene``'s ground, built on first use and then kept
-    (per boom geometry, stack angle and ground); None when ``cancelled()`` stopped the build."""
-    floors = tuple(sorted(float(o.z + o.clearance) for o in scene.obstacles
-                          if o.kind == "ground"))
-    key = (tuple(boom.arm_lengths), tuple(boom.joint_min), tuple(boom.joint_max),
-           float(boom.base_height), float(boom.link_radius), float(settings.stack_angle_deg),
-           floors)
-    if key not in _CACHE:
-        lattice = _build(boom, settings, max(floors, default=-math.inf), cancelled)
+def lattice_key(boom: BoomGeometry, settings: CollisionSettings, floor: float,
+                budget: LatticeBudget) -> tuple:
+    """Everything a lattice's free nodes depend on: the boom's geometry and limits, the stack
+    angle of the crossing rule, the highest ground (with its clearance) and the lattice's own
+    budget."""
+    return (tuple(float(v) for v in boom.arm_lengths), tuple(float(v) for v in boom.joint_min),
+            tuple(float(v) for v in boom.joint_max), float(boom.base_height),
+            float(boom.link_radius), float(settings.stack_angle_deg),
+            floor, budget)
+
+
+def ground_floor(scene: Scene) -> float:
+    """The highest ground of ``scene`` plus its clearance (-inf without a ground)."""
+    return max((float(o.z + o.clearance) for o in scene.obstacles if o.kind == "ground"),
+               default=-math.inf)
+
+
+class LatticeStore:
+    """Lattices built on first use and kept for later planners of the same boom and ground.
+
+    One store is shared by the planners of a process (:func:`shared_store`); a test or a
+    benchmark that wants its own (a coarse budget, nothing kept between cases) passes one to
+    :class:`.Planner`.
+    """
+
+    def __init__(self) -> None:
+        self._lattices: dict[tuple, PlanarLattice] = {}
+        self._lock = threading.Lock()
+
+    def get(self, boom: BoomGeometry, settings: CollisionSettings, scene: Scene,
+            budget: LatticeBudget = LatticeBudget(),
+            cancelled: Callable[[], bool] | None = None) -> PlanarLattice | None:
+        """The lattice of ``boom`` above ``scene``'s ground, built now if not kept yet; None
+        when ``cancelled()`` stopped the build (nothing is kept then)."""
+        floor = ground_floor(scene)
+        key = lattice_key(boom, settings, floor, budget)
+        lattice = self._lattices.get(key)
         if lattice is None:
-            return None
-        _CACHE[key] = lattice
-    return _CACHE[key]
+            lattice = build_lattice(boom, settings, floor, budget, cancelled)
+            if lattice is None:
+                return None
+            with self._lock:
+                lattice = self._lattices.setdefault(key, lattice)
+        return lattice
+
+    def __contains__(self, key: tuple) -> bool:
+        return key in self._lattices
 
 
-def _build(boom: BoomGeometry, settings: CollisionSettings, floor: float,
-           cancelled: Callable[[], bool] | None) -> PlanarLattice | None:
-    step = math.radians(LATTICE_STEP_DEG)
+_SHARED = LatticeStore()
+
+
+def shared_store() -> LatticeStore:
+    """The store the planners of this process share unless given their own."""
+    return _SHARED
+
+
+def build_lattice(boom: BoomGeometry, settings: CollisionSettings, floor: float,
+                  budget: LatticeBudget = LatticeBudget(),
+                  cancelled: Callable[[], bool] | None = None) -> PlanarLattice | None:
+    """Classify every node of the lattice: free when no two arms cross and every arm keeps
+    ``floor`` plus :attr:`.LatticeBudget.margin`; None when ``cancelled()`` (polled between
+    batches of :attr:`.LatticeBudget.build_batch` nodes)."""
+    step = math.radians(budget.step_deg)
     axes = [np.arange(boom.joint_min[j], boom.joint_max[j] + 1e-9, step)
             for j in range(1, boom.n_joints)]
     crossings = CollisionModel(boom, Scene(), settings)
-    lattice = PlanarLattice(axes, np.zeros(int(np.prod([len(a) for a in axes])), bool))
-    lowest = floor + LATTICE_MARGIN + boom.link_radius
-    for begin in range(0, lattice.size, BUILD_BATCH):
+    lattice = PlanarLattice(axes, np.zeros(int(np.prod([len(a) for a in axes])), bool), budget)
+    lowest = floor + budget.margin + boom.link_radius
+    for begin in range(0, lattice.size, budget.build_batch):
         if cancelled is not None and cancelled():
             return None
-        nodes = np.arange(begin, min(lattice.size, begin + BUILD_BATCH))
+        nodes = np.arange(begin, min(lattice.size, begin + budget.build_batch))
         q = lattice.configurations(nodes, 0.0)
         above = planar_points(boom, q)[..., 1].min(axis=1) >= lowest
         lattice.free[nodes] = above & (crossings.crossing_depth(q) <= 0.0)

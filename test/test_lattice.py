@@ -6,19 +6,21 @@ import pytest
 from boom_planner.collision import CollisionModel
 from boom_planner.config import load_config
 from boom_planner.kinematics import planar_points
-from boom_planner import roadmap
-from boom_planner.roadmap import LATTICE_MARGIN, LATTICE_STEP_DEG, planar_lattice
-from boom_planner.scene import Scene, load_scene, scene_from_mapping
+from boom_planner.budget import LatticeBudget
+from boom_planner.lattice import LatticeStore
+from boom_planner.scene import Scene, load_scene
 
 CONFIG46 = load_config("config/boom_46m.yaml")
 BOOM = CONFIG46.boom
 POWER_LINE = load_scene("config/scenes/power_line.yaml", 0.5, "industry")
 GROUND = next(o for o in POWER_LINE.obstacles if o.kind == "ground")
+BUDGET = LatticeBudget()
+STORE = LatticeStore()
 
 
 @pytest.fixture(scope="module")
 def lattice():
-    return planar_lattice(BOOM, CONFIG46.collision, POWER_LINE)
+    return STORE.get(BOOM, CONFIG46.collision, POWER_LINE)
 
 
 def test_free_nodes_keep_the_ground_and_cross_no_arms(lattice, rng=np.random.default_rng(3)):
@@ -26,7 +28,7 @@ def test_free_nodes_keep_the_ground_and_cross_no_arms(lattice, rng=np.random.def
     q = lattice.configurations(nodes, 0.0)
     crossing = CollisionModel(BOOM, Scene(), CONFIG46.collision).self_collisions(q)
     lowest = planar_points(BOOM, q)[..., 1].min(axis=1) - BOOM.link_radius
-    expected = ~crossing & (lowest >= GROUND.z + GROUND.clearance + LATTICE_MARGIN)
+    expected = ~crossing & (lowest >= GROUND.z + GROUND.clearance + BUDGET.margin)
     np.testing.assert_array_equal(lattice.free[nodes], expected)
     assert 0.05 < expected.mean() < 0.5          # both kinds are sampled
 
@@ -44,7 +46,7 @@ def test_a_chain_steps_one_joint_one_lattice_step_over_free_nodes(lattice):
     assert chain[0] in sources and chain[-1] == lattice.hub
     assert lattice.free[chain].all()
     steps = np.diff(np.rad2deg(lattice.configurations(chain, 0.0)), axis=0)
-    np.testing.assert_allclose(np.abs(steps).sum(axis=1), LATTICE_STEP_DEG)
+    np.testing.assert_allclose(np.abs(steps).sum(axis=1), BUDGET.step_deg)
     assert ((np.abs(steps) > 1e-9).sum(axis=1) == 1).all()
 
 
@@ -75,23 +77,28 @@ def test_search_says_none_when_the_target_is_walled_off(lattice):
                           admissible=around_hub) is None
 
 
-def test_one_lattice_per_boom_and_ground(lattice):
-    assert planar_lattice(BOOM, CONFIG46.collision, POWER_LINE) is lattice
-    no_ground = planar_lattice(BOOM, CONFIG46.collision, Scene())
-    assert no_ground is not lattice and no_ground.free.sum() > lattice.free.sum()
+COARSE = LatticeBudget(step_deg=30.0)
+
+
+def test_one_lattice_per_boom_and_ground():
+    store = LatticeStore()
+    first = store.get(BOOM, CONFIG46.collision, POWER_LINE, COARSE)
+    assert store.get(BOOM, CONFIG46.collision, POWER_LINE, COARSE) is first
+    no_ground = store.get(BOOM, CONFIG46.collision, Scene(), COARSE)
+    assert no_ground is not first and no_ground.free.sum() > first.free.sum()
 
 
 def test_a_cancelled_build_returns_none_and_keeps_nothing():
-    # a ground no other test uses, so that no lattice of it is cached yet
-    ground = scene_from_mapping({"obstacles": [{"name": "ground", "type": "ground", "z": -5.3}]},
-                                0.5, "industry")
+    store = LatticeStore()
     other = load_config("config/paper_sim.yaml")
-    assert planar_lattice(other.boom, other.collision, ground, cancelled=lambda: True) is None
+    small_batches = LatticeBudget(step_deg=30.0, build_batch=500)
+    assert store.get(other.boom, other.collision, POWER_LINE, small_batches,
+                     cancelled=lambda: True) is None
     calls = []
-    built = planar_lattice(other.boom, other.collision, ground,
-                           cancelled=lambda: bool(calls.append(1)))
+    built = store.get(other.boom, other.collision, POWER_LINE, small_batches,
+                      cancelled=lambda: bool(calls.append(1)))
     assert built is not None and len(calls) > 1           # polled between batches
-    assert planar_lattice(other.boom, other.collision, ground) is built
+    assert store.get(other.boom, other.collision, POWER_LINE, small_batches) is built
 
 
 def test_an_inadmissible_target_is_refused_before_searching(lattice):
@@ -178,11 +185,9 @@ def test_a_blocked_leg_is_searched_round_from_where_it_began(lattice):
     assert lattice.search(sources, lattice.hub, first_blocked=lambda legs: 0) is None
 
 
-@pytest.mark.parametrize("repairs", [roadmap.REPAIRS, 1])
-def test_a_node_every_leg_out_of_is_blocked_is_left_out_after_two(lattice, repairs,
-                                                                  monkeypatch):
-    """Also once the repairs search from the sources again (after REPAIRS of them)."""
-    monkeypatch.setattr(roadmap, "REPAIRS", repairs)
+@pytest.mark.parametrize("repairs", [BUDGET.repairs, 1])
+def test_a_node_every_leg_out_of_is_blocked_is_left_out_after_two(lattice, repairs):
+    """Also once the repairs search from the sources again (after ``repairs`` of them)."""
     start = np.deg2rad([0, 40, 20, 120, 80, 110])
     sources = lattice.cell_corners(start)
     plain = lattice.search(sources, lattice.hub)
@@ -193,18 +198,18 @@ def test_a_node_every_leg_out_of_is_blocked_is_left_out_after_two(lattice, repai
         calls.append(len(legs))
         return next((k for k, (a, _) in enumerate(legs) if a == trap), None)
 
-    chain = lattice.search(sources, lattice.hub, first_blocked=first_blocked)
+    chain = lattice.search(sources, lattice.hub, first_blocked=first_blocked, repairs=repairs)
     assert chain is not None and trap not in chain.tolist()
     assert len(calls) == 3             # blocked, blocked again, then round it
 
 
 def test_warm_up_builds_the_lattice_a_later_plan_finds_built():
+    from boom_planner.budget import SearchBudget
     from boom_planner.planner import Planner
-    ground = scene_from_mapping({"obstacles": [{"name": "ground", "type": "ground", "z": -4.7}]},
-                                0.5, "industry")               # a ground no other test builds
-    planner = Planner(CONFIG46, ground)
+    store = LatticeStore()
+    planner = Planner(CONFIG46, POWER_LINE, budget=SearchBudget(lattice=COARSE), lattices=store)
     assert planner.warm_up(cancelled=lambda: True) is False
-    assert planar_lattice(BOOM, CONFIG46.collision, ground, cancelled=lambda: True) is None
+    assert store.get(BOOM, CONFIG46.collision, POWER_LINE, COARSE, cancelled=lambda: True) is None
     assert planner.warm_up() is True
-    built = planar_lattice(BOOM, CONFIG46.collision, ground, cancelled=lambda: True)
+    built = store.get(BOOM, CONFIG46.collision, POWER_LINE, COARSE, cancelled=lambda: True)
     assert built is not None and built.distances_to(built.hub)[built.hub] == 0

@@ -1,0 +1,69 @@
+"""Search budgets: how much work a plan may spend where, passed in as frozen values.
+
+Every field bounds one loop of the goal-pose search (:mod:`.goal_pose`), the path finder
+(:mod:`.path_finder`, :mod:`.path_strategies`) or the lattice (:mod:`.lattice`).  The defaults
+are what the benchmark was tuned with; why each value and what else was tried, with the command
+that reproduces the measurement, is in ``bench/TUNING.md``.  A test or the benchmark that wants a
+smaller search builds its own (``dataclasses.replace(SearchBudget(), restart_seeds=32)``) and
+passes it to :class:`.Planner`; nothing patches module constants.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class LatticeBudget:
+    """Size of the arm-joint lattice (:mod:`.lattice`) and of a search on it."""
+
+    #: Spacing (deg) of every arm joint: with n arm joints the lattice has ~(range / step)^n nodes.
+    step_deg: float = 10.0
+    #: Ground clearance (m) a node keeps beyond the obstacle's own, so that the straight legs
+    #: between neighbours mostly pass the verification too.
+    margin: float = 0.1
+    #: Arm 1 elevation (deg) of the hub (the boom stretched, every interior angle 180 deg).
+    hub_elevation_deg: float = 80.0
+    #: A search expands one node at a time at first, one more for every this many expanded.
+    batch_growth: int = 16
+    #: Times a chain is searched again from where a blocked leg began (as many again from the
+    #: sources) before the search gives up.
+    repairs: int = 12
+    #: Nodes classified per batch while building (``cancelled`` is polled between batches).
+    build_batch: int = 10_000
+
+
+@dataclass(frozen=True)
+class SearchBudget:
+    """What one plan may spend on goal poses and paths (defaults: ``bench/TUNING.md``)."""
+
+    #: Damped-least-squares steps that move the whole initial swarm towards the goal.
+    seed_projection_steps: int = 4
+    #: Every this many particles (and random poses) one points away from the goal ...
+    behind_every: int = 4
+    #: ... when the goal lies within this share of the folded-back reach.
+    behind_reach_share: float = 0.8
+    #: Candidates (best personal bests) refined after the swarm, besides the best.
+    refined_candidates: int = 3
+    #: Random poses refined when no swarm candidate reaches the goal feasibly, and drawn for
+    #: other goal poses when no candidate has a path ...
+    restart_seeds: int = 256
+    #: ... in this many damped-least-squares steps.
+    restart_iterations: int = 15
+    #: Other goal configurations tried with a direct leg when no candidate has a path ...
+    alternative_candidates: int = 12
+    #: ... and the best of them with the staged, hub and lift paths.
+    alternative_cheap: int = 4
+    #: Goal configurations for which the lattice and the sampling search are tried.
+    via_candidates: int = 2
+    #: Arm 1 elevations (deg) of the stretched boom when the goal's own elevation does not do.
+    hub_elevations_deg: tuple[float, ...] = (45.0, 70.0)
+    #: Arm 1 elevations (share of its range) tried for the lift-over path.
+    lift_elevations: tuple[float, ...] = (0.6, 0.8, 1.0)
+    #: Hub and lift paths screened together (one numpy pass) before their full checks.
+    screen_batch: int = 8
+    #: Arm crossings of legs taken on the screen's verdict are checked this many
+    #: ``check_step`` apart.
+    screen_crossing_steps: int = 4
+    #: The lattice.
+    lattice: LatticeBudget = field(default_factory=LatticeBudget)

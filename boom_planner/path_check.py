@@ -1,0 +1,122 @@
+"""Checking joint paths (straight legs between waypoints) and cutting out the waypoints not needed.
+
+Two strengths of check, named by :class:`LegCheck`:
+
+* ``VERIFIED``: the whole path as the final verification sees it
+  (:meth:`.CollisionModel.verify_legs`: crossings at ``check_step``, obstacles by FCL with
+  conservative advancement), after the coarse numpy screen
+  (:meth:`.CollisionModel.coarsely_refused`) has refused what it can for free.
+* ``SCREENED``: the coarse screen's verdict alone, with arm crossings checked at
+  :attr:`.SearchBudget.screen_crossing_steps` ``check_step`` apart
+  (:meth:`.CollisionModel.crossing_paths`: the coarse samples let crossings midway along a
+  lattice step through).  The lattice and shortcut legs ask hundreds of times per plan; their
+  callers verify the path they end with and ask again with ``VERIFIED`` when that fails.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+
+from .budget import SearchBudget
+from .collision import CollisionModel, Verification
+
+
+class LegCheck(enum.Enum):
+    """How thoroughly a leg is checked (see the module docstring)."""
+
+    SCREENED = "screened"
+    VERIFIED = "verified"
+
+
+@dataclass(frozen=True)
+class Found:
+    """A path (waypoints ``(m, n_joints)``, start and goal configuration included) and its
+    verification."""
+
+    waypoints: np.ndarray
+    verification: Verification
+
+
+class PathChecker:
+    """Path checks of one collision model at one ``check_step``."""
+
+    def __init__(self, collision: CollisionModel, check_step: float,
+                 budget: SearchBudget) -> None:
+        self.collision = collision
+        self.check_step = check_step
+        self.budget = budget
+
+    def verify(self, waypoints: np.ndarray) -> Verification:
+        """The straight legs through ``waypoints`` checked as one path
+        (:meth:`.CollisionModel.verify_legs`)."""
+        return self.collision.verify_legs(waypoints, self.check_step)
+
+    def refused(self, paths: list[np.ndarray]) -> np.ndarray:
+        """Which ``paths`` the coarse numpy screen refuses, in one batch (``(len(paths),)``)."""
+        return self.collision.coarsely_refused(paths, self.check_step)
+
+    def first_blocked(self, paths: list[np.ndarray], check: LegCheck) -> int | None:
+        """Index of the first of ``paths`` (waypoints each) that is not clear, None when all are.
+
+        All are screened in one numpy batch; with :attr:`LegCheck.VERIFIED` each path the screen
+        lets through is then verified, in order, up to the first that fails.
+        """
+        verified = check is LegCheck.VERIFIED
+        refused = self.refused(paths) if verified else self.screened(paths)
+        for k, path in enumerate(paths):
+            if refused[k] or (verified and not self.verify(path).collision_free):
+                return k
+        return None
+
+    def screened(self, paths: list[np.ndarray]) -> np.ndarray:
+        """Which ``paths`` the coarse screen refuses or whose arms cross at
+        :attr:`.SearchBudget.screen_crossing_steps`, in one batch each."""
+        refused = self.refused(paths)
+        standing = np.flatnonzero(~refused)
+        if standing.size:
+            refused[standing] = self.collision.crossing_paths(
+                [paths[i] for i in standing],
+                self.budget.screen_crossing_steps * self.check_step)
+        return refused
+
+    def is_clear(self, waypoints: np.ndarray, check: LegCheck) -> bool:
+        """Whether one path is clear (:meth:`first_blocked`)."""
+        return self.first_blocked([waypoints], check) is None
+
+    def shortened(self, path: np.ndarray) -> Found:
+        """``path`` shortcut on screened legs (:meth:`shortcut`) and verified; shortcut on
+        verified legs when that fails (clear then if ``path`` was)."""
+        short = self.shortcut(path, LegCheck.SCREENED)
+        check = self.verify(short)
+        if not check.collision_free:
+            short = self.shortcut(path, LegCheck.VERIFIED)
+            check = self.verify(short)
+        return Found(short, check)
+
+    def shortcut(self, path: np.ndarray, check: LegCheck) -> np.ndarray:
+        """Drop via-points whose neighbours can be joined by one clear leg.
+
+        From each kept point: straight to the end when that leg is clear, else the farthest
+        point a bisection over the rest finds joinable (a lattice path has dozens of points;
+        trying every one from the end was quadratic in them).
+        """
+        def joinable(i: int, j: int) -> bool:
+            return j == i + 1 or self.is_clear(np.vstack((path[i], path[j])), check)
+
+        kept = [path[0]]
+        i, last = 0, len(path) - 1
+        while i < last:
+            if joinable(i, last):
+                j = last
+            else:
+                low, high = i + 1, last - 1
+                while low < high:
+                    middle = (low + high + 1) // 2
+                    low, high = (middle, high) if joinable(i, middle) else (low, middle - 1)
+                j = low
+            kept.append(path[j])
+            i = j
+        return np.vstack(kept)

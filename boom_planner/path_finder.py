@@ -1,0 +1,127 @@
+"""The path to a goal pose: which strategy (:mod:`.path_strategies`) for which goal pose, in order.
+
+A plan has a few goal poses (the refined swarm candidates FCL confirmed, best Eq. 14 first) and,
+drawn only when they are needed, other poses on the goal (:meth:`.GoalPoseSearch.alternatives`).
+:meth:`PathFinder.attempts` lists (poses, which of them, strategy) in the order they are tried,
+cheap before costly:
+
+1. the candidates with a direct leg;
+2. the candidates with staged, hub and lift paths, unless the start is wound in
+   (:meth:`.StagedPaths.wound_in`) or the candidate is wound in from the stretched boom: those
+   paths unfold (fold) it the same ways and all failed on the scene goals that needed the
+   lattice;
+3. the alternative poses with a direct leg, then the best :attr:`.SearchBudget.alternative_cheap`
+   of them with staged paths (same rule);
+4. the best :attr:`.SearchBudget.via_candidates` candidates with the lattice;
+5. staged paths for the candidates and alternatives left out in 2 and 3;
+6. the best :attr:`.SearchBudget.via_candidates` candidates with the sampling search.
+
+The first path found wins.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from typing import Callable, Iterator, Sequence
+
+import numpy as np
+
+from .budget import SearchBudget
+from .collision import CollisionModel
+from .config import PlannerConfig
+from .goal_pose import GoalPoses
+from .lattice import LatticeStore
+from .path_check import Found, PathChecker
+from .path_strategies import DirectLeg, LatticePath, PathStrategy, SamplingPath, StagedPaths
+from .scene import Scene
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """Try ``strategy`` towards ``poses.configurations[i]`` for each ``i`` of ``indices``."""
+
+    poses: GoalPoses
+    indices: list[int]
+    strategy: PathStrategy
+
+
+@dataclass(frozen=True)
+class PathToGoal:
+    """The path found, the goal poses it ends in and which of them."""
+
+    poses: GoalPoses
+    index: int
+    found: Found
+
+
+class PathFinder:
+    """Paths for one boom in one scene."""
+
+    def __init__(self, config: PlannerConfig, scene: Scene, collision: CollisionModel,
+                 budget: SearchBudget, lattices: LatticeStore) -> None:
+        boom = config.boom
+        self.check = PathChecker(collision, config.trajectory.check_step, budget)
+        self.budget = budget
+        self.direct = DirectLeg(self.check)
+        self.staged = StagedPaths(boom, self.check, budget)
+        self.lattice = LatticePath(boom, collision, config.collision, scene, self.check,
+                                   budget, lattices)
+        self.sampling = SamplingPath(boom, collision, self.check,
+                                     config.trajectory.path_search_extensions)
+        #: Every strategy, in the order :meth:`find` tries them.
+        self.strategies: tuple[PathStrategy, ...] = (self.direct, self.staged, self.lattice,
+                                                     self.sampling)
+
+    def find(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
+             strategies: Sequence[PathStrategy] | None = None,
+             cancelled: Callable[[], bool] | None = None) -> Found | None:
+        """A verified path from ``start`` to ``goal_q`` by the first of ``strategies`` (default
+        :attr:`strategies`) that finds one, or None.  Raises :class:`.PlanCancelled` as soon as
+        ``cancelled()`` is true."""
+        stop = cancelled or (lambda: False)
+        for strategy in self.strategies if strategies is None else strategies:
+            found = strategy.find(start, goal_q, rng, stop)
+            if found is not None:
+                return found
+        return None
+
+    def to_goal(self, start: np.ndarray, candidates: GoalPoses, goals: list[int],
+                alternatives: Callable[[], tuple[GoalPoses, list[int]]],
+                rng: np.random.Generator, cancelled: Callable[[], bool] | None = None
+                ) -> PathToGoal | None:
+        """The first path :meth:`attempts` finds, or None when every attempt failed."""
+        for attempt in self.attempts(start, candidates, goals, alternatives):
+            configurations = attempt.poses.configurations
+            for index in attempt.strategy.shortlist(start, configurations, attempt.indices):
+                found = self.find(start, configurations[index], rng, (attempt.strategy,),
+                                  cancelled)
+                if found is not None:
+                    return PathToGoal(attempt.poses, index, found)
+        return None
+
+    def attempts(self, start: np.ndarray, candidates: GoalPoses, goals: list[int],
+                 alternatives: Callable[[], tuple[GoalPoses, list[int]]]) -> Iterator[Attempt]:
+        """The attempts in the module docstring's order; ``alternatives()`` is called when the
+        third is reached (so plans that need no other poses draw none)."""
+        yield Attempt(candidates, goals, self.direct)
+        wound = self.staged.wound_in(start)
+
+        def promising(poses: GoalPoses, indices: list[int]) -> list[int]:
+            if wound or not indices:
+                return []
+            unwound = ~self.staged.wound_in(poses.configurations[indices], into=True)
+            return list(itertools.compress(indices, unwound))
+
+        hopeful = promising(candidates, goals)
+        yield Attempt(candidates, hopeful, self.staged)
+        others_poses, clear = alternatives()
+        yield Attempt(others_poses, clear, self.direct)
+        others = clear[:self.budget.alternative_cheap]
+        hopeful_others = promising(others_poses, others)
+        yield Attempt(others_poses, hopeful_others, self.staged)
+        via = goals[:self.budget.via_candidates]
+        yield Attempt(candidates, via, self.lattice)
+        yield Attempt(candidates, [i for i in goals if i not in hopeful], self.staged)
+        yield Attempt(others_poses, [i for i in others if i not in hopeful_others], self.staged)
+        yield Attempt(candidates, via, self.sampling)

@@ -1,0 +1,332 @@
+"""The ways to a goal configuration: each a :class:`PathStrategy` with one interface.
+
+:class:`.PathFinder` tries them in this order (cheapest first, the costly searches last):
+
+1. :class:`DirectLeg`, the straight joint-space leg;
+2. :class:`StagedPaths`, the motions an operator uses to unfold: slew and arm 1 first, then one
+   joint after the other, outwards or inwards; the same through the stretched boom
+   (:meth:`StagedPaths.hub_paths`); and the lift over (arm 1 raised, then the slew and the other
+   joints, then arm 1 lowered);
+3. :class:`LatticePath`, a lattice path of the arm joints out to the raised stretched boom and in
+   again (:mod:`.lattice`), for booms wound round their own base;
+4. :class:`SamplingPath`, via-points found by RRT-Connect (:mod:`.rrt_connect`).
+
+Each returns a verified :class:`.Found` (every waypoint that is not needed cut out again) or
+None, and raises :class:`.PlanCancelled` as soon as ``cancelled()`` is true.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from typing import Callable, Iterator, Protocol
+
+import numpy as np
+
+from .budget import SearchBudget
+from .collision import CollisionModel
+from .config import BoomGeometry, CollisionSettings
+from .errors import PlanCancelled
+from .lattice import LatticeStore, PlanarLattice
+from .path_check import Found, LegCheck, PathChecker
+from .rrt_connect import RRTConnect
+from .scene import Scene
+
+#: Configurations whose joints all differ by at most this (rad) are one waypoint.
+SAME_POSE = 1e-9
+
+Cancelled = Callable[[], bool]
+
+
+class PathStrategy(Protocol):
+    """One way to find a path from a start to a goal configuration."""
+
+    name: str
+
+    def shortlist(self, start: np.ndarray, configurations: np.ndarray,
+                  indices: list[int]) -> list[int]:
+        """Those of ``configurations[indices]`` worth a :meth:`find`, in order."""
+        ...
+
+    def find(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
+             cancelled: Cancelled) -> Found | None:
+        """A verified path ``start -> goal_q``, or None."""
+        ...
+
+
+class DirectLeg:
+    """The straight joint-space leg."""
+
+    name = "direct"
+
+    def __init__(self, check: PathChecker) -> None:
+        self.check = check
+
+    def shortlist(self, start: np.ndarray, configurations: np.ndarray,
+                  indices: list[int]) -> list[int]:
+        """The candidates whose direct legs the coarse screen passes (one numpy batch): a leg
+        it refuses is not explained (~1.7 ms a candidate, for a reason the plan reports only
+        when every candidate fails)."""
+        refused = self.check.refused([np.vstack((start, configurations[i])) for i in indices])
+        return [i for i, out in zip(indices, refused) if not out]
+
+    def find(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
+             cancelled: Cancelled) -> Found | None:
+        direct = np.vstack((start, goal_q))
+        if self.check.refused([direct])[0]:
+            return None
+        verification = self.check.verify(direct)
+        return Found(direct, verification) if verification.collision_free else None
+
+
+class StagedPaths:
+    """Staged unfolding, the same through the stretched boom, and the lift over."""
+
+    name = "staged"
+
+    def __init__(self, boom: BoomGeometry, check: PathChecker, budget: SearchBudget) -> None:
+        self.boom = boom
+        self.check = check
+        self.budget = budget
+        # Which joints stand at the goal after each stage of :meth:`staged_path` (the start's
+        # row first), outwards and inwards: slew and arm 1 together, then one arm joint each.
+        arms = list(range(2, boom.n_joints))
+        self._stages = []
+        for order in (arms, arms[::-1]):
+            stages = np.zeros((len(order) + 2, boom.n_joints), dtype=bool)
+            stages[1:, :2] = True
+            for row, joint in enumerate(order, start=2):
+                stages[row:, joint] = True
+            self._stages.append(stages)
+
+    def shortlist(self, start: np.ndarray, configurations: np.ndarray,
+                  indices: list[int]) -> list[int]:
+        return list(indices)
+
+    def find(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
+             cancelled: Cancelled) -> Found | None:
+        """The staged paths first (what most plans take), then the few dozen hub and lift
+        paths, each batch (:attr:`.SearchBudget.screen_batch`) screened in one numpy pass."""
+        staged = [self.staged_path(start, goal_q, outwards) for outwards in (True, False)]
+        others = itertools.chain(self.hub_paths(start, goal_q), self.lift_paths(start, goal_q))
+        size = self.budget.screen_batch
+        for batch in itertools.chain([staged], iter(lambda: list(itertools.islice(
+                others, size)), [])):
+            refused = self.check.refused(batch)
+            for candidate in itertools.compress(batch, ~refused):
+                if cancelled():
+                    raise PlanCancelled
+                if self.check.verify(candidate).collision_free:    # (screened just above)
+                    return self.check.shortened(candidate)
+        return None
+
+    def staged_path(self, start: np.ndarray, goal_q: np.ndarray, outwards: bool) -> np.ndarray:
+        """One joint group at a time: slew + arm 1, then the arm joints outwards or inwards
+        (waypoints that would not move dropped)."""
+        order = self._stages[0 if outwards else 1]
+        waypoints = np.where(order, goal_q, start)
+        moves = np.abs(np.diff(waypoints, axis=0)).max(axis=1) > SAME_POSE
+        return np.vstack((start, waypoints[1:][moves]))
+
+    def stretched(self, slew: float, elevation: float) -> np.ndarray:
+        """The stretched boom (every interior angle 180 deg, within limits) at ``slew``, arm 1
+        at ``elevation`` (clipped to its limits)."""
+        q = np.clip(np.full(self.boom.n_joints, math.pi), self.boom.joint_min,
+                    self.boom.joint_max)
+        q[0] = slew
+        q[1] = np.clip(elevation, self.boom.joint_min[1], self.boom.joint_max[1])
+        return q
+
+    def hub_paths(self, start: np.ndarray, goal_q: np.ndarray) -> Iterator[np.ndarray]:
+        """Unfold to the stretched boom (interior angles 180 deg), slew it, fold into the goal.
+
+        Unfolding the transport stack joint by joint straight into a curled goal swings a long
+        folded arm's tail across an arm behind it (a 10 m arm 4 folded on the 8 m arm 3 reaches
+        back over arm 2); from the stretched boom every arm folds into place without meeting
+        another, and a stretched boom slews above what a curled one sweeps through.  Arm 1 of
+        the stretched boom at the goal's elevation, the start's, then
+        :attr:`.SearchBudget.hub_elevations_deg`; the boom stretched at the start's slew and
+        turned there, or turned first; staged outwards and inwards on each side.
+        """
+        for elevation in (goal_q[1], start[1]) + tuple(np.deg2rad(self.budget.hub_elevations_deg)):
+            at_start = self.stretched(start[0], elevation)
+            at_goal = at_start.copy()
+            at_goal[0] = goal_q[0]
+            turn = [] if same_pose(at_start, at_goal) else [at_goal]
+            for out_first, out_second in itertools.product((True, False), repeat=2):
+                folding = self.staged_path(at_goal, goal_q, out_second)[1:]
+                if turn:
+                    yield np.vstack([self.staged_path(start, at_start, out_first), *turn,
+                                     folding])
+                yield np.vstack((self.staged_path(start, at_goal, out_first), folding))
+
+    def lift_paths(self, start: np.ndarray, goal_q: np.ndarray) -> list[np.ndarray]:
+        """Raise arm 1, move the other joints (the slew among them) up there, lower arm 1.
+
+        What an operator does to swing a boom low over the ground or a building to the other
+        side; a joint-space line between two low poses passes through whatever lies between.
+        Lifted to each of :attr:`.SearchBudget.lift_elevations` of arm 1's range above the
+        higher of the two.
+        """
+        low, high = self.boom.joint_min[1], self.boom.joint_max[1]
+        floor = max(start[1], goal_q[1])
+        paths = []
+        for share in self.budget.lift_elevations:
+            lift = low + share * (high - low)
+            if lift <= floor + 1e-6:
+                continue
+            up, over = start.copy(), goal_q.copy()
+            up[1] = over[1] = lift
+            paths.append(np.vstack((start, up, over, goal_q)))
+        return paths
+
+    def wound_in(self, q: np.ndarray, into: bool = False) -> np.ndarray | bool:
+        """Whether no staged motion (outwards or inwards) takes each of the configurations
+        ``q`` (``(n_joints,)`` or ``(k, n_joints)``) to the stretched boom at its own slew
+        (``into``: from there into it), arm 1 at its elevation or at any of
+        :attr:`.SearchBudget.hub_elevations_deg`: what every hub path that turns at the hub
+        starts (ends) with.  On the coarse screen's verdict alone (all paths in one batch): it
+        orders the attempts of :meth:`.PathFinder.attempts` and proves nothing.
+        """
+        rows = np.atleast_2d(q)
+        paths, owner = [], []
+        for k, row in enumerate(rows):
+            for elevation in (row[1],) + tuple(np.deg2rad(self.budget.hub_elevations_deg)):
+                hub = self.stretched(row[0], elevation)
+                for outwards in (True, False):
+                    paths.append(self.staged_path(hub, row, outwards) if into else
+                                 self.staged_path(row, hub, outwards))
+                    owner.append(k)
+        refused = self.check.refused(paths)
+        clear = np.bincount(np.array(owner)[~refused], minlength=len(rows)) > 0
+        return ~clear if np.ndim(q) == 2 else not clear[0]
+
+
+class LatticePath:
+    """Out of the start to the hub on the arm-joint lattice, slew there, and in to the goal."""
+
+    name = "lattice"
+
+    def __init__(self, boom: BoomGeometry, collision: CollisionModel,
+                 settings: CollisionSettings, scene: Scene, check: PathChecker,
+                 budget: SearchBudget, lattices: LatticeStore) -> None:
+        self.boom = boom
+        self.collision = collision
+        self.settings = settings
+        self.scene = scene
+        self.check = check
+        self.budget = budget
+        self.lattices = lattices
+
+    def shortlist(self, start: np.ndarray, configurations: np.ndarray,
+                  indices: list[int]) -> list[int]:
+        return list(indices)
+
+    def lattice(self, cancelled: Cancelled | None = None) -> PlanarLattice | None:
+        """This boom's lattice above this scene's ground (built now if the store has none)."""
+        return self.lattices.get(self.boom, self.settings, self.scene, self.budget.lattice,
+                                 cancelled)
+
+    def find(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
+             cancelled: Cancelled) -> Found | None:
+        """Legs on the screen's verdict first, all of them verified if that path fails."""
+        for check in (LegCheck.SCREENED, LegCheck.VERIFIED):
+            wound = self.path(start, goal_q, cancelled, check)
+            if wound is None:
+                break
+            found = self.check.shortened(wound)
+            if found.verification.collision_free:
+                return found
+        return None
+
+    def path(self, start: np.ndarray, goal_q: np.ndarray, cancelled: Cancelled,
+             check: LegCheck) -> np.ndarray | None:
+        """Out of ``start`` to the hub on the lattice, slew there, and in to ``goal_q`` the
+        same way; None when a side has no clear lattice path or the turn at the hub collides
+        (legs checked with ``check``).  Raises :class:`.PlanCancelled` when ``cancelled()``."""
+        lattice = self.lattice(cancelled)
+        if lattice is None:
+            raise PlanCancelled
+        out = self._to_hub(lattice, start, cancelled, check)
+        into = None if out is None else self._to_hub(lattice, goal_q, cancelled, check)
+        if into is None:
+            return None
+        if not self.check.is_clear(np.vstack((out[-1], into[-1])), check):
+            return None
+        return np.vstack((out, into[::-1]))
+
+    def _to_hub(self, lattice: PlanarLattice, q: np.ndarray, cancelled: Cancelled,
+                check: LegCheck) -> np.ndarray | None:
+        """Clear waypoints from ``q`` over lattice nodes (at ``q``'s slew) to the hub.
+
+        The search starts from the free corners of ``q``'s cell that the coarse screen lets a
+        straight leg reach (the leg to the corner a chain starts at is then checked, and the
+        search repeated without that corner when it fails) and only enters nodes clear of the
+        scene's obstacles at that slew (numpy layer, each node checked once); the chain's legs
+        are checked here, those of a chain in one batch (:meth:`.PlanarLattice.search`
+        searches again round the node a blocked leg led to).
+        """
+        slew = float(q[0])
+        corners = lattice.cell_corners(q)
+        into_cell = [np.vstack((q, node)) for node in lattice.configurations(corners, slew)]
+        sources = corners[~self.check.refused(into_cell)]
+        clear = np.zeros(lattice.size, dtype=np.int8)    # 1 clear, -1 not, 0 not yet known
+
+        def clear_of_obstacles(nodes: np.ndarray) -> np.ndarray:
+            unknown = nodes[clear[nodes] == 0]
+            if unknown.size:
+                distances = self.collision.obstacle_distances(
+                    lattice.configurations(unknown, slew), horizon=0.0)
+                clear[unknown] = np.where(
+                    (distances >= self.collision.clearances).all(axis=1), 1, -1)
+            return clear[nodes] > 0
+
+        def first_blocked(legs: list[tuple[int, int]]) -> int | None:
+            if cancelled():
+                raise PlanCancelled
+            return self.check.first_blocked([lattice.configurations(leg, slew) for leg in legs],
+                                            check)
+
+        while sources.size:     # the leg into the cell checked for the corner a chain takes
+            chain = lattice.search(sources, lattice.hub, admissible=clear_of_obstacles
+                                   if self.collision.has_obstacles else None,
+                                   first_blocked=first_blocked)
+            if chain is None:
+                return None
+            path = np.vstack((q, lattice.configurations(chain, slew)))
+            if self.check.is_clear(path[:2], check):
+                return path
+            sources = sources[sources != chain[0]]
+        return None
+
+
+class SamplingPath:
+    """Via-points found by RRT-Connect (:mod:`.rrt_connect`), shortcut."""
+
+    name = "sampling"
+
+    def __init__(self, boom: BoomGeometry, collision: CollisionModel, check: PathChecker,
+                 extensions: int) -> None:
+        self.search = RRTConnect(boom, collision, check.check_step)
+        self.check = check
+        self.extensions = extensions
+
+    def shortlist(self, start: np.ndarray, configurations: np.ndarray,
+                  indices: list[int]) -> list[int]:
+        return list(indices)
+
+    def find(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
+             cancelled: Cancelled) -> Found | None:
+        found = self.search.search(start, goal_q, rng, self.extensions, cancelled)
+        if cancelled():
+            raise PlanCancelled
+        if found is None:
+            return None
+        short = self.check.shortened(found)
+        return short if short.verification.collision_free else None
+
+
+def same_pose(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two configurations are one waypoint (every joint within :data:`SAME_POSE`); the
+    hub paths of a plan ask this thousands of times, where ``np.allclose`` took 30 us."""
+    return float(np.max(np.abs(a - b))) <= SAME_POSE
