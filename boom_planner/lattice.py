@@ -23,11 +23,11 @@ plain breadth-first waves, 60-900 ms as A* one node at a time with each leg veri
 and take 20-130 ms so, with the legs screened in one batch per chain (the two-box goal walled
 in by both boxes: 1.4 -> 0.35 s).
 
-The *hub* is the boom stretched and raised (:attr:`.LatticeBudget.hub_elevation_deg`): from there it slews
-above what the scene holds near the truck and unfolds into most goals.  Built once per boom and
-ground (:meth:`LatticeStore.get`, ~3 s and 2 MB for a five-arm boom, with 8 MB of distances to
+The *hub* is the boom stretched and raised (:attr:`.LatticeBudget.hub_elevation_deg`): from
+there it slews above what the scene holds near the truck and unfolds into most goals.  Built once per boom and
+ground (:meth:`.LatticeStore.get`, ~3 s and 2 MB for a five-arm boom, with 8 MB of distances to
 the hub and 15 MB for a search's steps and parents; each arm more multiplies all by ~20) and
-kept by the store for later plans.
+kept by the store (:mod:`.lattice_cache`, in memory and on disk) for later plans.
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ from typing import Callable
 import numpy as np
 
 from .budget import LatticeBudget
-from .collision import CollisionModel
+from .collision import CROSSING_TOLERANCE, STACK_LAYER_DEPTH, CollisionModel
 from .config import BoomGeometry, CollisionSettings
 from .kinematics import planar_points
 from .scene import Scene
@@ -55,14 +55,16 @@ class PlanarLattice:
     """Free nodes of the arm-joint lattice and fewest-step chains between them."""
 
     def __init__(self, axes: list[np.ndarray], free: np.ndarray,
-                 budget: LatticeBudget = LatticeBudget()) -> None:
+                 budget: LatticeBudget = LatticeBudget(),
+                 distances: dict[int, np.ndarray] | None = None) -> None:
         self.axes = axes
         self.budget = budget
         self.shape = tuple(len(a) for a in axes)
         self.strides = np.array([int(np.prod(self.shape[d + 1:])) for d in range(len(axes))])
         self._offsets = np.concatenate((self.strides, -self.strides))   # one step up, down
         self.free = free
-        self._distances: dict[int, np.ndarray] = {}
+        # Steps to a target from every node (:meth:`distances_to`), given when already known.
+        self._distances: dict[int, np.ndarray] = dict(distances or {})
         # Steps and parents of a search, UNREACHED again after each (allocating them took
         # ~4 ms a search); one search at a time.
         self._steps = np.full(free.size, UNREACHED, dtype=np.int32)
@@ -299,15 +301,20 @@ def _without_loops(chain: list[int]) -> np.ndarray:
     return np.array(out, dtype=np.int64)
 
 
+#: Bump when the rule for free nodes changes, so that lattices cached on disk are rebuilt.
+RULE_VERSION = 1
+
+
 def lattice_key(boom: BoomGeometry, settings: CollisionSettings, floor: float,
                 budget: LatticeBudget) -> tuple:
-    """Everything a lattice's free nodes depend on: the boom's geometry and limits, the stack
-    angle of the crossing rule, the highest ground (with its clearance) and the lattice's own
-    budget."""
-    return (tuple(float(v) for v in boom.arm_lengths), tuple(float(v) for v in boom.joint_min),
-            tuple(float(v) for v in boom.joint_max), float(boom.base_height),
-            float(boom.link_radius), float(settings.stack_angle_deg),
-            floor, budget)
+    """Everything a lattice's free nodes and hub depend on: the boom's geometry and limits, the
+    crossing rule (its version, stack angle and tolerances), the highest ground (with its
+    clearance) and the lattice's spacing, margin and hub."""
+    return (RULE_VERSION, tuple(float(v) for v in boom.arm_lengths),
+            tuple(float(v) for v in boom.joint_min), tuple(float(v) for v in boom.joint_max),
+            float(boom.base_height), float(boom.link_radius), float(settings.stack_angle_deg),
+            CROSSING_TOLERANCE, STACK_LAYER_DEPTH, float(floor), float(budget.step_deg),
+            float(budget.margin), float(budget.hub_elevation_deg))
 
 
 def ground_floor(scene: Scene) -> float:
@@ -316,44 +323,11 @@ def ground_floor(scene: Scene) -> float:
                default=-math.inf)
 
 
-class LatticeStore:
-    """Lattices built on first use and kept for later planners of the same boom and ground.
-
-    One store is shared by the planners of a process (:func:`shared_store`); a test or a
-    benchmark that wants its own (a coarse budget, nothing kept between cases) passes one to
-    :class:`.Planner`.
-    """
-
-    def __init__(self) -> None:
-        self._lattices: dict[tuple, PlanarLattice] = {}
-        self._lock = threading.Lock()
-
-    def get(self, boom: BoomGeometry, settings: CollisionSettings, scene: Scene,
-            budget: LatticeBudget = LatticeBudget(),
-            cancelled: Callable[[], bool] | None = None) -> PlanarLattice | None:
-        """The lattice of ``boom`` above ``scene``'s ground, built now if not kept yet; None
-        when ``cancelled()`` stopped the build (nothing is kept then)."""
-        floor = ground_floor(scene)
-        key = lattice_key(boom, settings, floor, budget)
-        lattice = self._lattices.get(key)
-        if lattice is None:
-            lattice = build_lattice(boom, settings, floor, budget, cancelled)
-            if lattice is None:
-                return None
-            with self._lock:
-                lattice = self._lattices.setdefault(key, lattice)
-        return lattice
-
-    def __contains__(self, key: tuple) -> bool:
-        return key in self._lattices
-
-
-_SHARED = LatticeStore()
-
-
-def shared_store() -> LatticeStore:
-    """The store the planners of this process share unless given their own."""
-    return _SHARED
+def lattice_axes(boom: BoomGeometry, budget: LatticeBudget) -> list[np.ndarray]:
+    """The lattice's values of every arm joint (arm 1's elevation, the interior angles)."""
+    step = math.radians(budget.step_deg)
+    return [np.arange(boom.joint_min[j], boom.joint_max[j] + 1e-9, step)
+            for j in range(1, boom.n_joints)]
 
 
 def build_lattice(boom: BoomGeometry, settings: CollisionSettings, floor: float,
@@ -362,9 +336,7 @@ def build_lattice(boom: BoomGeometry, settings: CollisionSettings, floor: float,
     """Classify every node of the lattice: free when no two arms cross and every arm keeps
     ``floor`` plus :attr:`.LatticeBudget.margin`; None when ``cancelled()`` (polled between
     batches of :attr:`.LatticeBudget.build_batch` nodes)."""
-    step = math.radians(budget.step_deg)
-    axes = [np.arange(boom.joint_min[j], boom.joint_max[j] + 1e-9, step)
-            for j in range(1, boom.n_joints)]
+    axes = lattice_axes(boom, budget)
     crossings = CollisionModel(boom, Scene(), settings)
     lattice = PlanarLattice(axes, np.zeros(int(np.prod([len(a) for a in axes])), bool), budget)
     lowest = floor + budget.margin + boom.link_radius

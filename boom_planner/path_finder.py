@@ -31,7 +31,7 @@ from .budget import SearchBudget
 from .collision import CollisionModel
 from .config import PlannerConfig
 from .goal_pose import GoalPoses
-from .lattice import LatticeStore
+from .lattice_cache import LatticeStore
 from .path_check import Found, PathChecker
 from .path_strategies import DirectLeg, LatticePath, PathStrategy, SamplingPath, StagedPaths
 from .scene import Scene

@@ -27,7 +27,8 @@ from .budget import SearchBudget
 from .collision import CollisionModel
 from .config import BoomGeometry, CollisionSettings
 from .errors import PlanCancelled
-from .lattice import LatticeStore, PlanarLattice
+from .lattice import PlanarLattice
+from .lattice_cache import LatticeStore
 from .path_check import Found, LegCheck, PathChecker
 from .rrt_connect import RRTConnect
 from .scene import Scene

@@ -34,7 +34,7 @@ from .config import PlannerConfig
 from .errors import GoalRejected, PlanCancelled
 from .goal_pose import POSITION_TOLERANCE, GoalPoses, GoalPoseSearch
 from .kinematics import outlet, potential_energy
-from .lattice import LatticeStore, shared_store
+from .lattice_cache import LatticeStore, shared_store
 from .objectives import Fitness
 from .path_finder import PathFinder
 from .scene import Scene

@@ -7,7 +7,7 @@ from boom_planner.collision import CollisionModel
 from boom_planner.config import load_config
 from boom_planner.kinematics import planar_points
 from boom_planner.budget import LatticeBudget
-from boom_planner.lattice import LatticeStore
+from boom_planner.lattice_cache import LatticeStore
 from boom_planner.scene import Scene, load_scene
 
 CONFIG46 = load_config("config/boom_46m.yaml")
@@ -213,3 +213,41 @@ def test_warm_up_builds_the_lattice_a_later_plan_finds_built():
     assert planner.warm_up() is True
     built = store.get(BOOM, CONFIG46.collision, POWER_LINE, COARSE, cancelled=lambda: True)
     assert built is not None and built.distances_to(built.hub)[built.hub] == 0
+
+
+def test_a_lattice_saved_to_disk_is_loaded_by_the_next_store(tmp_path):
+    first = LatticeStore(tmp_path)
+    built = first.get(BOOM, CONFIG46.collision, POWER_LINE, COARSE)
+    files = list(tmp_path.glob("lattice-*.npz"))
+    assert len(files) == 1 and not list(tmp_path.glob("*.tmp"))
+    # a fresh store (a fresh process) loads it: a build would be stopped by ``cancelled``
+    loaded = LatticeStore(tmp_path).get(BOOM, CONFIG46.collision, POWER_LINE, COARSE,
+                                        cancelled=lambda: True)
+    assert loaded is not None and loaded is not built
+    np.testing.assert_array_equal(loaded.free, built.free)
+    assert loaded.hub == built.hub
+    np.testing.assert_array_equal(loaded.distances_to(loaded.hub), built.distances_to(built.hub))
+    # another ground is another file
+    LatticeStore(tmp_path).get(BOOM, CONFIG46.collision, Scene(), COARSE)
+    assert len(list(tmp_path.glob("lattice-*.npz"))) == 2
+
+
+def test_a_corrupt_or_foreign_cache_file_is_rebuilt_with_a_log_line(tmp_path, caplog):
+    built = LatticeStore(tmp_path).get(BOOM, CONFIG46.collision, POWER_LINE, COARSE)
+    (path,) = tmp_path.glob("lattice-*.npz")
+    path.write_bytes(b"not a lattice")
+    with caplog.at_level("WARNING"):
+        again = LatticeStore(tmp_path).get(BOOM, CONFIG46.collision, POWER_LINE, COARSE)
+    assert "unreadable" in caplog.text and "rebuilding" in caplog.text
+    np.testing.assert_array_equal(again.free, built.free)
+    assert LatticeStore(tmp_path).get(BOOM, CONFIG46.collision, POWER_LINE, COARSE,
+                                      cancelled=lambda: True) is not None   # rewritten whole
+    with np.load(path) as data:                         # the file of another boom, same name
+        foreign = {name: data[name] for name in data.files}
+    foreign["key"] = np.array("(1, (9.0, 9.0))")
+    np.savez(path, **foreign)
+    caplog.clear()
+    with caplog.at_level("WARNING"):
+        assert LatticeStore(tmp_path).get(BOOM, CONFIG46.collision, POWER_LINE, COARSE,
+                                          cancelled=lambda: True) is None   # not taken
+    assert "another boom or ground" in caplog.text
