@@ -17,6 +17,7 @@ import numpy as np
 
 from boom_planner.config import PlannerConfig, load_config
 from boom_planner.kinematics import outlet
+from boom_planner.refine import refine_position
 from boom_planner.planner import GoalRejected, Planner
 from boom_planner.scene import Scene, load_scene
 
@@ -133,3 +134,88 @@ def goal_sets(paper_seeds: int, random_goals: int, scene_goals: int) -> list[Goa
         random_set("scene_power_line", BOOM_46M, SCENES / "power_line.yaml", scene_goals, 4),
         random_set("scene_building", BOOM_46M, SCENES / "building.yaml", scene_goals, 5),
     ]
+
+
+#: The hard-scene kinds of issue 16 and their scene files (``bench/scenes``), 46 m boom.
+HARD_SCENES = Path(__file__).resolve().parent / "scenes"
+HARD_KINDS = {
+    "hard_boxes": ("two boxes the boom works between",
+                   ("boxes_front", "boxes_side", "boxes_gap", "boxes_behind")),
+    "hard_tank": ("a large spherical tank beside the truck",
+                  ("tank_left", "tank_right", "tank_behind", "tank_pair")),
+    "hard_line": ("a 110-380 kV line crossing the work area (industry clearance)",
+                  ("line_110kv", "line_220kv", "line_380kv", "line_132kv_side")),
+    "hard_building": ("a building face 10-25 m away with a power line above its edge",
+                      ("building_12m", "building_20m", "building_side", "building_25m")),
+}
+#: A hard-scene goal pose keeps this much (m) beyond every clearance.
+GOAL_POSE_MARGIN = 0.1
+#: Share of the hard-scene cases whose start is the transport pose ...
+TRANSPORT_SHARE = 0.3
+#: ... and of those whose position-only IK from the start collides ("hard").
+HARD_SHARE = 0.6
+
+
+def _safe_goal_poses(planner: Planner, rng: np.random.Generator) -> np.ndarray:
+    """Random in-limit configurations that keep :data:`GOAL_POSE_MARGIN` beyond every
+    clearance (FCL) and have no arms crossing or near crossing (the strict goal rule)."""
+    boom, collision = planner.boom, planner.collision
+    q = boom.joint_min + rng.random((256, boom.n_joints)) * (boom.joint_max - boom.joint_min)
+    q = q[collision.crossing_depth(q, strict=True) <= 0.0]
+    margin = collision.clearances + GOAL_POSE_MARGIN
+    q = q[(collision.obstacle_distances(q, horizon=GOAL_POSE_MARGIN) >= margin).all(axis=1)]
+    return q[(collision.fcl_distances(q) >= margin).all(axis=1)] if len(q) else q
+
+
+def ik_collides(planner: Planner, start: np.ndarray, goal: np.ndarray) -> bool:
+    """Whether position-only IK (damped least squares from ``start``) misses the goal or ends
+    in a configuration that is not clear: what makes a goal "hard"."""
+    q, error = refine_position(planner.boom, start[None, :], goal, tolerance=1e-4)
+    return bool(error[0] > 1e-3 or not planner.collision.is_clear(q)[0])
+
+
+def hard_set(name: str, description: str, scene_names: tuple[str, ...], count: int,
+             offset: int) -> list[GoalSet]:
+    """``count`` cases per scene of one kind: each goal the outlet of a configuration that is
+    safe by :data:`GOAL_POSE_MARGIN` (so a safe pose exists), :data:`TRANSPORT_SHARE` of the
+    starts the transport pose and the rest random collision-free opened booms,
+    :data:`HARD_SHARE` of the goals such that position-only IK from the start collides."""
+    out = []
+    for k, scene_name in enumerate(scene_names):
+        scene_path = HARD_SCENES / f"{scene_name}.yaml"
+        config, scene = load(BOOM_46M, scene_path)
+        planner = Planner(config, scene)
+        rng = np.random.default_rng(GOAL_SEED + offset + 17 * k)
+        transport = config.boom.transport_pose
+        if not planner.collision.verify(transport[None, :]).collision_free:
+            raise ValueError(f"{scene_path}: the transport pose is not clear")
+        pool: list[np.ndarray] = []
+        cases = []
+        for index in range(count):
+            if index % 10 < round(10 * TRANSPORT_SHARE):
+                start = transport
+            else:
+                start = _draw(planner, rng, 1, True)[0]
+            want_hard = index % 5 < round(5 * HARD_SHARE)
+            while True:
+                if not pool:
+                    pool = list(_safe_goal_poses(planner, rng))
+                    continue
+                goal = outlet(config.boom, pool.pop())
+                try:
+                    planner.check_goal(goal)
+                except GoalRejected:
+                    continue
+                if ik_collides(planner, start, goal) == want_hard:
+                    break
+            cases.append(Case(f"{name}/{scene_name}", BOOM_46M, scene_path, start, goal,
+                              index))
+        out.append(GoalSet(f"{name}/{scene_name}", f"{description}: {scene_name}", BOOM_46M,
+                           scene_path, cases))
+    return out
+
+
+def hard_sets(count: int) -> list[GoalSet]:
+    """Every hard-scene kind, ``count`` cases per scene (see :func:`hard_set`)."""
+    return [s for offset, (name, (text, scenes)) in enumerate(HARD_KINDS.items(), start=10)
+            for s in hard_set(name, text, scenes, count, 100 * offset)]

@@ -1,0 +1,31 @@
+# Hard-scene bench (issue 16), two boxes; 46 m boom (config/boom_46m.yaml), boom_base = arm-1 pivot,
+# z up, the truck's cab and outriggers included. Upper and lower block behind the truck, at -135 deg azimuth.
+obstacles:
+  - name: upper_block
+    type: box
+    size: [6.0, 6.0, 4.0]
+    position: [-13.0, -13.0, 18.0]
+    clearance: 1.0
+  - name: lower_block
+    type: box
+    size: [8.0, 8.0, 10.0]
+    position: [-19.0, -19.0, 1.2]
+    clearance: 1.0
+  - name: cab                  # the folded boom rests above it in transport
+    type: box
+    size: [2.4, 2.5, 3.0]
+    position: [7.5, 0.0, -2.3]
+    clearance: 0.3
+  - name: outrigger_front_left
+    type: box
+    size: [0.6, 6.0, 0.8]
+    position: [1.5, 3.5, -3.4]
+    clearance: 0.3
+  - name: outrigger_front_right
+    type: box
+    size: [0.6, 6.0, 0.8]
+    position: [1.5, -3.5, -3.4]
+    clearance: 0.3
+  - name: ground
+    type: ground
+    z: -3.8                    # the arm-1 pivot stands 3.8 m above the ground
