@@ -77,7 +77,8 @@ def summarise(records: list[Record]) -> dict[str, Any]:
         "path_collides": float(collides.mean()) if collides.size else math.nan,
         "error_mm": {"median": _pct(finite, 50), "p95": _pct(finite, 95),
                      "max": float(finite.max()) if finite.size else math.nan},
-        "time_ms": {"median": _pct(times, 50), "p95": _pct(times, 95)},
+        "time_ms": {"median": _pct(times, 50), "p95": _pct(times, 95),
+                    "max": float(times.max()) if times.size else math.nan},
         "energy_eq8": _pct(energy, 50),
         "oil_litres": _pct(oil, 50),
         "min_clearance_m": {"median": _pct(clearance, 50),
@@ -118,6 +119,40 @@ def results_table(summary: dict[str, dict[str, Any]], descriptions: dict[str, st
                 f"{e['median']:.2g} / {e['p95']:.2g} / {e['max']:.2g} | "
                 f"{_f(t['median'])} / {_f(t['p95'])} | {_f(s['energy_eq8'], 3)} | "
                 f"{_f(s['oil_litres'])} | {_f(c['median'], 2)} / {_f(c['min'], 2)} |")
+    return lines
+
+
+def kinds(records: dict[str, dict[str, list[Record]]], hard_kinds: dict[str, Any],
+          shipped: tuple[str, ...]) -> dict[str, dict[str, Any]]:
+    """Per hard-scene kind (sets named ``kind/scene``) and for the shipped scenes pooled: each
+    solver's summary, ours also split by start (transport pose or opened boom)."""
+    groups = {kind: [s for s in records if s.split("/")[0] == kind] for kind in hard_kinds}
+    groups["shipped scenes"] = [s for s in shipped if s in records]
+    out: dict[str, dict[str, Any]] = {}
+    for kind, names in groups.items():
+        if not names:
+            continue
+        solvers = sorted({solver for n in names for solver in records[n]},
+                         key=list(SOLVER_NAMES).index)
+        out[kind] = {"description": hard_kinds[kind][0] if kind in hard_kinds else
+                     ", ".join(names), "scenes": len(names),
+                     "solvers": {solver: summarise([r for n in names
+                                                    for r in records[n].get(solver, [])])
+                                 for solver in solvers}}
+    return out
+
+
+def kind_table(kinds: dict[str, dict[str, Any]]) -> list[str]:
+    """One row per (kind, solver): solved, median / p95 / slowest plan time."""
+    lines = ["| kind | solver | goals | solved (≤1 mm, limits, path free) | path collides | "
+             "time median / p95 / slowest (ms) |", "|---|---|---|---|---|---|"]
+    for kind, k in kinds.items():
+        for solver, s in k["solvers"].items():
+            t = s["time_ms"]
+            lines.append(f"| {kind}: {k['description']} ({k['scenes']} scenes) | "
+                         f"{SOLVER_NAMES[solver]} | {s['n']} | {100 * s['success']:.1f} % | "
+                         f"{_f(100 * s['path_collides'])} % | {_f(t['median'])} / "
+                         f"{_f(t['p95'])} / {_f(t['max'], 0)} |")
     return lines
 
 

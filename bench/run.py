@@ -1,9 +1,11 @@
 """The benchmark: ``make bench`` (full run) or ``python bench/run.py --quick`` (a small one).
 
 Runs our planner (improved PSO with both Eq. 5 readings, standard PSO) and the peers (pyswarms,
-SLSQP, ikpy) on every goal set of :mod:`goals`, draws the Fig. 8 convergence plots, profiles
-where a plan's time goes, and writes ``bench/results.json`` and ``bench/results.md`` (per-case
-records go to ``bench/out/records.json``).  Everything is seeded.  Goal sets run in ``--jobs``
+SLSQP, ikpy) on every goal set of :mod:`goals` (the hard scenes of issue 16: ours on every goal,
+the peers on the first few of each scene), times a fresh ``boom-plan`` process (cold start),
+profiles where a plan's time goes, and writes ``bench/results.json`` and ``bench/results.md``
+(per-case records go to ``bench/out/records.json``).  Fig. 8 (improved against standard PSO)
+is ``bench/fig8.py``'s, reported in ``bench/fig8.md``.  Everything is seeded.  Goal sets run in ``--jobs``
 worker processes (default 1, so that plans are timed on an otherwise idle machine; 2 is one per
 core of the 2-core target machine; each set runs its plans one at a time), so a plan's time is
 one core's, shared with whatever else the machine runs.  Every plan of every solver runs
@@ -30,8 +32,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from boom_planner.budget import LatticeBudget, SearchBudget  # noqa: E402
 from boom_planner.planner import Planner  # noqa: E402
-from boom_planner.plotting import plot_convergence  # noqa: E402
 
 import goals  # noqa: E402
 import report  # noqa: E402
@@ -39,12 +41,13 @@ import solvers  # noqa: E402
 from profile_plan import profile_plans  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-#: (paper seeds, random goals per boom, goals per scene, convergence seeds, profiled plans,
-#: scene goals for the two comparison variants).  A failing obstacle plan searches via-points for
-#: seconds, so the comparison variants (Eq. 5 as printed, standard PSO) get the first 15 goals of
-#: each scene to keep ``make bench`` near 20 minutes; the improved PSO and the peers get all.
-FULL = (20, 200, 50, 30, 40, 15)
-QUICK = (3, 12, 6, 5, 6, 3)
+#: (paper seeds, random goals per boom, goals per scene, profiled plans, scene goals for the
+#: comparison variants, goals per hard scene, hard-scene goals for the peers).  The comparison
+#: variants (Eq. 5 as printed, standard PSO, energy profile) get the first goals of each shipped
+#: scene and none of the hard scenes, the peers the first goals of each hard scene, to keep
+#: ``make bench`` within about 15 minutes; the improved PSO gets all.
+FULL = (20, 200, 50, 40, 15, 25, 5)
+QUICK = (3, 12, 6, 6, 3, 3, 1)
 #: Variants that run on the reduced share of the scene goals.
 SCENE_SUBSET_VARIANTS = ("improved_paper", "standard", "improved_energy")
 #: Our variants: name -> (algorithm, Eq. 5 reading, weight profile).  ``improved`` is the shipped
@@ -62,20 +65,37 @@ TIMED_RUNS = 2
 NO_OBSTACLE_SETS = ("paper_s5", "paper_s6", "random_paper_sim", "random_46m")
 RANDOM_SETS = ("random_paper_sim", "random_46m")
 SCENE_SETS = ("scene_two_boxes", "scene_power_line", "scene_building")
+#: Peers of the hard scenes (on their first goals; the comparison variants skip them).
+PEERS = ("pyswarms", "slsqp", "ikpy")
+#: Fresh ``boom-plan`` processes timed per cold-start case.
+COLD_RUNS = 3
+#: The cold-start case: a wound-in start among obstacles, whose plan needs the lattice.
+COLD_CASE = ("config/boom_46m.yaml", "config/scenes/power_line.yaml",
+             ("268.22", "43.7", "15.42", "120.67", "80.6", "106.37"),
+             ("-37.006", "-1.018", "0.187"))
 
 
 def log(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
 
 
-def run_set(goal_set: goals.GoalSet, variant_cases: int) -> dict[str, list[solvers.Record]]:
+def is_hard(set_name: str) -> bool:
+    """Whether a set is one of the hard scenes (named ``kind/scene``)."""
+    return "/" in set_name
+
+
+def run_set(goal_set: goals.GoalSet, variant_cases: int, peer_cases: int,
+            budget: SearchBudget) -> dict[str, list[solvers.Record]]:
     """Every solver on every case of one set (comparison variants: ``variant_cases`` of a
-    scene's)."""
+    shipped scene's and none of a hard scene's; peers: ``peer_cases`` of a hard scene's)."""
     config, scene = goals.load(goal_set.config_path, goal_set.scene_path)
+    hard = is_hard(goal_set.name)
     runners: dict[str, tuple[Planner, Callable[[Planner, goals.Case], solvers.Record]]] = {}
     for name, (algorithm, schedule, profile) in VARIANTS.items():
-        runners[name] = (Planner(solvers.variant(config, algorithm, schedule, profile), scene),
-                         solvers.ours(name))
+        if hard and name != "improved":
+            continue
+        runners[name] = (Planner(solvers.variant(config, algorithm, schedule, profile), scene,
+                                 budget=budget), solvers.ours(name))
     peer_planner = runners["improved"][0]
     peer_planner.warm_up()      # as planner_node does before its first goal (the lattice, ~3 s)
     runners["pyswarms"] = (peer_planner, solvers.pyswarms_solve)
@@ -87,6 +107,8 @@ def run_set(goal_set: goals.GoalSet, variant_cases: int) -> dict[str, list[solve
         cases = goal_set.cases
         if goal_set.scene_path is not None and name in SCENE_SUBSET_VARIANTS:
             cases = cases[:variant_cases]
+        if hard and name in PEERS:
+            cases = cases[:peer_cases]
         records[name] = timed(solve, planner, cases)
         ok = np.mean([r.success for r in records[name]])
         log(f"  {goal_set.name:18s} {name:15s} {len(cases):4d} cases, {100 * ok:5.1f} % in "
@@ -123,7 +145,7 @@ def pooled(records: dict[str, dict[str, list[solvers.Record]]], sets: tuple[str,
 
 
 def targets(records: dict[str, dict[str, list[solvers.Record]]],
-            convergence: dict[str, Any]) -> list[dict[str, Any]]:
+            cold: dict[str, Any]) -> list[dict[str, Any]]:
     """The issue's targets, each with its measured value and verdict."""
     out: list[dict[str, Any]] = []
 
@@ -157,7 +179,7 @@ def targets(records: dict[str, dict[str, list[solvers.Record]]],
             f"median {med:.1f} ms, p95 {p95:.1f} ms (the first pass alone: "
             f"{np.median(once):.1f} / {np.percentile(once, 95):.1f} ms)",
             med <= median_goal and p95 <= p95_goal)
-    all_sets = tuple(records)
+    all_sets = tuple(s for s in records if not is_hard(s))    # (every solver on every goal)
     slsqp = pooled(records, all_sets, "slsqp")
     for solver, label in (("improved_energy", "energy profile (Fig. 4)"),
                           ("improved", "shipped balanced profile (Fig. 6)")):
@@ -166,37 +188,66 @@ def targets(records: dict[str, dict[str, list[solvers.Record]]],
             f"{energy['energy'][0]:.3f} vs {energy['energy'][1]:.3f} rad on {energy['goals']} "
             f"goals (ours lower or equal on {100 * energy['share_lower_or_equal']:.0f} %)",
             energy["energy"][0] <= energy["energy"][1])
-    for case, c in convergence.items():
-        add(f"improved vs standard PSO, swarm alone on {case} (Fig. 8)",
-            f"median final fitness {c['final_median']['improved']:.4g} vs "
-            f"{c['final_median']['standard']:.4g}; improved better on "
-            f"{100 * c['improved_better_share']:.0f} % of {c['seeds']} paired seeds",
-            c["final_median"]["improved"] < c["final_median"]["standard"])
+    hard = tuple(s for s in records if is_hard(s))
+    if hard:
+        every = hard + SCENE_SETS
+        rs = pooled(records, every, "improved")
+        t = np.array([r.time for r in rs]) * 1e3
+        rate = float(np.mean([r.success for r in rs]))
+        add("hard and shipped scenes (issue 16): >= 99.5 % solved",
+            f"{100 * rate:.1f} % of {len(rs)} ({len(pooled(records, hard, 'improved'))} hard)",
+            rate >= 0.995)
+        add("hard and shipped scenes: median <= 40 ms, p95 <= 150 ms, none over 1 s",
+            f"median {np.median(t):.1f} ms, p95 {np.percentile(t, 95):.1f} ms, "
+            f"slowest {t.max():.0f} ms",
+            np.median(t) <= 40.0 and np.percentile(t, 95) <= 150.0 and t.max() <= 1000.0)
+    if cold:
+        warm = max(cold["cached_s"])
+        add("cold start: first plan of a fresh boom-plan among obstacles <= 1 s wall",
+            f"{', '.join(f'{v:.2f}' for v in cold['cached_s'])} s with the lattice cached on "
+            f"disk; {', '.join(f'{v:.2f}' for v in cold['empty_s'])} s with an empty cache",
+            warm <= 1.0)
     return out
 
 
-def convergence(seeds: int) -> dict[str, Any]:
-    """Fig. 8: Section 5 without obstacles and in the two-box scene, improved vs standard."""
-    out: dict[str, Any] = {}
-    config, _ = goals.load(goals.PAPER_SIM, None)
-    start, goal = np.deg2rad(goals.SECTION5_START_DEG), np.array(goals.SECTION5_GOAL)
-    for name, scene_path in (("section5", None),
-                             ("two_boxes", goals.SCENES / "two_boxes.yaml")):
-        _, scene = goals.load(goals.PAPER_SIM, scene_path)
-        histories = plot_convergence(config, scene, start, goal,
-                                     HERE / f"convergence_{name}.png", seeds=seeds)
-        final = {k: h[:, -1] for k, h in histories.items()}
-        at50 = {k: float(np.median(h[:, min(50, h.shape[1] - 1)])) for k, h in histories.items()}
-        out[name] = {
-            "seeds": seeds,
-            "final_median": {k: float(np.median(v)) for k, v in final.items()},
-            "final_iqr": {k: [float(np.percentile(v, 25)), float(np.percentile(v, 75))]
-                          for k, v in final.items()},
-            "median_at_iteration_50": at50,
-            "improved_better_share": float(np.mean(final["improved"] < final["standard"])),
-        }
-        log(f"  convergence {name}: {out[name]['final_median']}")
+def cold_start(runs: int) -> dict[str, Any]:
+    """Wall time (s) of fresh ``boom-plan`` processes planning :data:`COLD_CASE` (imports, config
+    and scene, the lattice, the plan): with an empty lattice cache, then with it filled."""
+    import os
+    import subprocess
+    import tempfile
+    config, scene, start, goal = COLD_CASE
+    command = [str(Path(sys.executable).parent / "boom-plan"), "--config", config,
+               "--obstacles", scene, "--start", *start, "--goal", *goal, "--seed", "1"]
+    out: dict[str, Any] = {"command": " ".join(command[1:]), "empty_s": [], "cached_s": []}
+    for _ in range(runs):
+        with tempfile.TemporaryDirectory() as cache:
+            env = {**os.environ, "BOOM_PLANNER_CACHE_DIR": cache}
+            for label in ("empty_s", "cached_s"):
+                began = time.perf_counter()
+                done = subprocess.run(command, env=env, cwd=goals.ROOT, capture_output=True,
+                                      text=True)
+                out[label].append(time.perf_counter() - began)
+                if done.returncode != 0 or not done.stdout.startswith("OK"):
+                    log(f"  cold start: {done.stdout.strip()} {done.stderr.strip()}")
+    log(f"  cold start: empty cache {out['empty_s']}, cached {out['cached_s']}")
     return out
+
+
+def parse_budget(items: list[str]) -> SearchBudget:
+    """``FIELD=VALUE`` items (``lattice.FIELD`` for the lattice) as a :class:`SearchBudget`."""
+    fields: dict[str, Any] = {}
+    lattice: dict[str, Any] = {}
+    for item in items:
+        name, _, text = item.partition("=")
+        value = json.loads(text if text[:1] in "[0123456789.-" else f'"{text}"')
+        if isinstance(value, list):
+            value = tuple(value)
+        if name.startswith("lattice."):
+            lattice[name.split(".", 1)[1]] = value
+        else:
+            fields[name] = value
+    return replace(SearchBudget(), **fields, lattice=replace(LatticeBudget(), **lattice))
 
 
 def failures(records: dict[str, dict[str, list[solvers.Record]]],
@@ -253,24 +304,28 @@ def markdown(result: dict[str, Any], descriptions: dict[str, str]) -> str:
                          f"{report._f(e['energy'][0], 3)} / {report._f(e['energy'][1], 3)} | "
                          f"{report._f(e['oil_litres'][0])} / {report._f(e['oil_litres'][1])} | "
                          f"{report._f(100 * e['share_lower_or_equal'], 0)} % |")
+    if result.get("kinds"):
+        lines += ["", "## Hard scenes (issue 16), per kind", "",
+                  "Scenes in `bench/scenes/` (46 m boom, the truck's cab and outriggers in each), "
+                  f"{result['sizes']['hard_goals_per_scene']} goals per scene; every goal is the "
+                  "outlet of a configuration 0.1 m beyond every clearance with no arms crossing "
+                  "(`bench/goals.py`, `hard_set`), 30 % of the starts the transport pose, 60 % of "
+                  "the goals such that position-only IK from the start collides.  The peers "
+                  f"run on the first {result['sizes']['hard_goals_for_peers']} goals of each "
+                  "scene.", ""] + report.kind_table(result["kinds"])
     lines += ["", "## Improved against standard PSO (Fig. 8)", "",
-              "Swarm alone (no early stop, no refinement) from the paper's uniform initial swarm "
-              "(the planner's warm start already holds the solution nearest the start, so neither "
-              "variant improves on it), Section 5 start and goal, median best Eq. 14 fitness "
-              "with the inter-quartile band: `bench/convergence_section5.png`, "
-              "`bench/convergence_two_boxes.png`.", "",
-              "| case | seeds | final median improved / standard | final IQR improved | "
-              "final IQR standard | median at it. 50 improved / standard | improved better |",
-              "|---|---|---|---|---|---|---|"]
-    for case, c in result["convergence"].items():
-        fi, fs = c["final_iqr"]["improved"], c["final_iqr"]["standard"]
-        lines.append(f"| {case} | {c['seeds']} | {c['final_median']['improved']:.4g} / "
-                     f"{c['final_median']['standard']:.4g} | {fi[0]:.4g}–{fi[1]:.4g} | "
-                     f"{fs[0]:.4g}–{fs[1]:.4g} | {c['median_at_iteration_50']['improved']:.4g} / "
-                     f"{c['median_at_iteration_50']['standard']:.4g} | "
-                     f"{100 * c['improved_better_share']:.0f} % |")
-    lines += ["", "![Fig. 8, Section 5](convergence_section5.png)",
-              "![Fig. 8, two boxes](convergence_two_boxes.png)", "", "## Where a plan's time goes",
+              "See [fig8.md](fig8.md) (`bench/fig8.py`)."]
+    cold = result.get("cold_start")
+    if cold:
+        lines += ["", "## Cold start", "",
+                  f"Fresh processes of `boom-plan {cold['command']}` (a wound-in start whose "
+                  "plan needs the lattice), wall time including imports, "
+                  f"{len(cold['empty_s'])} runs each: with an empty lattice cache "
+                  f"{', '.join(f'{v:.2f}' for v in cold['empty_s'])} s (the lattice is built "
+                  "and saved), then with it cached "
+                  f"{', '.join(f'{v:.2f}' for v in cold['cached_s'])} s "
+                  "(`boom_planner/lattice_cache.py`)."]
+    lines += ["", "## Where a plan's time goes",
               "", "Exclusive wall time per (phase, kind of work), by timers wrapped around the "
               "core's functions (`bench/profile_plan.py`); improved PSO."]
     for name, profile in result["profile"].items():
@@ -291,33 +346,45 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="small run for development")
     parser.add_argument("--out", type=Path, default=HERE / "results.json")
     parser.add_argument("--markdown", type=Path, default=HERE / "results.md")
+    parser.add_argument("--budget", action="append", default=[], metavar="FIELD=VALUE",
+                        help="a SearchBudget field (lattice.FIELD for the lattice) other than "
+                        "its default, e.g. restart_seeds=128; repeatable (bench/TUNING.md)")
+    parser.add_argument("--no-hard", action="store_true", help="leave out the hard scenes")
     parser.add_argument("--jobs", type=int, default=1,
                         help="worker processes (goal sets); the default 1 times plans on an "
                         "otherwise idle machine (2 workers on 2 cores: 18 -> 21 ms median)")
     args = parser.parse_args(argv)
-    paper_seeds, random_goals, scene_goals, conv_seeds, profiled, variant_cases = (
-        QUICK if args.quick else FULL)
+    (paper_seeds, random_goals, scene_goals, profiled, variant_cases, hard_goals,
+     peer_cases) = QUICK if args.quick else FULL
+    budget = parse_budget(args.budget)
     began = time.perf_counter()
     host = report.machine()
     solvers.quiet_pyswarms()
     sets = goals.goal_sets(paper_seeds, random_goals, scene_goals)
+    if not args.no_hard:
+        sets += goals.hard_sets(hard_goals)
     descriptions = {g.name: g.description for g in sets}
     # Slowest sets first, so the workers finish together.
     ordered = sorted(sets, key=lambda g: (g.scene_path is None, -len(g.cases)))
     with multiprocessing.get_context("spawn").Pool(max(args.jobs, 1),
                                                    initializer=solvers.quiet_pyswarms) as pool:
-        done = pool.starmap(run_set, [(g, variant_cases) for g in ordered], chunksize=1)
+        done = pool.starmap(run_set, [(g, variant_cases, peer_cases, budget) for g in ordered],
+                            chunksize=1)
     records = {g.name: r for g in sets for h, r in zip(ordered, done) if h.name == g.name}
-    log("convergence (Fig. 8)")
-    conv = convergence(conv_seeds)
+    log("cold start")
+    cold = cold_start(COLD_RUNS)
     log("profile")
     profile: dict[str, Any] = {}
     by_name = {g.name: g for g in sets}
+    hard_names = tuple(g.name for g in sets if is_hard(g.name))
     for label, names in (("without obstacles (random goals, both booms)", RANDOM_SETS),
-                         ("obstacle scenes (all three)", SCENE_SETS)):
-        cases = [c for n in names for c in by_name[n].cases[:profiled // len(names)]]
-        planners = {n: Planner(*goals.load(by_name[n].config_path, by_name[n].scene_path))
-                    for n in names}
+                         ("obstacle scenes (all three)", SCENE_SETS),
+                         ("hard scenes (issue 16)", hard_names)):
+        if not names:
+            continue
+        cases = [c for n in names for c in by_name[n].cases[:max(1, profiled // len(names))]]
+        planners = {n: Planner(*goals.load(by_name[n].config_path, by_name[n].scene_path),
+                               budget=budget) for n in names}
         for planner in planners.values():
             planner.warm_up()   # (this process has not built the lattices the workers did)
         parts = [profile_plans(planners[n], [c for c in cases if c.set_name == n])
@@ -327,15 +394,17 @@ def main(argv: list[str] | None = None) -> int:
     result = {
         "quick": args.quick, "machine": host,
         "sizes": {"paper_seeds": paper_seeds, "random_goals": random_goals,
-                  "scene_goals": scene_goals, "convergence_seeds": conv_seeds,
-                  "scene_goals_comparison_variants": variant_cases},
+                  "scene_goals": scene_goals, "scene_goals_comparison_variants": variant_cases,
+                  "hard_goals_per_scene": hard_goals, "hard_goals_for_peers": peer_cases},
+        "budget": asdict(budget),
         "summary": {s: {k: report.summarise(v) for k, v in by.items()}
                     for s, by in records.items()},
         "energy_vs_slsqp": {s: {solver: report.paired_energy(by[solver], by["slsqp"])
-                                for solver in ("improved", "improved_energy")}
+                                for solver in ("improved", "improved_energy") if solver in by}
                             for s, by in records.items()},
-        "convergence": conv, "profile": profile,
-        "targets": targets(records, conv),
+        "kinds": report.kinds(records, goals.HARD_KINDS, SCENE_SETS),
+        "cold_start": cold, "profile": profile,
+        "targets": targets(records, cold),
         "failure_count": len(all_failures), "failures": all_failures[:15],
         "wall_time_s": time.perf_counter() - began,
     }

@@ -29,6 +29,9 @@ class LatticeBudget:
     #: Times a chain is searched again from where a blocked leg began (as many again from the
     #: sources) before the search gives up.
     repairs: int = 12
+    #: Slew turns (deg) tried when no chain leaves a configuration at its own slew (after the
+    #: other end's slew): the folded boom turned away from what blocks it, unfolded there.
+    turns_deg: tuple[float, ...] = (90.0, -90.0, 180.0, -180.0)
     #: Nodes classified per batch while building (``cancelled`` is polled between batches).
     build_batch: int = 10_000
 

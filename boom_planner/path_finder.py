@@ -22,7 +22,7 @@ The first path found wins.
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable, Iterator, Sequence
 
 import numpy as np
@@ -53,6 +53,40 @@ class PathToGoal:
     poses: GoalPoses
     index: int
     found: Found
+
+
+@dataclass
+class PathOutcome:
+    """What :meth:`PathFinder.to_goal` found, or what it tried: goal poses per strategy, and
+    for the lattice where its exhaustive search found no chain (``LatticePath.blocked``)."""
+
+    path: PathToGoal | None = None
+    tried: dict[str, int] = field(default_factory=dict)
+    lattice_blocked: list[str] = field(default_factory=list)
+
+    def explanation(self, extensions: int) -> str:
+        """The failure in words: each strategy, how many goal poses it was tried for, and what
+        stopped it."""
+        parts = []
+        for name, text in (("direct", "direct legs"), ("staged", "staged, hub and lift paths"),
+                           ("lattice", "the arm-joint lattice"),
+                           ("sampling", f"RRT-Connect ({extensions} extensions each)")):
+            if not self.tried.get(name):
+                continue
+            part = f"{text} to {self.tried[name]} pose(s) blocked"
+            if name == "lattice" and self.lattice_blocked:
+                sides = sorted(set(self.lattice_blocked))
+                part += (" (its search exhausted every chain " +
+                         " and ".join(LATTICE_SIDES[side] for side in sides) + ")")
+            parts.append(part)
+        return "; ".join(parts) or "no goal pose had a leg the screen let through"
+
+
+#: What a lattice failure side means, for :meth:`PathOutcome.explanation`.
+LATTICE_SIDES = {"start": "out of the start to the raised stretched boom at the start's slew",
+                 "goal": "from the goal pose to the raised stretched boom",
+                 "turn": "whose slew at the raised stretched boom is clear",
+                 "verification": "whose legs pass the verification"}
 
 
 class PathFinder:
@@ -89,16 +123,23 @@ class PathFinder:
     def to_goal(self, start: np.ndarray, candidates: GoalPoses, goals: list[int],
                 alternatives: Callable[[], tuple[GoalPoses, list[int]]],
                 rng: np.random.Generator, cancelled: Callable[[], bool] | None = None
-                ) -> PathToGoal | None:
-        """The first path :meth:`attempts` finds, or None when every attempt failed."""
+                ) -> PathOutcome:
+        """The first path :meth:`attempts` finds, or what was tried when every attempt failed."""
+        outcome = PathOutcome()
         for attempt in self.attempts(start, candidates, goals, alternatives):
             configurations = attempt.poses.configurations
+            name = attempt.strategy.name
+            if attempt.indices:
+                outcome.tried[name] = outcome.tried.get(name, 0) + len(attempt.indices)
             for index in attempt.strategy.shortlist(start, configurations, attempt.indices):
                 found = self.find(start, configurations[index], rng, (attempt.strategy,),
                                   cancelled)
                 if found is not None:
-                    return PathToGoal(attempt.poses, index, found)
-        return None
+                    outcome.path = PathToGoal(attempt.poses, index, found)
+                    return outcome
+                if attempt.strategy is self.lattice and self.lattice.blocked:
+                    outcome.lattice_blocked.append(self.lattice.blocked)
+        return outcome
 
     def attempts(self, start: np.ndarray, candidates: GoalPoses, goals: list[int],
                  alternatives: Callable[[], tuple[GoalPoses, list[int]]]) -> Iterator[Attempt]:

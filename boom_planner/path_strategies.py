@@ -218,10 +218,30 @@ class LatticePath:
         self.check = check
         self.budget = budget
         self.lattices = lattices
+        # Screened chains to the hub prepared ahead (:meth:`prepare`), by configuration.
+        self._prepared: dict[bytes, np.ndarray | None] = {}
+        #: Where the last :meth:`find` that found nothing was stopped: "start" or "goal" (no
+        #: chain from that side to the hub), "turn" (the slew at the hub), "verification".
+        self.blocked = ""
 
     def shortlist(self, start: np.ndarray, configurations: np.ndarray,
                   indices: list[int]) -> list[int]:
         return list(indices)
+
+    def prepare(self, q: np.ndarray, cancelled: Cancelled | None = None) -> bool:
+        """Search the screened lattice chain out of ``q`` to the hub now and keep it, for a
+        start every session begins from (the transport pose: its chain is the same for every
+        goal, and the longest, ~80 lattice steps); False when ``cancelled()`` stopped it."""
+        stop = cancelled or (lambda: False)
+        lattice = self.lattice(stop)
+        if lattice is None:
+            return False
+        q = np.asarray(q, dtype=float)
+        try:
+            self._prepared[q.tobytes()] = self._to_hub(lattice, q, stop, LegCheck.SCREENED)
+        except PlanCancelled:
+            return False
+        return True
 
     def lattice(self, cancelled: Cancelled | None = None) -> PlanarLattice | None:
         """This boom's lattice above this scene's ground (built now if the store has none)."""
@@ -231,13 +251,16 @@ class LatticePath:
     def find(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
              cancelled: Cancelled) -> Found | None:
         """Legs on the screen's verdict first, all of them verified if that path fails."""
+        self.blocked = ""
         for check in (LegCheck.SCREENED, LegCheck.VERIFIED):
             wound = self.path(start, goal_q, cancelled, check)
             if wound is None:
-                break
+                return None
             found = self.check.shortened(wound)
             if found.verification.collision_free:
+                self.blocked = ""
                 return found
+            self.blocked = "verification"
         return None
 
     def path(self, start: np.ndarray, goal_q: np.ndarray, cancelled: Cancelled,
@@ -248,13 +271,53 @@ class LatticePath:
         lattice = self.lattice(cancelled)
         if lattice is None:
             raise PlanCancelled
-        out = self._to_hub(lattice, start, cancelled, check)
-        into = None if out is None else self._to_hub(lattice, goal_q, cancelled, check)
+        key = start.tobytes()
+        if check is LegCheck.SCREENED and key in self._prepared:
+            out = self._prepared[key]
+        else:
+            out = self._to_hub(lattice, start, cancelled, check)
+        if out is None:
+            out = self._slewed_to_hub(lattice, start, goal_q[0], cancelled, check)
+        if out is None:
+            self.blocked = "start"
+            return None
+        into = self._to_hub(lattice, goal_q, cancelled, check)
         if into is None:
+            into = self._slewed_to_hub(lattice, goal_q, start[0], cancelled, check)
+        if into is None:
+            self.blocked = "goal"
             return None
         if not self.check.is_clear(np.vstack((out[-1], into[-1])), check):
+            self.blocked = "turn"
             return None
         return np.vstack((out, into[::-1]))
+
+    def _slewed_to_hub(self, lattice: PlanarLattice, q: np.ndarray, other_slew: float,
+                       cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:
+        """When no chain leaves ``q`` at its own slew: slew ``q`` first (to ``other_slew``, the
+        other end's, then a quarter and half a turn either way, within the limits) and search
+        the chain there; the waypoints from ``q``, or None.
+
+        What an operator does when something overhead (a line above a building's edge) leaves no
+        room to unfold where the boom stands: turn the folded boom away, unfold there.
+        """
+        lo, hi = self.boom.joint_min[0], self.boom.joint_max[0]
+        slews = [other_slew] + [q[0] + turn for turn in
+                                np.deg2rad(self.budget.lattice.turns_deg)]
+        tried: list[float] = [float(q[0])]
+        for slew in slews:
+            slew = float(np.clip(slew, lo, hi))
+            if min(abs(slew - t) for t in tried) < math.radians(self.budget.lattice.step_deg):
+                continue
+            tried.append(slew)
+            turned = q.copy()
+            turned[0] = slew
+            if not self.check.is_clear(np.vstack((q, turned)), check):
+                continue
+            chain = self._to_hub(lattice, turned, cancelled, check)
+            if chain is not None:
+                return np.vstack((q, chain))
+        return None
 
     def _to_hub(self, lattice: PlanarLattice, q: np.ndarray, cancelled: Cancelled,
                 check: LegCheck) -> np.ndarray | None:

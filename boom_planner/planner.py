@@ -130,13 +130,14 @@ class Planner:
         """Build now what the first plan out of a wound-in pose would otherwise wait for: the
         arm-joint lattice of this boom and ground and its distances to the hub
         (:mod:`.lattice`, kept by the store for every later planner of the same boom and
-        ground).  False when ``cancelled()`` stopped it (a goal came first; that plan builds it
+        ground; loaded from the disk cache when it has it), and the lattice chain out of the
+        transport pose in this scene (:meth:`.LatticePath.prepare`).  False when ``cancelled()`` stopped it (a goal came first; that plan builds it
         if it needs it)."""
         lattice = self.paths.lattice.lattice(cancelled)
         if lattice is None:
             return False
         lattice.distances_to(lattice.hub)
-        return True
+        return self.paths.lattice.prepare(self.boom.transport_pose, cancelled)
 
     def fitness(self, start: np.ndarray, goal: np.ndarray) -> Fitness:
         """Eq. 14 from ``start`` to ``goal`` for this boom in this scene (Eq. 8 energy)."""
@@ -242,15 +243,17 @@ class Planner:
             self._describe(result, poses, int(ranked[0]))
             result.message = f"no configuration passed the FCL check ({reason})"
             return
-        path = self.paths.to_goal(
+        outcome = self.paths.to_goal(
             start, poses, goals, lambda: self.goal_poses.alternatives(fitness, start, goal, rng),
             rng, cancelled)
         result.evaluations = fitness.evaluations
+        path = outcome.path
         if path is None:
             self._describe(result, poses, goals[0])
             verification = self.verify_path(np.vstack((start, poses.configurations[goals[0]])))
-            result.message = (f"no collision-free path to the goal (the direct motion to the "
-                              f"best configuration: {verification.reason})")
+            tried = outcome.explanation(self.config.trajectory.path_search_extensions)
+            result.message = (f"no collision-free path to the goal: {tried} (the direct motion "
+                              f"to the best configuration: {verification.reason})")
             result.min_clearance = verification.min_clearance
             return
         waypoints = path.found.waypoints
