@@ -24,8 +24,13 @@ class LatticeBudget:
     margin: float = 0.1
     #: Arm 1 elevation (deg) of the hub (the boom stretched, every interior angle 180 deg).
     hub_elevation_deg: float = 80.0
+    #: Weight of the distance to the target in the search's order (steps + greed x distance):
+    #: 1 is A*, whose chains have the fewest steps; more expands far fewer nodes where the
+    #: scene's obstacles make the lattice distance an underestimate, for chains a little
+    #: longer (shortcut afterwards anyway).
+    greed: int = 2
     #: A search expands one node at a time at first, one more for every this many expanded.
-    batch_growth: int = 16
+    batch_growth: int = 8
     #: Times a chain is searched again from where a blocked leg began (as many again from the
     #: sources) before the search gives up.
     repairs: int = 12

@@ -199,9 +199,11 @@ class PlanarLattice:
             groups: dict[tuple[int, int], list[np.ndarray]] = {}
             heap: list[tuple[int, int]] = []
 
+            greed = self.budget.greed
+
             def push(nodes: np.ndarray) -> None:
                 h = distance[nodes].astype(np.int64)
-                keys = (steps[nodes] + h) * KEY_SPAN + h
+                keys = (steps[nodes] + greed * h) * KEY_SPAN + h
                 for code in np.unique(keys).tolist():
                     key = divmod(code, KEY_SPAN)
                     if key not in groups:
@@ -219,7 +221,7 @@ class PlanarLattice:
                     while heap and heap[0][0] == total and sum(map(len, parts)) < batch:
                         key = heapq.heappop(heap)
                         nodes = np.concatenate(groups.pop(key))
-                        parts.append(nodes[steps[nodes] == total - key[1]])   # (not stale)
+                        parts.append(nodes[steps[nodes] == total - greed * key[1]])  # (fresh)
                     nodes = np.concatenate(parts)
                     if nodes.size > batch:            # the rest of the last group waits
                         groups[key] = [nodes[batch:]]

@@ -219,7 +219,7 @@ class LatticePath:
         self.budget = budget
         self.lattices = lattices
         # Screened chains to the hub prepared ahead (:meth:`prepare`), by configuration.
-        self._prepared: dict[bytes, np.ndarray | None] = {}
+        self._prepared: dict[tuple[bytes, LegCheck], np.ndarray | None] = {}
         #: Where the last :meth:`find` that found nothing was stopped: "start" or "goal" (no
         #: chain from that side to the hub), "turn" (the slew at the hub), "verification".
         self.blocked = ""
@@ -229,18 +229,27 @@ class LatticePath:
         return list(indices)
 
     def prepare(self, q: np.ndarray, cancelled: Cancelled | None = None) -> bool:
-        """Search the screened lattice chain out of ``q`` to the hub now and keep it, for a
-        start every session begins from (the transport pose: its chain is the same for every
-        goal, and the longest, ~80 lattice steps); False when ``cancelled()`` stopped it."""
+        """Search the lattice chain out of ``q`` to the hub now and keep it shortcut and
+        verified (on screened legs first, on verified legs when that fails), for a start every
+        session begins from (the transport pose: its chain is the same for every goal, and the longest,
+        ~80 lattice steps); False when ``cancelled()`` stopped it."""
         stop = cancelled or (lambda: False)
         lattice = self.lattice(stop)
         if lattice is None:
             return False
         q = np.asarray(q, dtype=float)
         try:
-            self._prepared[q.tobytes()] = self._to_hub(lattice, q, stop, LegCheck.SCREENED)
+            chain = self._to_hub(lattice, q, stop, LegCheck.SCREENED)
+            if chain is not None:
+                chain = self.check.shortcut(chain, LegCheck.SCREENED)   # (a handful of points)
+                if not self.check.verify(chain).collision_free:
+                    chain = self._to_hub(lattice, q, stop, LegCheck.VERIFIED)
+                    if chain is not None:
+                        chain = self.check.shortened(chain).waypoints
         except PlanCancelled:
             return False
+        for check in LegCheck:
+            self._prepared[(q.tobytes(), check)] = chain
         return True
 
     def lattice(self, cancelled: Cancelled | None = None) -> PlanarLattice | None:
@@ -271,8 +280,8 @@ class LatticePath:
         lattice = self.lattice(cancelled)
         if lattice is None:
             raise PlanCancelled
-        key = start.tobytes()
-        if check is LegCheck.SCREENED and key in self._prepared:
+        key = (start.tobytes(), check)
+        if key in self._prepared:
             out = self._prepared[key]
         else:
             out = self._to_hub(lattice, start, cancelled, check)

@@ -1,5 +1,7 @@
 """The arm-joint lattice: free nodes, fewest-step chains, repairs of blocked legs."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -7,6 +9,7 @@ from boom_planner.collision import CollisionModel
 from boom_planner.config import load_config
 from boom_planner.kinematics import planar_points
 from boom_planner.budget import LatticeBudget
+from boom_planner.lattice import PlanarLattice
 from boom_planner.lattice_cache import LatticeStore
 from boom_planner.scene import Scene, load_scene
 
@@ -137,9 +140,12 @@ def test_distances_to_the_hub_are_breadth_first_steps(lattice, rng=np.random.def
 
 @pytest.mark.parametrize("walled", [False, True])
 def test_chains_have_the_fewest_steps_breadth_first_waves_find(lattice, walled):
-    """A* with the lattice distances, in batches, finds chains as short as breadth-first waves
-    over the admissible nodes; with arm 1 kept below 80 deg (the hub at 80) the distances
-    underestimate."""
+    """A* (greed 1) with the lattice distances, in batches, finds chains as short as
+    breadth-first waves over the admissible nodes; with arm 1 kept below 80 deg (the hub at 80)
+    the distances underestimate.  A greedier search's chains are no shorter."""
+    greedy = lattice
+    lattice = PlanarLattice(greedy.axes, greedy.free, replace(BUDGET, greed=1),
+                            {greedy.hub: greedy.distances_to(greedy.hub)})
     arm1 = lattice.axes[0]
 
     def below_80(nodes):
@@ -155,6 +161,7 @@ def test_chains_have_the_fewest_steps_breadth_first_waves_find(lattice, walled):
         chain = lattice.search(sources, lattice.hub, admissible=admissible)
         fewest = lattice.waves(sources, usable)[lattice.hub]
         assert fewest > 0 and len(chain) - 1 == fewest
+        assert len(greedy.search(sources, lattice.hub, admissible=admissible)) - 1 >= fewest
         assert chain[0] in sources and lattice.free[chain].all()
         if walled:       # (sources are the caller's: it verified the legs to them)
             assert below_80(chain[1:]).all()

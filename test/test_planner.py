@@ -322,3 +322,35 @@ def test_a_lattice_path_the_final_check_refuses_is_searched_again_on_verified_le
     assert_valid_plan(planner, result, goal)
     assert len(result.trajectory.waypoints) > 2
     assert modes[:2] == [LegCheck.SCREENED, LegCheck.VERIFIED]
+
+
+def test_a_folded_boom_with_no_room_overhead_is_turned_before_it_unfolds():
+    """A building face 12 m away with a 20 kV line above its edge (bench/scenes): no lattice
+    chain unfolds the transport stack at its own slew under the line's 6.1 m clearance; the
+    lattice turns the folded boom first and unfolds it there (this goal failed before)."""
+    scene = load_scene("bench/scenes/building_12m.yaml", 0.5, "industry")
+    planner = Planner(CONFIG46, scene)
+    lattice = planner.paths.lattice
+    start = CONFIG46.boom.transport_pose
+    assert lattice.path(start, start, lambda: False, LegCheck.SCREENED) is not None
+    assert planner.warm_up()
+    goal = np.array([1.5326, 4.975, -0.8023])
+    result = planner.plan(start, goal, seed=2)
+    assert_valid_plan(planner, result, goal)
+    waypoints = result.trajectory.waypoints
+    assert abs(waypoints[1, 0] - start[0]) > np.deg2rad(5)     # it turns as it leaves
+
+
+def test_a_failed_path_says_what_every_strategy_was_tried_on():
+    """A start from which the lattice finds no chain (a goal that has a safe pose): the message
+    names each strategy, how many goal poses it was tried for and where the lattice ran out,
+    not just the direct motion's collision."""
+    scene = load_scene("bench/scenes/tank_right.yaml", 0.5, "industry")
+    planner = Planner(CONFIG46, scene)
+    start = np.deg2rad([62.327, 47.077, 83.065, 60.96, 155.896, 199.864])
+    result = planner.plan(start, np.array([31.8163, -9.1088, 22.5616]), seed=6)
+    if result.success:
+        pytest.skip("planned now: the explanation needs another unreachable case")
+    for words in ("direct legs to", "staged, hub and lift paths to", "arm-joint lattice to",
+                  "out of the start", "RRT-Connect"):
+        assert words in result.message
