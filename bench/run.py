@@ -4,16 +4,15 @@ Runs our planner (improved PSO with both Eq. 5 readings, standard PSO) and the p
 SLSQP, ikpy) on every goal set of :mod:`goals` (the hard scenes of issue 16: ours on every goal,
 the peers on the first few of each scene), times a fresh ``boom-plan`` process (cold start),
 profiles where a plan's time goes, and writes ``bench/results.json`` and ``bench/results.md``
-(per-case records go to ``bench/out/records.json``).  Fig. 8 (improved against standard PSO)
-is ``bench/fig8.py``'s, reported in ``bench/fig8.md``.  Everything is seeded.  Goal sets run in ``--jobs``
-worker processes (default 1, so that plans are timed on an otherwise idle machine; 2 is one per
-core of the 2-core target machine; each set runs its plans one at a time), so a plan's time is
-one core's, shared with whatever else the machine runs.  Every plan of every solver runs
-:data:`TIMED_RUNS` times, in separate passes over its set (our planners' collision caches
-cleared before each plan), and keeps its fastest time: the speed of this shared machine varies
-from second to second.
-Each set's planners are warmed up first (``Planner.warm_up``: the lattice for wound-in starts),
-as ``planner_node`` does before its first goal.
+(per-case records go to ``bench/out/records.json``).  Fig. 8 (improved against standard PSO) is
+``bench/fig8.py``'s, reported in ``bench/fig8.md``.  Everything is seeded.  Goal sets run in
+``--jobs`` worker processes (default 1, so that plans are timed on an otherwise idle machine; 2 is
+one per core of the 2-core target machine; each set runs its plans one at a time), so a plan's time
+is one core's, shared with whatever else the machine runs.  Every plan of every solver runs
+:data:`TIMED_RUNS` times, in separate passes over its set (our planners' collision caches cleared
+before each plan), and keeps its fastest time: the speed of this shared machine varies from second
+to second. Each set's planners are warmed up first (``Planner.warm_up``: the lattice for wound-in
+starts), as ``planner_node`` does before its first goal.
 """
 
 from __future__ import annotations

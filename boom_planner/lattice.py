@@ -9,25 +9,24 @@ of the arm joints found one of 53 moves that FCL verified.  In the obstacle scen
 18 of the 19 failed goals had a start or goal configuration from which RRT-Connect (2 000
 extensions) did not reach the stretched boom; with the lattice, 149 of 150 goals are planned.
 
-The lattice covers the arm joints (arm 1's elevation and the interior angles; the slew is left
-out) at :attr:`.LatticeBudget.step_deg`.  A node is free when it meets the two constraints that do not
-depend on the slew: no two arms cross (the path rule of :mod:`.collision`) and every arm keeps
-its clearance above the ground, with :attr:`.LatticeBudget.margin` to spare.  Neighbours differ by one
+The lattice covers the arm joints (arm 1's elevation and the interior angles; the slew is left out)
+at :attr:`.LatticeBudget.step_deg`.  A node is free when it meets the two constraints that do not
+depend on the slew: no two arms cross (the path rule of :mod:`.collision`) and every arm keeps its
+clearance above the ground, with :attr:`.LatticeBudget.margin` to spare.  Neighbours differ by one
 step of one joint.  The lattice's edges are not checked (one step of an inner joint sweeps the
-outer arms metres and can pass a thin crossing) and obstacles that depend on the slew are not
-in it, so the caller checks every leg of a chain, and the search goes round the node a blocked
-leg led to (:meth:`PlanarLattice.search`).  The search is A* on the lattice's own step
-distances to the hub (one breadth-first pass, kept), expanding nodes in numpy batches that
-grow with the search.  On the scenes' wound-in goals a plan's two queries took 0.3-1.5 s as
-plain breadth-first waves, 60-900 ms as A* one node at a time with each leg verified by FCL,
-and take 20-130 ms so, with the legs screened in one batch per chain (the two-box goal walled
-in by both boxes: 1.4 -> 0.35 s).
+outer arms metres and can pass a thin crossing) and obstacles that depend on the slew are not in
+it, so the caller checks every leg of a chain, and the search goes round the node a blocked leg led
+to (:meth:`PlanarLattice.search`).  The search is A* on the lattice's own step distances to the hub
+(one breadth-first pass, kept), expanding nodes in numpy batches that grow with the search.  On the
+scenes' wound-in goals a plan's two queries took 0.3-1.5 s as plain breadth-first waves, 60-900 ms
+as A* one node at a time with each leg verified by FCL, and take 20-130 ms so, with the legs
+screened in one batch per chain (the two-box goal walled in by both boxes: 1.4 -> 0.35 s).
 
-The *hub* is the boom stretched and raised (:attr:`.LatticeBudget.hub_elevation_deg`): from
-there it slews above what the scene holds near the truck and unfolds into most goals.  Built once per boom and
-ground (:meth:`.LatticeStore.get`, ~3 s and 2 MB for a five-arm boom, with 8 MB of distances to
-the hub and 15 MB for a search's steps and parents; each arm more multiplies all by ~20) and
-kept by the store (:mod:`.lattice_cache`, in memory and on disk) for later plans.
+The *hub* is the boom stretched and raised (:attr:`.LatticeBudget.hub_elevation_deg`): from there
+it slews above what the scene holds near the truck and unfolds into most goals.  Built once per
+boom and ground (:meth:`.LatticeStore.get`, ~3 s and 2 MB for a five-arm boom, with 8 MB of
+distances to the hub and 15 MB for a search's steps and parents; each arm more multiplies all by
+~20) and kept by the store (:mod:`.lattice_cache`, in memory and on disk) for later plans.
 """
 
 from __future__ import annotations
@@ -115,18 +114,18 @@ class PlanarLattice:
         obstacles at its slew) accepts, of the fewest steps unless a leg was blocked; None when
         there is none.  ``admissible`` is asked about each node once per call.
 
-        ``first_blocked(legs)``, when given, checks a chain's legs (the lattice's own edges are
-        not checked, see the module docstring): it gets the legs ``(a, b)`` not yet found clear,
-        in chain order (in one call, so that it can screen them as one batch), and says which
-        is the first that is not clear (None: all are).  A chain with a blocked leg ``(a, b)``
-        keeps its part up to ``a`` and is searched on from ``a`` without ``b`` (from all
-        ``sources`` again when nothing is found from ``a``); when a second leg out of ``a`` is
-        blocked, ``a`` is left out too and the search goes on from the node before it.  After
-        ``repairs`` (default :attr:`.LatticeBudget.repairs`) such repairs, as many more from all
-        ``sources`` without every node left out so far.  A repaired chain's check gets only the legs not already found clear.  On
-        the power-line goals nearly all blocked legs were arm crossings mid-step; searching each
-        repair from the sources took ~14 ms, as long as the first search.  Walled in by two
-        boxes, the repairs from ``a`` crept along the side of one, one step each, and only
+        ``first_blocked(legs)``, when given, checks a chain's legs (the lattice's own edges are not
+        checked, see the module docstring): it gets the legs ``(a, b)`` not yet found clear, in
+        chain order (in one call, so that it can screen them as one batch), and says which is the
+        first that is not clear (None: all are).  A chain with a blocked leg ``(a, b)`` keeps its
+        part up to ``a`` and is searched on from ``a`` without ``b`` (from all ``sources`` again
+        when nothing is found from ``a``); when a second leg out of ``a`` is blocked, ``a`` is left
+        out too and the search goes on from the node before it.  After ``repairs`` (default
+        :attr:`.LatticeBudget.repairs`) such repairs, as many more from all ``sources`` without
+        every node left out so far.  A repaired chain's check gets only the legs not already found
+        clear.  On the power-line goals nearly all blocked legs were arm crossings mid-step;
+        searching each repair from the sources took ~14 ms, as long as the first search.  Walled in
+        by two boxes, the repairs from ``a`` crept along the side of one, one step each, and only
         searches from the sources got out.
         """
         repairs = self.budget.repairs if repairs is None else repairs
@@ -174,18 +173,21 @@ class PlanarLattice:
         """A* from ``sources`` to ``target`` over nodes whose ``verdict`` is not -1 (0: ask
         ``admissible``, the answer kept in ``verdict``), in batches of nodes.
 
-        The heuristic is the lattice's own step distance to ``target`` (:meth:`distances_to`:
-        exact where nothing is refused, never too long where something is; consistent, so a
-        node's steps are fewest when it is expanded and the first chain that reaches ``target``
-        is a fewest-step one).  Open nodes are grouped by (steps + distance, distance); of the
-        least steps + distance, those nearest the target are expanded first, so an unobstructed
-        search dives straight at it, one more node at a time for every :attr:`.LatticeBudget.batch_growth`
-        expanded so far: an unobstructed chain costs about its own length in expansions, and
-        where obstacles wall off much of the lattice (thousands of expansions) the expansions
-        go in numpy batches, as breadth-first waves would (one node at a time, a walled-in
-        search took 0.4 s of the 0.55 s its ``admissible`` calls cost, 0.35 ms each).
-        ``admissible`` is asked about the nodes to expand, not about every node reached (each
-        expansion reaches up to ten): the seven slowest scene goals' queries, 0.82 -> 0.70 s.
+        The heuristic is the lattice's own step distance to ``target`` (:meth:`distances_to`: exact
+        where nothing is refused, never too long where something is; consistent, so a node's steps
+        are fewest when it is expanded and the first chain that reaches ``target`` is a fewest-step
+        one).  Open nodes are grouped by (steps + distance, distance); of the least steps +
+        distance, those nearest the target are expanded first, so an unobstructed search dives
+        straight at it, one more node at a time for every :attr:`.LatticeBudget.batch_growth`
+        expanded so far: an unobstructed chain costs about its own length in expansions, and where
+        obstacles wall off much of the lattice (thousands of expansions) the expansions go in numpy
+        batches, as breadth-first waves would (one node at a time, a walled-in search took 0.4 s of
+        the 0.55 s its ``admissible`` calls cost, 0.35 ms each). ``admissible`` is asked about the
+        nodes to expand, not about every node reached (each expansion reaches up to ten): the seven
+        slowest scene goals' queries, 0.82 -> 0.70 s.  That is A* at :attr:`.LatticeBudget.greed`
+        1; above it the distance weighs ``greed`` times (steps + greed x distance), which expands
+        far fewer nodes where the scene's obstacles make the distance an underestimate and may
+        return a chain a few steps longer than the fewest.
         """
         distance = self.distances_to(target)
         sources = sources[verdict[sources] >= 0]

@@ -231,8 +231,8 @@ class LatticePath:
     def prepare(self, q: np.ndarray, cancelled: Cancelled | None = None) -> bool:
         """Search the lattice chain out of ``q`` to the hub now and keep it shortcut and
         verified (on screened legs first, on verified legs when that fails), for a start every
-        session begins from (the transport pose: its chain is the same for every goal, and the longest,
-        ~80 lattice steps); False when ``cancelled()`` stopped it."""
+        session begins from (the transport pose: its chain is the same for every goal, and the
+        longest, ~80 lattice steps); False when ``cancelled()`` stopped it."""
         stop = cancelled or (lambda: False)
         lattice = self.lattice(stop)
         if lattice is None:

@@ -129,10 +129,10 @@ class Planner:
     def warm_up(self, cancelled: Callable[[], bool] | None = None) -> bool:
         """Build now what the first plan out of a wound-in pose would otherwise wait for: the
         arm-joint lattice of this boom and ground and its distances to the hub
-        (:mod:`.lattice`, kept by the store for every later planner of the same boom and
-        ground; loaded from the disk cache when it has it), and the lattice chain out of the
-        transport pose in this scene (:meth:`.LatticePath.prepare`).  False when ``cancelled()`` stopped it (a goal came first; that plan builds it
-        if it needs it)."""
+        (:mod:`.lattice`, kept by the store for every later planner of the same boom and ground;
+        loaded from the disk cache when it has it), and the lattice chain out of the transport
+        pose in this scene (:meth:`.LatticePath.prepare`).  False when ``cancelled()`` stopped
+        it (a goal came first; that plan builds it if it needs it)."""
         lattice = self.paths.lattice.lattice(cancelled)
         if lattice is None:
             return False

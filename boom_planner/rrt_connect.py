@@ -1,21 +1,20 @@
 """Sampling-based search for via-points: bidirectional RRT (RRT-Connect) in joint space.
 
 Used when neither the direct leg nor the staged unfolding from start to goal configuration is
-collision-free.  Two trees grow from the start and the goal configuration: one takes a step
-towards a random configuration (every other sample is the other tree's newest node, which pulls
-them together), then the other tree *connects*: it steps greedily towards the new node until it
-reaches it (a path) or an edge is blocked (Kuffner & LaValle's RRT-Connect).  A single join
-attempt per extension, tried first, needed far more than the budget on a 46 m boom, whose
-slewing half a turn is ~70 steps of boom motion.  An edge is accepted when every configuration
-along it, at the same ``check_step`` of boom motion as the final verification (a coarser step
-misses the thin crossings two curled booms pass through), keeps the arms from crossing and every
-obstacle beyond its clearance.  The numpy layer of :class:`CollisionModel` accepts an edge that keeps
+collision-free.  Two trees grow from the start and the goal configuration: one takes a step towards
+a random configuration (every other sample is the other tree's newest node, which pulls them
+together), then the other tree *connects*: it steps greedily towards the new node until it reaches
+it (a path) or an edge is blocked (Kuffner & LaValle's RRT-Connect).  A single join attempt per
+extension, tried first, needed far more than the budget on a 46 m boom, whose slewing half a turn
+is ~70 steps of boom motion.  An edge is accepted when every configuration along it, at the same
+``check_step`` of boom motion as the final verification (a coarser step misses the thin crossings
+two curled booms pass through), keeps the arms from crossing and every obstacle beyond its
+clearance.  The numpy layer of :class:`CollisionModel` accepts an edge that keeps
 :data:`EDGE_MARGIN` beyond the clearances (more than its grid error) and rejects one that breaks
-them; an edge in between is decided by FCL.  Without that band a start or goal configuration
-within the margin of an obstacle (a boom parked 0.55 m above the ground with a 0.5 m clearance)
-could never grow its tree, and the search failed after its whole budget.  FCL then verifies the
-path.
-The result is shortcut by the caller.  All randomness comes from the generator passed in.
+them; an edge in between is decided by FCL.  Without that band a start or goal configuration within
+the margin of an obstacle (a boom parked 0.55 m above the ground with a 0.5 m clearance) could
+never grow its tree, and the search failed after its whole budget.  FCL then verifies the path. The
+result is shortcut by the caller.  All randomness comes from the generator passed in.
 """
 
 from __future__ import annotations
