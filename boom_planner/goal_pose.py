@@ -65,6 +65,8 @@ class GoalPoseSearch:
         self.collision = collision
         self.pso = pso
         self.budget = budget
+        #: The random poses of the last :meth:`restart` (None before one).
+        self.last_restart: GoalPoses | None = None
 
     def swarm(self, fitness: Fitness, start: np.ndarray, goal: np.ndarray,
               rng: np.random.Generator, cancelled: Callable[[], bool] | None) -> PSOResult:
@@ -119,8 +121,29 @@ class GoalPoseSearch:
         goal and refined (vectorised), finds them, and the best few settle on the goal.
         """
         poses = self.random_poses(fitness, start, goal, rng)
+        self.last_restart = poses
         best = np.argsort(poses.evaluation.fitness)[:self.budget.refined_candidates]
         return self.settle(fitness, poses.configurations[best], start, goal)
+
+    def why_unreached(self) -> str:
+        """What the last :meth:`restart`'s random poses measured, for a plan whose goal no
+        candidate reaches feasibly: how many reached the goal at all, and what kept those from
+        being goal poses (arms crossing or within ``collision.self_clearance`` of crossing, the
+        goal-pose rule; an obstacle's clearance)."""
+        poses = self.last_restart
+        if poses is None:
+            return ""
+        reached = np.flatnonzero(poses.reaching)
+        text = (f"of {len(poses.errors)} random poses aimed at it, {len(reached)} reached it "
+                f"within {POSITION_TOLERANCE * 1e3:g} mm")
+        if not reached.size:
+            return text
+        q = poses.configurations[reached]
+        crossing = self.collision.crossing_depth(q, strict=True) > 0.0
+        inside = ~crossing & ~poses.evaluation.feasible[reached]
+        return (text + f": {int(crossing.sum())} with arms crossing or within "
+                f"{self.collision.settings.self_clearance:g} m of crossing, {int(inside.sum())} "
+                "inside an obstacle's clearance")
 
     def alternatives(self, fitness: Fitness, start: np.ndarray, goal: np.ndarray,
                      rng: np.random.Generator) -> tuple[GoalPoses, list[int]]:

@@ -224,18 +224,21 @@ class Planner:
                 rng: np.random.Generator, cancelled: Callable[[], bool] | None) -> None:
         """Goal pose, path and timing into ``result`` (or the reason there is none)."""
         start, goal = result.start, result.goal
+        self.goal_poses.last_restart = None
         poses = self.goal_poses.candidates(fitness, swarm, start, goal, rng)
         result.evaluations = fitness.evaluations
         usable = poses.usable
         if not usable.any():
             best = int(np.argmin(poses.evaluation.fitness))
             self._describe(result, poses, best)
+            measured = self.goal_poses.why_unreached()
             if poses.reaching.any():
                 result.message = ("no configuration reaching the goal keeps the clearances "
-                                  "(or keeps the arms from crossing)")
+                                  f"(or keeps the arms from crossing): {measured}")
             else:
-                result.message = (f"no configuration reaches the goal: best outlet error "
-                                  f"{poses.errors.min():.3f} m within the joint limits")
+                result.message = (f"no configuration reaches the goal feasibly: {measured}; "
+                                  f"the best feasible candidate's outlet ends "
+                                  f"{poses.errors.min():.3f} m from it")
             return
         goals, reason = self.goal_poses.verified(poses)
         if not goals:

@@ -354,3 +354,15 @@ def test_a_failed_path_says_what_every_strategy_was_tried_on():
     for words in ("direct legs to", "staged, hub and lift paths to", "arm-joint lattice to",
                   "out of the start", "RRT-Connect"):
         assert words in result.message
+
+
+def test_a_goal_only_crossed_arms_reach_is_refused_with_what_was_measured():
+    """A benchmark goal at the arm-1 pivot: random poses reach it, but only with arms crossing
+    or within the goal-pose rule's 0.3 m of crossing; the message says so instead of quoting
+    the outlet error of the best feasible candidate alone."""
+    start = np.deg2rad([146.176, 84.02, 165.553, 66.673, 78.46, 31.008])
+    result = Planner(CONFIG5).plan(start, np.array([0.0985, 0.1969, -0.1663]), seed=170)
+    assert not result.success and result.trajectory is None
+    assert "of 256 random poses aimed at it" in result.message
+    reached = int(result.message.split(", ")[1].split(" reached")[0])
+    assert reached > 0 and f"{reached} with arms crossing" in result.message
