@@ -108,7 +108,8 @@ class PlanarLattice:
                avoid: set[int] | frozenset[int] = frozenset(),
                admissible: Callable[[np.ndarray], np.ndarray] | None = None,
                first_blocked: Callable[[list[tuple[int, int]]], int | None] | None = None,
-               repairs: int | None = None) -> np.ndarray | None:
+               repairs: int | None = None,
+               cancelled: Callable[[], bool] | None = None) -> np.ndarray | None:
         """A chain of free nodes from one of ``sources`` to ``target`` (both ends included),
         not through ``avoid`` and only through nodes ``admissible(nodes)`` (a mask: the caller's
         obstacles at its slew) accepts, of the fewest steps unless a leg was blocked; None when
@@ -122,7 +123,8 @@ class PlanarLattice:
         when nothing is found from ``a``); when a second leg out of ``a`` is blocked, ``a`` is left
         out too and the search goes on from the node before it.  After ``repairs`` (default
         :attr:`.LatticeBudget.repairs`) such repairs, as many more from all ``sources`` without
-        every node left out so far.  A repaired chain's check gets only the legs not already found
+        every node left out so far.  ``cancelled()`` is polled between expansions (None then).
+        A repaired chain's check gets only the legs not already found
         clear.  On the power-line goals nearly all blocked legs were arm crossings mid-step;
         searching each repair from the sources took ~14 ms, as long as the first search.  Walled in
         by two boxes, the repairs from ``a`` crept along the side of one, one step each, and only
@@ -142,9 +144,10 @@ class PlanarLattice:
         for repair in range(2 * repairs + 1):
             found = None
             if kept:
-                found = self._guided(np.array(kept[-1:]), target, verdict, admissible)
+                found = self._guided(np.array(kept[-1:]), target, verdict, admissible,
+                                     cancelled)
             if found is None:
-                kept, found = [], self._guided(sources, target, verdict, admissible)
+                kept, found = [], self._guided(sources, target, verdict, admissible, cancelled)
             if found is None:
                 return None
             chain = _without_loops(kept[:-1] + found.tolist())
@@ -169,7 +172,8 @@ class PlanarLattice:
         return None
 
     def _guided(self, sources: np.ndarray, target: int, verdict: np.ndarray,
-                admissible: Callable[[np.ndarray], np.ndarray] | None) -> np.ndarray | None:
+                admissible: Callable[[np.ndarray], np.ndarray] | None,
+                cancelled: Callable[[], bool] | None = None) -> np.ndarray | None:
         """A* from ``sources`` to ``target`` over nodes whose ``verdict`` is not -1 (0: ask
         ``admissible``, the answer kept in ``verdict``), in batches of nodes.
 
@@ -217,6 +221,8 @@ class PlanarLattice:
                 push(sources)
                 expanded = 0
                 while heap:
+                    if cancelled is not None and cancelled():
+                        return None
                     total = heap[0][0]
                     batch = 1 + expanded // self.budget.batch_growth
                     parts: list[np.ndarray] = []

@@ -315,6 +315,8 @@ class LatticePath:
                                 np.deg2rad(self.budget.lattice.turns_deg)]
         tried: list[float] = [float(q[0])]
         for slew in slews:
+            if cancelled():
+                raise PlanCancelled
             slew = float(np.clip(slew, lo, hi))
             if min(abs(slew - t) for t in tried) < math.radians(self.budget.lattice.step_deg):
                 continue
@@ -363,8 +365,10 @@ class LatticePath:
         while sources.size:     # the leg into the cell checked for the corner a chain takes
             chain = lattice.search(sources, lattice.hub, admissible=clear_of_obstacles
                                    if self.collision.has_obstacles else None,
-                                   first_blocked=first_blocked)
+                                   first_blocked=first_blocked, cancelled=cancelled)
             if chain is None:
+                if cancelled():
+                    raise PlanCancelled
                 return None
             path = np.vstack((q, lattice.configurations(chain, slew)))
             if self.check.is_clear(path[:2], check):
