@@ -56,8 +56,10 @@ class SearchBudget:
     #: Random poses refined when no swarm candidate reaches the goal feasibly, and drawn for
     #: other goal poses when no candidate has a path ...
     restart_seeds: int = 256
-    #: ... in this many damped-least-squares steps.
+    #: ... in this many damped-least-squares steps; the best ``refined_candidates`` of them
+    #: settle on the goal, then the next as many while none is feasible, up to this many rounds.
     restart_iterations: int = 15
+    restart_rounds: int = 4
     #: Other goal configurations tried with a direct leg when no candidate has a path ...
     alternative_candidates: int = 12
     #: ... and the best of them with the staged, hub and lift paths.

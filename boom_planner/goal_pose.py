@@ -118,12 +118,20 @@ class GoalPoseSearch:
 
         Goals that need an unusual pose (near the slewing axis, tightly folded) can lie outside
         what a warm-started swarm explores; a broad batch of random configurations, aimed at the
-        goal and refined (vectorised), finds them, and the best few settle on the goal.
+        goal and refined (vectorised), finds them, and the best few settle on the goal; the
+        next few when none of them does, for up to :attr:`.SearchBudget.restart_rounds` rounds
+        (a goal high above the truck that most poses reach only with arms near crossing).
         """
         poses = self.random_poses(fitness, start, goal, rng)
         self.last_restart = poses
-        best = np.argsort(poses.evaluation.fitness)[:self.budget.refined_candidates]
-        return self.settle(fitness, poses.configurations[best], start, goal)
+        order = np.argsort(poses.evaluation.fitness)
+        size = self.budget.refined_candidates
+        for begin in range(0, size * self.budget.restart_rounds, size):
+            settled = self.settle(fitness, poses.configurations[order[begin:begin + size]],
+                                  start, goal)
+            if settled.usable.any():
+                break
+        return settled
 
     def why_unreached(self) -> str:
         """What the last :meth:`restart`'s random poses measured, for a plan whose goal no

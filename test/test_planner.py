@@ -366,3 +366,15 @@ def test_a_goal_only_crossed_arms_reach_is_refused_with_what_was_measured():
     assert "of 256 random poses aimed at it" in result.message
     reached = int(result.message.split(", ")[1].split(" reached")[0])
     assert reached > 0 and f"{reached} with arms crossing" in result.message
+
+
+def test_a_goal_most_poses_reach_only_near_crossing_is_still_planned():
+    """A hard-scene goal 24 m above the truck beside a tank (bench/scenes/tank_left.yaml) that
+    has a pose 0.1 m beyond every clearance: 144 of the restart's 256 random poses reach it,
+    all with arms near crossing, and the best three settle no better; the next rounds of the
+    restart find its feasible pose (it failed with "best outlet error 17.4 m" before)."""
+    scene = load_scene("bench/scenes/tank_left.yaml", 0.5, "industry")
+    planner = Planner(CONFIG46, scene)
+    start = np.deg2rad([90.364, 2.724, 15.64, 118.864, 139.587, 130.497])
+    goal = np.array([8.1112, 2.9896, 24.2697])
+    assert_valid_plan(planner, planner.plan(start, goal, seed=18), goal)
