@@ -6,6 +6,7 @@ import pytest
 from boom_planner.collision import CollisionModel
 from boom_planner.config import load_config
 from boom_planner.kinematics import in_limits, joint_points, outlet
+from boom_planner.path_check import LegCheck
 from boom_planner.planner import Planner
 from boom_planner.scene import load_scene, scene_from_mapping
 from boom_planner.trajectory import check_samples, joint_levers
@@ -132,8 +133,9 @@ def test_via_points_when_the_direct_leg_collides():
     ends = planner.collision.verify(np.vstack((q_a, q_b)))
     assert ends.collision_free, "both ends must be clear for this test to mean anything"
     assert not planner.verify_path(np.vstack((q_a, q_b))).collision_free
-    path, verdict = planner.find_path(q_a, q_b, np.random.default_rng(0))
-    assert path is not None and verdict.collision_free
+    found = planner.paths.find(q_a, q_b, np.random.default_rng(0))
+    assert found is not None and found.verification.collision_free
+    path = found.waypoints
     assert len(path) >= 3
     np.testing.assert_allclose(path[[0, -1]], np.vstack((q_a, q_b)))
     samples = np.vstack([check_samples(planner.boom, a, b, 0.02) for a, b in zip(path, path[1:])])
@@ -150,13 +152,13 @@ def test_a_plan_is_pre_empted_in_its_path_stage():
     planner = Planner(CONFIG5, scene_from_mapping({"obstacles": [ball]}, 0.5, "industry"))
     goal = outlet(CONFIG5.boom, q_b)
     in_path_stage = []
-    find_path = planner.find_path
+    find = planner.paths.find
 
     def watched(*args, **kwargs):
         in_path_stage.append(True)
-        return find_path(*args, **kwargs)
+        return find(*args, **kwargs)
 
-    planner.find_path = watched
+    planner.paths.find = watched
     assert planner.plan(q_a, goal, seed=0).success         # it does reach the path stage
     assert in_path_stage
     in_path_stage.clear()
@@ -265,7 +267,7 @@ def test_a_long_motion_is_sampled_within_max_points_through_every_via_point():
 def test_unwinds_a_boom_wound_round_its_base(config, scene, start_deg, goal):
     """Benchmark starts from which neither the staged, hub and lift paths nor RRT-Connect with
     3-30 times its budget (2 000 extensions; 20 000 for the first) got out to the stretched
-    boom: the arm-joint lattice (:mod:`.roadmap`) unwinds them."""
+    boom: the arm-joint lattice (:mod:`.lattice`) unwinds them."""
     planner = Planner(config, load_scene(f"config/scenes/{scene}.yaml", 0.5, "industry"))
     goal = np.array(goal)
     result = planner.plan(np.deg2rad(start_deg), goal, seed=1)
@@ -274,48 +276,105 @@ def test_unwinds_a_boom_wound_round_its_base(config, scene, start_deg, goal):
     assert result.min_clearance >= 0.5
 
 
-def test_a_wound_in_start_goes_from_direct_legs_to_the_lattice(monkeypatch):
-    """From a start no staged motion unfolds to the stretched boom, the cheap paths (which
+def test_a_wound_in_start_leaves_the_staged_paths_until_after_the_lattice():
+    """From a start no staged motion unfolds to the stretched boom, the staged paths (which
     unfold it the same ways) are left until the lattice has been tried."""
     planner = Planner(CONFIG46, load_scene("config/scenes/power_line.yaml", 0.5, "industry"))
+    staged = planner.paths.staged
     start = np.deg2rad((268.22, 43.7, 15.42, 120.67, 80.6, 106.37))
-    assert planner.wound_in(start) and planner.wound_in(start, into=True)
+    assert staged.wound_in(start) and staged.wound_in(start, into=True)
     unfolded = np.deg2rad([90, 50, 150, 160, 170, 175])
-    assert not planner.wound_in(unfolded) and not planner.wound_in(unfolded, into=True)
-    assert not planner.wound_in(CONFIG46.boom.transport_pose)   # it unfolds stage by stage
-    asked = []
-    find_path = Planner.find_path
-
-    def watched(self, start, goal_q, rng, ways, cancelled=None):
-        asked.append(ways)
-        return find_path(self, start, goal_q, rng, ways, cancelled)
-
-    monkeypatch.setattr(Planner, "find_path", watched)
+    assert not staged.wound_in(unfolded) and not staged.wound_in(unfolded, into=True)
+    assert not staged.wound_in(CONFIG46.boom.transport_pose)   # it unfolds stage by stage
     goal = np.array((-37.006, -1.018, 0.187))
     result = planner.plan(start, goal, seed=1)
     assert_valid_plan(planner, result, goal)
-    assert asked[-1] == ("lattice",) and ("cheap",) not in asked
+    fitness = planner.fitness(start, goal)
+    poses = planner.goal_poses.settle(fitness, result.joints[None, :], start, goal)
+    rng = np.random.default_rng(0)
+    tried = [(a.strategy.name, list(a.indices)) for a in planner.paths.attempts(
+        start, poses, [0], lambda: planner.goal_poses.alternatives(fitness, start, goal, rng))]
+    lattice_at = [name for name, _ in tried].index("lattice")
+    assert all(not indices for name, indices in tried[:lattice_at] if name == "staged")
+    assert any(indices for name, indices in tried[lattice_at:] if name == "staged")
 
 
-def test_a_lattice_path_the_final_check_refuses_is_searched_again_on_verified_legs(
-        monkeypatch):
-    """Lattice and shortcut legs are taken on the numpy screen's verdict (``exact`` False) and
-    the path they make is verified; where that fails (here: the screened search returns a
-    path through the start's own folded arms) the search runs again with every leg verified."""
+def test_a_lattice_path_the_final_check_refuses_is_searched_again_on_verified_legs():
+    """Lattice and shortcut legs are first taken on the numpy screen's verdict
+    (``LegCheck.SCREENED``) and the path they make is verified; where that fails (here: the
+    screened search is made to return a path through the start's own folded arms) the search
+    runs again with every leg verified."""
     planner = Planner(CONFIG46, load_scene("config/scenes/power_line.yaml", 0.5, "industry"))
-    searched = Planner.lattice_path
+    lattice = planner.paths.lattice
+    searched = lattice.path
     modes = []
 
-    def misled_first(self, start, goal_q, cancelled, exact=True):
-        modes.append(exact)
-        if not exact:
+    def misled_first(start, goal_q, cancelled, check):
+        modes.append(check)
+        if check is LegCheck.SCREENED:
             return np.vstack((start, goal_q))
-        return searched(self, start, goal_q, cancelled, exact)
+        return searched(start, goal_q, cancelled, check)
 
-    monkeypatch.setattr(Planner, "lattice_path", misled_first)
+    lattice.path = misled_first
     goal = np.array((-37.006, -1.018, 0.187))
     start = np.deg2rad((268.22, 43.7, 15.42, 120.67, 80.6, 106.37))
     result = planner.plan(start, goal, seed=1)
     assert_valid_plan(planner, result, goal)
     assert len(result.trajectory.waypoints) > 2
-    assert modes[:2] == [False, True]
+    assert modes[:2] == [LegCheck.SCREENED, LegCheck.VERIFIED]
+
+
+def test_a_folded_boom_with_no_room_overhead_is_turned_before_it_unfolds():
+    """A building face 12 m away with a 20 kV line above its edge (bench/scenes): no lattice
+    chain unfolds the transport stack at its own slew under the line's 6.1 m clearance; the
+    lattice turns the folded boom first and unfolds it there (this goal failed before)."""
+    scene = load_scene("bench/scenes/building_12m.yaml", 0.5, "industry")
+    planner = Planner(CONFIG46, scene)
+    lattice = planner.paths.lattice
+    start = CONFIG46.boom.transport_pose
+    assert lattice.path(start, start, lambda: False, LegCheck.SCREENED) is not None
+    assert planner.warm_up()
+    goal = np.array([1.5326, 4.975, -0.8023])
+    result = planner.plan(start, goal, seed=2)
+    assert_valid_plan(planner, result, goal)
+    waypoints = result.trajectory.waypoints
+    assert abs(waypoints[1, 0] - start[0]) > np.deg2rad(5)     # it turns as it leaves
+
+
+def test_a_failed_path_says_what_every_strategy_was_tried_on():
+    """A start from which the lattice finds no chain (a goal that has a safe pose): the message
+    names each strategy, how many goal poses it was tried for and where the lattice ran out,
+    not just the direct motion's collision."""
+    scene = load_scene("bench/scenes/tank_right.yaml", 0.5, "industry")
+    planner = Planner(CONFIG46, scene)
+    start = np.deg2rad([62.327, 47.077, 83.065, 60.96, 155.896, 199.864])
+    result = planner.plan(start, np.array([31.8163, -9.1088, 22.5616]), seed=6)
+    if result.success:
+        pytest.skip("planned now: the explanation needs another unreachable case")
+    for words in ("direct legs to", "staged, hub and lift paths to", "arm-joint lattice to",
+                  "out of the start", "RRT-Connect"):
+        assert words in result.message
+
+
+def test_a_goal_only_crossed_arms_reach_is_refused_with_what_was_measured():
+    """A benchmark goal at the arm-1 pivot: random poses reach it, but only with arms crossing
+    or within the goal-pose rule's 0.3 m of crossing; the message says so instead of quoting
+    the outlet error of the best feasible candidate alone."""
+    start = np.deg2rad([146.176, 84.02, 165.553, 66.673, 78.46, 31.008])
+    result = Planner(CONFIG5).plan(start, np.array([0.0985, 0.1969, -0.1663]), seed=170)
+    assert not result.success and result.trajectory is None
+    assert "of 256 random poses aimed at it" in result.message
+    reached = int(result.message.split(", ")[1].split(" reached")[0])
+    assert reached > 0 and f"{reached} with arms crossing" in result.message
+
+
+def test_a_goal_most_poses_reach_only_near_crossing_is_still_planned():
+    """A hard-scene goal 24 m above the truck beside a tank (bench/scenes/tank_left.yaml) that
+    has a pose 0.1 m beyond every clearance: 144 of the restart's 256 random poses reach it,
+    all with arms near crossing, and the best three settle no better; the next rounds of the
+    restart find its feasible pose (it failed with "best outlet error 17.4 m" before)."""
+    scene = load_scene("bench/scenes/tank_left.yaml", 0.5, "industry")
+    planner = Planner(CONFIG46, scene)
+    start = np.deg2rad([90.364, 2.724, 15.64, 118.864, 139.587, 130.497])
+    goal = np.array([8.1112, 2.9896, 24.2697])
+    assert_valid_plan(planner, planner.plan(start, goal, seed=18), goal)
