@@ -154,9 +154,8 @@ class RemoteController(Node):
     def wait_ready(self, timeout: float = 30.0, need_outlet: bool = True) -> str:
         """'' when the planner says it is ready (its latched ``boom/planner_state``) and the sim
         is heard, else what is not."""
-        ok = self.spin_until(lambda: self._goal_pub.get_subscription_count() > 0
-                             and self.planner_ready and (self.outlets or not need_outlet),
-                             timeout)
+        ok = self.spin_until(lambda: self._goal_listeners_matched() and self.planner_ready
+                             and (self.outlets or not need_outlet), timeout)
         if ok:
             return ""
         missing = []
@@ -169,6 +168,14 @@ class RemoteController(Node):
         if need_outlet and not self.outlets:
             missing.append("no boom/outlet heard (is boom_sim_node running?)")
         return "; ".join(missing)
+
+    def _goal_listeners_matched(self) -> bool:
+        """Every subscriber of ``boom/goal`` on the graph is matched with the goal publisher
+        (a recorder's alone is not enough: a goal sent before the planner's reader matched
+        would be lost to it, the planner subscribes volatile)."""
+        on_graph = self.get_subscriptions_info_by_topic(
+            self.resolve_topic_name(relative("/boom/goal")))
+        return len(on_graph) > 0 and self._goal_pub.get_subscription_count() >= len(on_graph)
 
     def _wait_listeners(self, publisher: Any, topic_name: str, timeout: float) -> list[str]:
         """Wait until the planner and the sim subscribe to ``topic_name``; who does."""
@@ -389,7 +396,7 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
 
 
 def jog_twist(values: Sequence[float], frame: str) -> tuple[tuple[float, ...],
-                                                             tuple[float, ...]]:
+                                                            tuple[float, ...]]:
     """(linear, angular) of ``--jog VX VY VZ`` in ``frame`` (see ``--help``)."""
     vx, vy, vz = (float(v) for v in values)
     if frame == CYLINDRICAL:
