@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Fig. 8 of Jin & Wu (2013) with boom_planner's own swarm: which reading of Eq. 4-7 wins.
 
 ``python bench/fig8.py [--seeds N]`` runs every reading of the PSO equations through the
@@ -84,6 +98,8 @@ READINGS: dict[str, Reading] = {
 
 @dataclass(frozen=True)
 class Case:
+    """One Fig. 8 case: a boom, a start, a goal and an optional scene."""
+
     name: str
     description: str
     scene_path: Path | None

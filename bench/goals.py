@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Goal sets of the benchmark: the paper's two cases, random reachable goals, obstacle scenes.
 
 Every set is a list of :class:`Case` drawn from a fixed seed, so a run is reproducible.  Random
@@ -69,7 +83,8 @@ def paper_case(name: str, seeds: int) -> GoalSet:
     """Section 5 (paper_sim, no obstacles) or Section 6 (46 m boom from transport), many seeds."""
     if name == "paper_s5":
         config_path, start = PAPER_SIM, np.deg2rad(SECTION5_START_DEG)
-        goal, text = np.array(SECTION5_GOAL), "Section 5: paper_sim, start [0,60,150,150,162,150] deg"
+        goal, text = np.array(
+            SECTION5_GOAL), "Section 5: paper_sim, start [0,60,150,150,162,150] deg"
     else:
         config_path = BOOM_46M
         start = load_config(BOOM_46M).boom.transport_pose

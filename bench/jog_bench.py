@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Compute time of one tip-jog step (issue 15, section 2): ``python bench/jog_bench.py``.
 
 Target: one jog step (command -> joint command) <= 2 ms median / 5 ms p95 on this machine, with
@@ -54,6 +68,8 @@ PUBLISHED_STEPS = 3
 
 @dataclass(frozen=True)
 class Case:
+    """One timed jog: a scene (or free space) and the boom poses it starts from."""
+
     name: str
     scene: str | None          # config/scenes/<scene>.yaml, or free space
     elevations_deg: tuple[float, ...]

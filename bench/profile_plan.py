@@ -1,9 +1,24 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Where a plan's time goes: exclusive wall time per stage, by wrapping the core's functions.
 
 The wrappers are installed for the duration of :func:`profile_plans` only (the core is not
 changed).  Each wrapped call measures its inclusive time and charges it, less the time of the
 wrapped calls inside it, to its (phase, kind), so the rows add up to the plan time (the rest,
-the planner's own code outside any wrapped function, is its own row).  A wrapper costs about a microsecond per call; the core calls
+the planner's own code outside any wrapped function, is its own row).  A wrapper costs about a
+microsecond per call; the core calls
 these functions on whole batches, a few hundred times per plan.
 """
 

@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Statistics of the records and the Markdown report (``bench/results.md``)."""
 
 from __future__ import annotations
@@ -107,9 +121,9 @@ def results_table(summary: dict[str, dict[str, Any]], descriptions: dict[str, st
     lines: list[str] = []
     for set_name, solvers in summary.items():
         lines += ["", f"### `{set_name}`: {descriptions[set_name]}", "",
-                  "| solver | cases | success (≤1 mm, limits, path free) | ≤10 mm | path collides | "
-                  "error median / p95 / max (mm) | time median / p95 (ms) | energy Eq. 8 (rad) | "
-                  "oil (L) | min clearance median / min (m) |",
+                  "| solver | cases | success (≤1 mm, limits, path free) | ≤10 mm | "
+                  "path collides | error median / p95 / max (mm) | time median / p95 (ms) | "
+                  "energy Eq. 8 (rad) | oil (L) | min clearance median / min (m) |",
                   "|---|---|---|---|---|---|---|---|---|---|"]
         for solver, s in solvers.items():
             e, t, c = s["error_mm"], s["time_ms"], s["min_clearance_m"]

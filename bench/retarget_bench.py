@@ -1,10 +1,25 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Re-targeting a moving boom with the real nodes (issue 15, section 1): ``python
 bench/retarget_bench.py [--count 20] [--seed 1]`` writes ``bench/retarget.md``.
 
 ``planner_node`` and ``boom_sim_node`` (cylinder mode, ``time_scale`` 4, from a deployed pose)
 run as processes on a ROS domain of their own.  A chain of random reachable goals (the outlets of
 random in-limit configurations clear of the ground and of crossing arms) is sent, each one at a
-random moment (10-80 % of its first 6 s of wall time) of the motion to the one before, so that every goal after
+random moment (10-80 % of its first 6 s of wall time) of the motion to the one before, so that
+every goal after
 the first is a re-target of a moving boom.  Per re-target it records whether it was accepted
 (plan status OK, planned from the moving boom), the goal-to-trajectory latency (the planner's
 ``latency_s``), the largest position and velocity jump between the old trajectory's reference at

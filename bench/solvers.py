@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The solvers under test: our planner (three PSO variants) and three peers on the same goals.
 
 Every solver maps ``(planner, case) -> Record``.  Success is judged the same way for all: outlet
@@ -92,7 +106,7 @@ def _straight_path(solver: str, planner: Planner, case: Case, q: np.ndarray, ela
                    check.min_clearance, message or check.reason)
 
 
-# ---- ours ----------------------------------------------------------------------------------------
+# ---- ours ---------------------------------------------------------------------------------------
 def variant(config: PlannerConfig, algorithm: str, schedule: str = "half_cosine",
             profile: str = "balanced") -> PlannerConfig:
     """``config`` with the PSO ``algorithm``, (for the improved one) Eq. 5 reading and weight
@@ -111,7 +125,7 @@ def ours(name: str) -> Callable[[Planner, Case], Record]:
     return solve
 
 
-# ---- pyswarms ------------------------------------------------------------------------------------
+# ---- pyswarms -----------------------------------------------------------------------------------
 def pyswarms_solve(planner: Planner, case: Case) -> Record:
     """GlobalBestPSO on Eq. 14 (same fitness as ours), paper settings, numpy-global seed."""
     from pyswarms.single import GlobalBestPSO
@@ -134,7 +148,7 @@ def quiet_pyswarms() -> None:
             logging.getLogger(name).setLevel(logging.WARNING)
 
 
-# ---- SLSQP ---------------------------------------------------------------------------------------
+# ---- SLSQP --------------------------------------------------------------------------------------
 def slsqp_starts(planner: Planner, case: Case) -> np.ndarray:
     """Start configuration, start with the slew pointing at the goal, random in-limit ones."""
     boom = planner.boom
@@ -160,7 +174,7 @@ def slsqp_solve(planner: Planner, case: Case) -> Record:
             q[None, :])[0] - collision.clearances})
     bounds = list(zip(boom.joint_min, boom.joint_max))
     began = time.perf_counter()
-    best, message = None, "no start converged"
+    best = None
     for x0 in slsqp_starts(planner, case):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -173,14 +187,14 @@ def slsqp_solve(planner: Planner, case: Case) -> Record:
             not collision.has_obstacles or bool(np.all(
                 collision.obstacle_distances(q[None, :])[0] >= collision.clearances))))
         if best is None or feasible:
-            best, message = q, res.message
+            best = q
         if feasible:
             break
     elapsed = time.perf_counter() - began
     return _straight_path("slsqp", planner, case, best, elapsed, "")
 
 
-# ---- ikpy ----------------------------------------------------------------------------------------
+# ---- ikpy ---------------------------------------------------------------------------------------
 def ikpy_chain(boom: BoomGeometry):
     """An ikpy chain of the boom: slew about z, then 5 revolute joints about the horizontal axis.
 

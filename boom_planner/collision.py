@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Collision model of the boom: arm capsules against scene obstacles, and arm against arm.
 
 Two layers, one authority:
@@ -189,7 +203,8 @@ def box_segment_distance(start: np.ndarray, direction: np.ndarray,
 
 
 def _box_signed(s: np.ndarray, d: np.ndarray, h: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Signed box distance at ``s + t d`` (``s``, ``d``, ``h``: ``(3, M, 1)``; ``t``: ``(M, K)``)."""
+    """Signed box distance at ``s + t d`` (``s``, ``d``, ``h``: ``(3, M, 1)``; ``t``: ``(M,
+    K)``)."""
     excess = np.abs(s + t * d) - h
     beyond = np.maximum(excess, 0.0)
     return (np.sqrt(_coordinate_sum(beyond * beyond))
@@ -654,7 +669,7 @@ def _fcl_geometry(obstacle: Obstacle) -> tuple[fcl.CollisionGeometry, fcl.Transf
     if obstacle.kind == "power_line":
         rotation = _arm_rotations(obstacle.start[None], obstacle.end[None])[0]
         return fcl.Capsule(obstacle.radius, obstacle.length), fcl.Transform(rotation,
-                                                                             obstacle.position)
+                                                                            obstacle.position)
     centre = np.array([0.0, 0.0, obstacle.z - GROUND_HALF_EXTENT])
     side = 2.0 * GROUND_HALF_EXTENT
     return fcl.Box(side, side, side), fcl.Transform(centre)

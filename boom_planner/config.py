@@ -1,7 +1,22 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Planner configuration: one schema for every parameter, read from a ROS 2 parameter file.
 
 The same YAML file (``/**: ros__parameters: ...``) is loaded by ``boom-plan --config`` and by the
-nodes with ``--params-file``.  ROS parameters cannot nest lists, so per-joint and per-arm values are
+nodes with ``--params-file``.  ROS parameters cannot nest lists, so per-joint and per-arm values
+are
 parallel arrays.  :data:`PARAMETERS` is the single schema (name, type, description, range) that
 both the CLI validation here and the nodes' parameter descriptors are built from, in the spirit
 of ``generate_parameter_library``.
@@ -108,6 +123,7 @@ PARAMETERS: tuple[Parameter, ...] = (
        low=1e-3, high=360.0, length="joints"),
 )
 
+
 def schema() -> tuple[Parameter, ...]:
     """All parameters: the core's, the hydraulics model's (``hydraulics.*``) and the tip jog's
     (``jog.*``)."""
@@ -172,6 +188,8 @@ class Weights:
 
 @dataclass(frozen=True)
 class CollisionSettings:
+    """Clearances, the f4 influence distance (Eq. 12) and the self-collision rule."""
+
     default_clearance: float = 0.5
     influence_distance: float = 3.0
     self_clearance: float = 0.1
@@ -181,6 +199,8 @@ class CollisionSettings:
 
 @dataclass(frozen=True)
 class TrajectorySettings:
+    """Sampling, checking and the operator's speed and acceleration caps of trajectories."""
+
     sample_period: float
     max_points: int
     check_step: float

@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Hydraulic drive of the boom: cylinder geometry, flows, valve currents, flow-limited timing.
 
 Jin & Wu (2013), Section 6, describe the controller that executes a planned configuration: "the
@@ -21,7 +35,8 @@ Joints and frames
 
 Mounting geometries
     ``triangle``: cylinder between a pin A on the proximal body and a pin B on the distal arm;
-    ``L^2 = a^2 + b^2 - 2 a b cos(theta + beta - alpha)`` (law of cosines), inverted in closed form.
+    ``L^2 = a^2 + b^2 - 2 a b cos(theta + beta - alpha)`` (law of cosines), inverted in closed
+    form.
     It is strictly monotone only while ``theta + beta - alpha`` stays inside (0, pi), so it cannot
     drive a range of 180 deg or more with a usable lever arm.
     ``four_bar``: the deflection linkage of real booms.  The cylinder runs from a base pin C on the
@@ -133,7 +148,6 @@ HYDRAULICS_PARAMETERS: tuple[Parameter, ...] = (
     _num("min_lever_arm_m", "Smallest |dL/dtheta| accepted over a joint's range (m/rad)",
          1e-4, 10.0),
 )
-
 
 
 @dataclass(frozen=True)

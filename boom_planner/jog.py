@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Single-lever tip jog: an outlet velocity in, limit-respecting joint motion out (issue 15, 2).
 
 The operator moves the hose end (:mod:`boom_planner.jog_command`: the outlet's velocity in
@@ -17,7 +31,8 @@ stale command).  Each :meth:`JogController.step`:
    ``(zone/distance)^2`` more, so the other arms take over its share before it stops (weighted
    least norm, Chan & Dubey 1995); one the solution drives into its limit is locked there (its
    column removed, the others solved again) and freed when, free, it would move away (a small
-   active set), as the folded arms of the transport pose need.  Above ``jog.singular_value_stop`` the solution is exact, so
+   active set), as the folded arms of the transport pose need.  Above ``jog.singular_value_stop``
+   the solution is exact, so
    the outlet moves in the commanded direction; below it (where only motions away from the
    singularity go on, step 4) the damping rises to ``jog.damping`` (Nakamura's variable
    damping).  The singular value is that of ``J_p`` (m/rad) with a joint's column shrunk by its

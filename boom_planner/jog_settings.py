@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Parameters of the single-lever tip jog (``jog.*``): a frozen dataclass and its schema.
 
 The defaults are what :class:`~boom_planner.jog.JogController` uses when a parameter file sets
@@ -115,4 +129,3 @@ def jog_settings_from_params(params: Mapping[str, Any]) -> JogSettings:
         raise ConfigError("jog.stop_margin", f"{settings.stop_margin:g} m must be below "
                           f"jog.slowdown_distance ({settings.slowdown_distance:g} m)")
     return settings
-

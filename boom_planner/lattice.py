@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """A lattice of the arm joints: the untangling motions out of curled, wound-in poses.
 
 Some configurations are wound round the boom's own base: arm 2 folded back under arm 1, arm 3
@@ -132,7 +146,8 @@ class PlanarLattice:
         """
         repairs = self.budget.repairs if repairs is None else repairs
         sources = np.asarray(sources, dtype=np.int64)
-        sources = np.unique(sources[self.free[sources] & (self.distances_to(target)[sources] >= 0)])
+        sources = np.unique(sources[self.free[sources] & (
+            self.distances_to(target)[sources] >= 0)])
         verdict = np.zeros(self.size, dtype=np.int8)    # admissible 1, refused or avoided -1
         verdict[np.array(sorted(avoid), dtype=np.int64)] = -1
         if not sources.size or verdict[target] < 0 or (

@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Particle swarm optimisation: the standard PSO (Eq. 4) and the improved PSO (Eq. 5-7).
 
 One vectorised implementation; a step updates the whole swarm ``(N, D)`` at once.
@@ -39,7 +53,8 @@ Why not: the final fitness is decided by the second basin of Eq. 13's outlet err
 slewed to +-180 deg, arm 1 flat, arm 2 folded back, 10.5 m short of the goal), where about half
 of the runs end for every reading and with any subset of Eq. 14's terms.  The improved PSO, its
 pull ``c k <= c`` and its inertia falling, settles sooner (median iterations to within 1 % of
-its own final fitness 68 vs 78 on Section 5) and ends in the wrong basin more often (seeds on which only the standard / only the improved PSO reaches the goal's basin:
+its own final fitness 68 vs 78 on Section 5) and ends in the wrong basin more often (seeds on
+which only the standard / only the improved PSO reaches the goal's basin:
 13 / 6 on Section 5, 23 / 6 among the boxes, sign test p = 0.0012).  Where both end in the
 goal's basin it does converge further, as Fig. 8 says: with Eq. 13 alone on 93 % of those seeds
 (p = 6e-11), with Eq. 14 as shipped on 64 % (p = 0.033; boxes 55 %, p = 0.08), while adding
@@ -62,6 +77,7 @@ from typing import Callable
 import numpy as np
 
 from .config import PSOSettings
+
 
 @dataclass
 class PSOResult:

@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """boom-bag: record / play / info against real rclpy + Fast DDS, on an isolated ROS domain.
 
 The ROS domain and localhost-only discovery come from ``conftest.py``.  The recorder and player
@@ -383,6 +397,7 @@ def test_player_api_offset_topics_and_qos(node, tmp_path):
                                    TOPICS["/boom/goal"].qos)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
+
     def spin_until_three():
         end = time.monotonic() + DEADLINE
         while len(received) < 3 and time.monotonic() < end:
@@ -439,7 +454,8 @@ def test_truncated_bag(tmp_path, storage):
 def test_unknown_type_and_missing_topic(tmp_path):
     bag = tmp_path / "odd"
     write_bag(bag, [("/boom/goal", "geometry_msgs/msg/PointStamped", 10**18, goal(0)),
-                    ("/weird", "boom_test_msgs/msg/Nope", 10**18 + 1, b"\x00\x01\x00\x00\x07\0\0\0")],
+                    ("/weird", "boom_test_msgs/msg/Nope", 10**18 + 1,
+                     b"\x00\x01\x00\x00\x07\0\0\0")],
               extra_types={"boom_test_msgs/msg/Nope"})
     r = run("play", str(bag))
     assert r.returncode == 2
@@ -592,7 +608,8 @@ def test_compare_reports_each_kind_of_difference():
            "/boom/joint_trajectory": [trajectory()], "/boom/cylinder_commands": [trajectory()]}
     # Same plans from a planner that had seen 4 goals before, with other timings: no difference.
     same = {"/boom/plan_status": [status_msg(5, 100, "reached", plan_time_s="9.9"),
-                                  status_msg(6, 101, "joint states are stale: last one 3.10 s old", DiagnosticStatus.ERROR)],
+                                  status_msg(6, 101, "joint states are stale: last one 3.10 s old",
+                                             DiagnosticStatus.ERROR)],
             "/boom/joint_trajectory": [trajectory()], "/boom/cylinder_commands": [trajectory()]}
     assert compare_outputs(old, same, Tolerances()) == []
     other = trajectory()
@@ -640,7 +657,8 @@ def test_invariants_catch_limits_collisions_and_goal_misses(tmp_path):
     assert line.startswith("/boom/joint_trajectory[0]: goal (36, 12, 6): point 3 arm_1_joint at "
                            "114.592 deg is outside its limits [0, 90]"), line
     lines = edited("collide", obstacle_on_path)
-    assert lines and all("not collision-free" in l and "marker/site/1" in l for l in lines), lines
+    assert lines and all("not collision-free" in line and "marker/site/1" in line
+                         for line in lines), lines
     (line,) = edited("miss", miss)
     assert line.startswith("/boom/joint_trajectory[2]: ") and "final outlet 0.05" in line, line
     r = run("replay", str(tmp_path / "miss"), "--recorded")
@@ -707,7 +725,8 @@ def test_goal_sent_before_the_recorder_matched_is_recorded(tmp_path):
     GOAL_BATCH of them at a time) that publishes one goal with the table's goal QoS at once,
     before it can have matched the recorder (Fast DDS took one announcement period, ~3 s, to
     match a new participant in about half the runs here), then stays until the goal is
-    acknowledged.  Goals are published reliable + transient_local (bounded depth) and the recorder subscribes transient_local
+    acknowledged.  Goals are published reliable + transient_local (bounded depth) and the recorder
+    subscribes transient_local
     when every publisher offers it, so each goal reaches the bag from the publisher's history."""
     bag_dir = tmp_path / "goals"
     recorder = start_recorder(bag_dir, "--topics", "/boom/goal")

@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Collision model: FCL distances against hand-computed values, the numpy layer against FCL,
 the self-collision rule, scene validation and power-line clearances."""
 
@@ -45,7 +59,7 @@ POLE = {"name": "pole", "type": "cylinder", "radius": 0.5, "length": 10.0,
 def test_fcl_distances_match_hand_computed_values(entry, expected):
     collision = model(entry)
     assert collision.fcl_distances(STRAIGHT, margin=100.0)[0, 0] == pytest.approx(expected,
-                                                                                   abs=1e-3)
+                                                                                  abs=1e-3)
     assert collision.obstacle_distances(STRAIGHT)[0, 0] == pytest.approx(expected, abs=5e-3)
 
 
@@ -121,7 +135,7 @@ def test_transport_pose_and_unfolding_are_free_of_self_collision():
         q[joints] = goal[joints]
         waypoints.append(q)
     samples = np.vstack([check_samples(BOOM, a, b, 0.05) for a, b in zip(waypoints,
-                                                                           waypoints[1:])])
+                                                                         waypoints[1:])])
     assert not collision.self_collisions(samples).any()
 
 

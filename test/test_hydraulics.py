@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Hydraulics model: cylinder geometry, flows, valve currents, flow-limited timing, oil volume."""
 
 from pathlib import Path
@@ -25,7 +39,8 @@ def cfg46():
 
 
 def _grid(model: HydraulicsModel, count: int = 4001) -> np.ndarray:
-    return model.theta_min + (model.theta_max - model.theta_min) * np.linspace(0, 1, count)[:, None]
+    share = np.linspace(0, 1, count)[:, None]
+    return model.theta_min + (model.theta_max - model.theta_min) * share
 
 
 def _params(**changes):

@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The nodes over real rclpy and DDS: planner_node, boom_sim_node, remote_controller.
 
 The installed console scripts run as subprocesses, as a user starts them; the test talks to them
@@ -333,7 +347,7 @@ def test_obstacle_marker_changes_next_plan(probe, stack):
             np.array([probe.since("/boom/outlet", 0)[-1][1].point.x,
                       probe.since("/boom/outlet", 0)[-1][1].point.y,
                       probe.since("/boom/outlet", 0)[-1][1].point.z]) - goal) < 0.05,
-            60, "the outlet at the goal")
+                 60, "the outlet at the goal")
     finally:
         probe.pubs["/boom/obstacles"].publish(MarkerArray(markers=[Marker(
             action=Marker.DELETEALL)]))

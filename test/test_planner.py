@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The whole plan: paper cases, warm starts, obstacles and via-points, trajectories, refusals."""
 
 import numpy as np
@@ -260,7 +274,8 @@ def test_a_long_motion_is_sampled_within_max_points_through_every_via_point():
 
 @pytest.mark.parametrize("config, scene, start_deg, goal", [
     # arm 2 folded back under arm 1, arm 3 under the pivot, arms 4-5 round and back over arm 1
-    (CONFIG46, "power_line", (268.22, 43.7, 15.42, 120.67, 80.6, 106.37), (-37.006, -1.018, 0.187)),
+    (CONFIG46, "power_line", (268.22, 43.7, 15.42, 120.67, 80.6, 106.37),
+     (-37.006, -1.018, 0.187)),
     # arm 2 folded under arm 1, arm 3 passing 0.2 m under the pivot, arm 5 folded back on arm 4
     (CONFIG5, "two_boxes", (-103.98, 26.37, 16.96, 103.74, 137.08, 37.75), (8.1, 32.7, 7.1)),
 ])

@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The standard and improved PSO: determinism, Eq. 5-7 readings, and which one does better."""
 
 import numpy as np
@@ -182,6 +196,6 @@ def test_on_one_basin_the_default_improved_pso_ends_lower_on_every_seed():
     finals = {algorithm: np.array([
         minimise(distance, lower, upper, PSOSettings(algorithm=algorithm, stall_iterations=0),
                  np.random.default_rng(seed)).fun for seed in range(10)])
-        for algorithm in ("improved", "standard")}
+              for algorithm in ("improved", "standard")}
     assert np.all(finals["improved"] < finals["standard"])
     assert np.median(finals["improved"]) < 0.1 * np.median(finals["standard"])

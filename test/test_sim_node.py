@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """boom_sim_node over real rclpy and DDS: bounds, replacement, execution events, dead-man, stop
 state, QoS, shutdown.
 
@@ -233,8 +247,9 @@ def ramp(q_from, q_to, duration: float, n: int = 101) -> tuple[np.ndarray, np.nd
 
 
 def hermite(q_from, v_from, q_to, duration: float, n: int = 201) -> tuple[np.ndarray,
-                                                                           np.ndarray]:
-    """Times and positions of a cubic from ``q_from`` at velocity ``v_from`` to rest at ``q_to``."""
+                                                                          np.ndarray]:
+    """Times and positions of a cubic from ``q_from`` at velocity ``v_from`` to rest at
+    ``q_to``."""
     t = np.linspace(0.0, duration, n)
     s = (t / duration)[:, None]
     return t, ((2 * s ** 3 - 3 * s ** 2 + 1) * q_from + (s ** 3 - 2 * s ** 2 + s) * duration

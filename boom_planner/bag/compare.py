@@ -1,8 +1,23 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Comparing a replay's planner outputs with the recorded ones, message by message.
 
 Messages are compared per topic in order (index ``i`` is the i-th message on that topic).  What
 depends on timing, not on the plan, is left out: header stamps, the status values
-``plan_time_s``, ``latency_s`` and ``trajectory_stamp``, and the age in a "joint states are stale" message.  Goal ids
+``plan_time_s``, ``latency_s`` and ``trajectory_stamp``, and the age in a "joint states are stale"
+message.  Goal ids
 (the planner's goal counter) are compared relative to the first goal of each run, so that a
 planner that had goals before the replay still agrees.  Numbers in trajectories must agree to
 ``Tolerances.value`` (relative above 1, absolute below), ``time_from_start`` to
@@ -69,7 +84,7 @@ def compare_outputs(recorded: dict[str, Sequence[Any]], replayed: dict[str, Sequ
         old, new = list(recorded.get(topic, ())), list(replayed.get(topic, ()))
         if len(old) != len(new):
             differences.append(Difference(topic, None, f"{len(new)} message(s) replayed, "
-                                                        f"{len(old)} recorded"))
+                                          f"{len(old)} recorded"))
         for i, (a, b) in enumerate(zip(new, old)):
             if topic == "/boom/plan_status":
                 text = _status_difference(a, b, first_new, first_old)

@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """What a bag holds (``boom-bag info``): the storage files' topics, counts and time range.
 
 The numbers are what the storage files hold, counted message by message (see :mod:`.reader`);
@@ -21,6 +35,8 @@ from .reader import open_bag
 
 @dataclass
 class TopicSummary:
+    """One topic of a bag: name, type, stored messages, QoS."""
+
     name: str
     msgtype: str
     count: int
@@ -31,6 +47,8 @@ class TopicSummary:
 
 @dataclass
 class BagSummary:
+    """What ``boom-bag info`` shows of a bag."""
+
     path: Path
     storage: str
     files: list[str]
@@ -89,7 +107,8 @@ def _storage_of(path: Path) -> tuple[str, int | None, list[str]]:
 
 def _stamp(ns: int) -> str:
     sec, nsec = divmod(ns, 1_000_000_000)
-    return f"{time.strftime('%b %d %Y %H:%M:%S', time.localtime(sec))}.{nsec:09d} ({sec}.{nsec:09d})"
+    local = time.strftime('%b %d %Y %H:%M:%S', time.localtime(sec))
+    return f"{local}.{nsec:09d} ({sec}.{nsec:09d})"
 
 
 def _size(n: int) -> str:

@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Recording boom topics into a rosbag2 bag (MCAP or sqlite3) as Jazzy's ``ros2 bag`` writes it.
 
 Messages are received serialised (``raw=True``: CDR bytes, never deserialised) and written with
@@ -74,7 +88,8 @@ class BagRecorder:
         node_name: str = "boom_bag_recorder",
     ) -> None:
         if storage not in STORAGES:
-            raise BagError(output, f"unknown storage {storage!r} (use one of {', '.join(STORAGES)})")
+            raise BagError(
+                output, f"unknown storage {storage!r} (use one of {', '.join(STORAGES)})")
         if compression not in COMPRESSIONS:
             raise BagError(output, f"unknown compression {compression!r} (use none or zstd)")
         if compression != "none" and storage != "mcap":
@@ -214,7 +229,8 @@ class BagRecorder:
             msgtype = spec.msgtype if spec else infos[0].topic_type
             infos = [i for i in infos if i.topic_type == msgtype]
             if not infos:
-                self._warn_once(name, "type", f"{name}: publishers are not of type {msgtype}; skipped")
+                self._warn_once(
+                    name, "type", f"{name}: publishers are not of type {msgtype}; skipped")
                 continue
             if spec is None:
                 try:

@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """planner_node: outlet goals and tip jog in, collision-checked joint (and cylinder) commands out.
 
 Topics (relative names, so ``-r __ns:=/truck_2`` moves them; QoS from ``ros/topics.py``)::
@@ -14,7 +28,7 @@ Topics (relative names, so ``-r __ns:=/truck_2`` moves them; QoS from ``ros/topi
                                                                   rod speed (m/s), effort = valve
                                                                   current (mA, sign = direction)
     pub  boom/plan_status        diagnostic_msgs/DiagnosticStatus one per goal (see below)
-    pub  boom/planner_state      diagnostic_msgs/DiagnosticStatus latched: ready / waiting / stopped
+    pub  boom/planner_state      diagnostic_msgs/DiagnosticStatus latched: ready/waiting/stopped
     pub  boom/stopped            std_msgs/Bool (latched)          this node's stop state
     pub  boom/markers            visualization_msgs/MarkerArray   boom, obstacles, goal, path
 
@@ -80,10 +94,10 @@ from boom_planner.scene import Obstacle, Scene, load_scene
 from boom_planner.trajectory import Trajectory
 from boom_planner.workspace import reachable_scene, with_ground
 from boom_planner.ros.messages import (cylinder_message, joint_vector, marker_obstacle,
-                                      seconds_of_text, stamp_seconds, stamp_text, to_time,
-                                      trajectory_message)
+                                       seconds_of_text, stamp_seconds, stamp_text, to_time,
+                                       trajectory_message)
 from boom_planner.ros.parameters import (StartupError, core_names, declare,
-                                        declare_core_parameters, plain)
+                                         declare_core_parameters, plain)
 from boom_planner.ros.spin import run_node
 from boom_planner.ros.topics import (OBSTACLES_VOLATILE, TOPICS, publisher, relative,
                                      subscription)
@@ -116,6 +130,8 @@ EXECUTION_MEMORY = 64
 
 @dataclass
 class Goal:
+    """An outlet goal as received: its stamp text, position and arrival time."""
+
     stamp: str
     xyz: np.ndarray
     received: float          # time.monotonic()
@@ -664,7 +680,7 @@ class PlannerNode(Node):
         starts_at = now.nanoseconds * 1e-9 if at is None else at
         with self._lock:
             self._published = Published(text, ExecutingTrajectory(traj, starts_at,
-                                                                   self._time_scale), goal_id,
+                                                                  self._time_scale), goal_id,
                                         confirmed)
         return text
 

@@ -1,3 +1,17 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The boom topics: one table of (name, type, publisher QoS, subscriber QoS).
 
 Every node, the recorder, the player and the tests take names and QoS from here, so they always
@@ -47,7 +61,8 @@ def _profile(depth: int, reliable: bool = True, latched: bool = False) -> QoSPro
 RELIABLE_10 = _profile(10)
 #: reliable, transient_local, keep_last 1: the last message is kept for late subscribers.
 LATCHED = _profile(1, latched=True)
-#: best effort, volatile, keep_last 5 (rclpy's ``qos_profile_sensor_data``): subscribing to sensors.
+#: best effort, volatile, keep_last 5 (rclpy's ``qos_profile_sensor_data``): subscribing to
+#: sensors.
 SENSOR_DATA = qos_profile_sensor_data
 #: Goals are published latched with a bounded history, so that a recorder that subscribes after
 #: a one-shot ``remote_controller --goal`` still receives the goal (it adapts to the publisher's
@@ -70,7 +85,8 @@ JOG_SUBSCRIBER = _profile(1, reliable=False)
 
 @dataclass(frozen=True)
 class TopicSpec:
-    """One boom topic: its name, ROS 2 type name (``pkg/msg/Name``), publisher and subscriber QoS."""
+    """One boom topic: its name, ROS 2 type name (``pkg/msg/Name``), publisher and subscriber
+    QoS."""
 
     name: str
     msgtype: str
