@@ -31,8 +31,8 @@ from solvers import Record
 LOOSE_TOLERANCE = 0.01
 #: Solver display names, in table order.
 SOLVER_NAMES = {
-    "improved": "ours, improved PSO (Eq. 5 half-cosine)",
-    "improved_paper": "ours, improved PSO (Eq. 5 as printed)",
+    "improved": "ours, improved PSO (shipped: Eq. 5 as printed)",
+    "improved_half_cosine": "ours, improved PSO (Eq. 5 half-cosine)",
     "standard": "ours, standard PSO (Eq. 4)",
     "improved_energy": "ours, improved PSO, energy profile (Fig. 4)",
     "pyswarms": "pyswarms GlobalBestPSO",

@@ -62,14 +62,14 @@ HERE = Path(__file__).resolve().parent
 FULL = (20, 200, 50, 40, 15, 25, 5)
 QUICK = (3, 12, 6, 6, 3, 3, 1)
 #: Variants that run on the reduced share of the scene goals.
-SCENE_SUBSET_VARIANTS = ("improved_paper", "standard", "improved_energy")
+SCENE_SUBSET_VARIANTS = ("improved_half_cosine", "standard", "improved_energy")
 #: Our variants: name -> (algorithm, Eq. 5 reading, weight profile).  ``improved`` is the shipped
 #: configuration (balanced profile); ``improved_energy`` weighs Eq. 8 most (Fig. 4), what SLSQP
 #: minimises alone, for the energy comparison.
-VARIANTS = {"improved": ("improved", "half_cosine", "balanced"),
-            "improved_paper": ("improved", "paper", "balanced"),
-            "standard": ("standard", "half_cosine", "balanced"),
-            "improved_energy": ("improved", "half_cosine", "energy")}
+VARIANTS = {"improved": ("improved", "paper", "balanced"),
+            "improved_half_cosine": ("improved", "half_cosine", "balanced"),
+            "standard": ("standard", "paper", "balanced"),
+            "improved_energy": ("improved", "paper", "energy")}
 #: Runs of each plan, of which the fastest is timed (every solver alike).  The same ten
 #: power-line plans, run again and again for a minute on this 2-core machine, took 373-680 ms,
 #: in spells of a second or two; a single run put that noise into every percentile (benchmark
