@@ -153,8 +153,8 @@ def outlet_velocity(probe, t0: float, t1: float) -> np.ndarray:
 def test_jog_moves_the_outlet_as_commanded_and_stops_when_the_stream_ends(
         probe, stack, frame, linear, angular, expected):
     wait_for(lambda: at_rest(probe), 60, "the boom at rest")
-    began, ended = jog_for(probe, 3.5, linear, angular, frame)
-    velocity = outlet_velocity(probe, began + 1.5, ended - 0.1)
+    began, ended = jog_for(probe, 4.0, linear, angular, frame)
+    velocity = outlet_velocity(probe, ended - 1.6, ended - 0.1)      # at speed
     want = np.array(expected if expected is not None else linear)
     assert abs(np.linalg.norm(velocity) - np.linalg.norm(want)) <= 0.05 * np.linalg.norm(want)
     cosine = velocity @ want / np.linalg.norm(velocity) / np.linalg.norm(want)

@@ -539,6 +539,7 @@ class PlannerNode(Node):
                                    f"({steps[0].reason})", throttle_duration_sec=2.0)
 
     def _jog_status(self, level: bytes, message: str) -> None:
+        self.get_logger().info(message, throttle_duration_sec=1.0)
         status = DiagnosticStatus(level=level, name=f"{self.get_name()}: jog", message=message,
                                   hardware_id=self.frame_id)
         self._status_pub.publish(status)
