@@ -51,8 +51,8 @@ from boom_planner.kinematics import outlet  # noqa: E402
 from boom_planner.planner import Planner  # noqa: E402
 from boom_planner.workspace import with_ground  # noqa: E402
 from boom_planner.scene import Scene  # noqa: E402
-from ros_probe import (CONFIG, Spinner, seconds, start, terminate, values,  # noqa: E402
-                       wait_for)
+from ros_probe import (CONFIG, Spinner, reference, seconds, start, terminate,  # noqa: E402
+                       values, wait_for)
 
 TIME_SCALE = 4.0
 POSE_DEG = [0.0, 60.0, 150.0, 170.0, 180.0, 180.0]
@@ -77,14 +77,6 @@ def random_goals(count: int, rng: np.random.Generator) -> list[np.ndarray]:
             continue
         goals.append(goal)
     return goals
-
-
-def reference(msg, tau: float) -> tuple[np.ndarray, np.ndarray]:
-    t = np.array([p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points])
-    q = np.array([p.positions for p in msg.points])
-    qd = np.array([p.velocities for p in msg.points])
-    return (np.array([np.interp(tau, t, q[:, j]) for j in range(q.shape[1])]),
-            np.array([np.interp(tau, t, qd[:, j]) for j in range(q.shape[1])]))
 
 
 def main() -> int:

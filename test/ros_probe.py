@@ -22,6 +22,7 @@ waits on messages, never on a blind sleep.
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import threading
 import time
@@ -208,6 +209,21 @@ def start(*cmd: str, name: str) -> subprocess.Popen:
     """A node process logging to a file in the temp dir (a full pipe would block it)."""
     log = open(Path(os.environ.get("TMPDIR", "/tmp")) / f"{name}_{os.getpid()}.log", "w+")
     return subprocess.Popen(list(cmd), stdout=log, stderr=subprocess.STDOUT, text=True)
+
+
+def interrupted(proc: subprocess.Popen, signals: int) -> str:
+    """Send ``signals`` SIGINTs 50 ms apart (two Ctrl-C, ``timeout -s INT`` and launch both
+    sending) and return the node's output once it exited (killed after 15 s)."""
+    try:
+        for _ in range(signals):
+            proc.send_signal(signal.SIGINT)
+            time.sleep(0.05)
+        out, _ = proc.communicate(timeout=15)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    return out
 
 
 def terminate(*processes: subprocess.Popen) -> list[int]:

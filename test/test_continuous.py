@@ -34,8 +34,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 from boom_planner.kinematics import joint_points, outlet
 from boom_planner.nodes.planner_node import JOG_STEPS
 from boom_planner.trajectory import joint_levers
-from ros_probe import (CONFIG, Spinner, positions, seconds, start, terminate, values,
-                       wait_for)
+from ros_probe import (CONFIG, Spinner, positions, reference, seconds, start, terminate,
+                       values, wait_for)
 
 pytestmark = pytest.mark.ros
 
@@ -69,15 +69,6 @@ def stack(probe):
 def at_rest(probe, window: int = 10) -> bool:
     states = probe.since("/joint_states")[-window:]
     return len(states) == window and all(np.max(np.abs(m.velocity)) < 1e-4 for _, m in states)
-
-
-def reference(msg, tau: float) -> tuple[np.ndarray, np.ndarray]:
-    """Position and velocity of a JointTrajectory message at its time ``tau``."""
-    t = np.array([p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points])
-    q = np.array([p.positions for p in msg.points])
-    qd = np.array([p.velocities for p in msg.points])
-    return (np.array([np.interp(tau, t, q[:, j]) for j in range(q.shape[1])]),
-            np.array([np.interp(tau, t, qd[:, j]) for j in range(q.shape[1])]))
 
 
 def test_retarget_while_moving_is_planned_from_the_handover_and_continuous(probe, stack):

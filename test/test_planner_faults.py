@@ -35,7 +35,8 @@ from std_msgs.msg import Empty
 from visualization_msgs.msg import Marker, MarkerArray
 
 from boom_planner.ros.topics import TOPICS
-from ros_probe import CONFIG, NAMES, Spinner, start, state_msg, terminate, values, wait_for
+from ros_probe import (CONFIG, NAMES, Spinner, interrupted, start, state_msg, terminate,
+                       values, wait_for)
 
 pytestmark = pytest.mark.ros
 
@@ -293,7 +294,6 @@ def test_a_restarted_planner_stays_stopped(probe, planner):
 
 @pytest.mark.parametrize("signals", [1, 2])
 def test_sigint_while_planning_exits_0_without_traceback(probe, planner, signals):
-    import signal
     import subprocess
     states0 = probe.count("/boom/planner_state")
     proc = subprocess.Popen(["planner_node", "--ros-args", "-r", "__ns:=/iso", "-r",
@@ -304,13 +304,7 @@ def test_sigint_while_planning_exits_0_without_traceback(probe, planner, signals
                              for _, s in probe.since("/boom/planner_state", states0)), 20,
                  "ready")
         probe.goal((-30.0, -20.0, 8.0))              # both planners plan it now
-        for _ in range(signals):
-            proc.send_signal(signal.SIGINT)
-            time.sleep(0.05)
-        out, _ = proc.communicate(timeout=15)
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+        out = interrupted(proc, signals)
     assert proc.returncode == 0, out
     assert "traceback" not in out.lower() and "exception" not in out.lower(), out

@@ -55,6 +55,7 @@ from boom_planner.kinematics import outlet  # noqa: E402
 from boom_planner.nodes.boom_sim_node import peek_trajectory  # noqa: E402
 from boom_planner.ros.messages import cylinder_names, stamp_text, to_duration  # noqa: E402
 from boom_planner.ros.topics import TOPICS  # noqa: E402
+from ros_probe import interrupted  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -634,13 +635,7 @@ def test_sigint_exits_0_without_traceback(probe, sim, signals):
         here = probe.q()
         t, q = ramp(here, here + np.deg2rad([10.0, 0, 0, 0, 0, 0]), 30.0)
         probe.event(probe.send(t, q), "started")        # interrupted mid-motion
-        for _ in range(signals):
-            proc.send_signal(signal.SIGINT)
-            time.sleep(0.05)
-        out, _ = proc.communicate(timeout=15)
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+        out = interrupted(proc, signals)
     assert proc.returncode == 0, out
     assert "traceback" not in out.lower() and "exception" not in out.lower(), out

@@ -18,7 +18,7 @@ For each ``OK`` plan status (in order) and the ``/boom/joint_trajectory`` publis
 planner publishes one trajectory per OK status, in the same order), with the goal the status
 names (``goal_stamp``) and the obstacles the planner had when that goal arrived (the scene file
 plus the ``/boom/obstacles`` markers received before the goal, converted by the planner node's
-own :func:`~boom_planner.ros.messages.update_marker_obstacles`):
+own :func:`~boom_planner.ros.messages.update_markers`):
 
 * joint names are the boom's, points finite, ``time_from_start`` increasing;
 * every position within the joint limits, every velocity within ``trajectory.max_velocity``;
@@ -43,7 +43,7 @@ from boom_planner.collision import CollisionModel
 from boom_planner.config import PlannerConfig
 from boom_planner.kinematics import outlet
 from boom_planner.planner import LIMIT_TOLERANCE
-from boom_planner.ros.messages import stamp_text, update_marker_obstacles
+from boom_planner.ros.messages import marker_obstacles, stamp_text, update_markers
 from boom_planner.scene import Scene
 from boom_planner.trajectory import check_samples
 
@@ -58,17 +58,16 @@ GOAL_TOLERANCE = 0.01
 def goal_scenes(inputs: Sequence[Event], file_scene: Scene, frame_id: str,
                 default_clearance: float) -> dict[str, list[tuple[np.ndarray, Scene]]]:
     """``{goal_stamp: [(goal xyz, scene when it arrived), ...]}`` in recorded order."""
-    obstacles: dict = {}
+    markers: dict = {}
     goals: dict[str, list[tuple[np.ndarray, Scene]]] = {}
     for event in inputs:
         if event.topic == "/boom/obstacles":
-            obstacles, _, _ = update_marker_obstacles(obstacles, event.msg, frame_id,
-                                                      default_clearance)
+            markers, _, _ = update_markers(markers, event.msg, frame_id, default_clearance)
         elif event.topic == "/boom/goal":
             point = event.msg.point
             goals.setdefault(stamp_text(event.msg.header.stamp), []).append(
                 (np.array([point.x, point.y, point.z]),
-                 file_scene.merged(list(obstacles.values()))))
+                 file_scene.merged(marker_obstacles(markers, default_clearance))))
     return goals
 
 

@@ -86,7 +86,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from boom_planner.config import ConfigError, PlannerConfig, config_from_params, read_parameter_file
 from boom_planner.kinematics import joint_points
-from boom_planner.ros.messages import joint_vector, stamp_text, update_marker_obstacles
+from boom_planner.ros.messages import (joint_vector, marker_obstacles, stamp_text,
+                                       update_markers)
 from boom_planner.ros.parameters import core_names, default_params_file
 from boom_planner.ros.processes import node_command, stop_process
 from boom_planner.scene import Scene, load_scene
@@ -280,7 +281,7 @@ class _Replayer:
         self.tolerances = tolerances
         self.plan_timeout = plan_timeout
         self.sync_timeout = sync_timeout
-        self.obstacles: dict = {}
+        self.markers: dict = {}
         self.expected_q: np.ndarray | None = None
         recorded = session.outputs.get("/boom/plan_status", [])
         self._recorded_status = [(e.stamp, e.msg) for e in recorded]
@@ -300,8 +301,8 @@ class _Replayer:
             publisher = self.node.publishers_[event.topic]
             publisher.publish(event.data)
             if event.topic == "/boom/obstacles":     # its effect shows in the markers
-                self.obstacles, _, _ = update_marker_obstacles(
-                    self.obstacles, event.msg, self.setup.frame_id,
+                self.markers, _, _ = update_markers(
+                    self.markers, event.msg, self.setup.frame_id,
                     self.setup.config.collision.default_clearance)
             else:       # a stop's or resume's does not: the planner's reader has it once acked
                 publisher.wait_for_all_acked(Duration(seconds=self.sync_timeout))
@@ -377,8 +378,10 @@ class _Replayer:
         """Wait until a markers message newer than now shows the held state and obstacles."""
         since = time.time_ns()
         boom = self.setup.config.boom
-        scene = with_ground(self.setup.file_scene.merged(list(self.obstacles.values())), boom,
-                            self.setup.config.collision.default_clearance)
+        clearance = self.setup.config.collision.default_clearance
+        scene = with_ground(self.setup.file_scene.merged(marker_obstacles(self.markers,
+                                                                          clearance)),
+                            boom, clearance)
         want_boom = None if self.expected_q is None else joint_points(boom, self.expected_q)
         want_obstacles = sorted(tuple(np.round(o.position, 6)) for o in scene.obstacles
                                 if o.kind in ("box", "sphere", "cylinder"))

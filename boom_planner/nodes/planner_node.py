@@ -93,9 +93,9 @@ from boom_planner.planner import Planner
 from boom_planner.scene import Obstacle, Scene, load_scene
 from boom_planner.trajectory import Trajectory
 from boom_planner.workspace import reachable_scene, with_ground
-from boom_planner.ros.messages import (cylinder_message, joint_vector, marker_obstacle,
+from boom_planner.ros.messages import (cylinder_message, joint_vector, marker_obstacles,
                                        seconds_of_text, stamp_seconds, stamp_text, to_time,
-                                       trajectory_message)
+                                       trajectory_message, update_markers)
 from boom_planner.ros.parameters import (StartupError, core_names, declare,
                                          declare_core_parameters, plain)
 from boom_planner.ros.spin import run_node
@@ -323,11 +323,9 @@ class PlannerNode(Node):
         the file has one; far obstacles are left out (:mod:`boom_planner.workspace`).  Call with
         the lock held, or before the node runs."""
         config = self._config
-        obstacles: list[Obstacle] = []
-        for marker in self._markers.values():
-            obstacles.append(marker_obstacle(marker, config.collision.default_clearance))
-        scene = with_ground(self._file_scene.merged(obstacles), config.boom,
-                            config.collision.default_clearance)
+        clearance = config.collision.default_clearance
+        scene = with_ground(self._file_scene.merged(marker_obstacles(self._markers, clearance)),
+                            config.boom, clearance)
         self._scene_version += 1
         self._full_scene = scene
         return Planner(config, reachable_scene(scene, config.boom, config.collision))
@@ -381,28 +379,10 @@ class PlannerNode(Node):
             return
         self._seen_obstacle_messages = \
             self._seen_obstacle_messages[1 - 2 * OBSTACLES_VOLATILE.depth:] + [key]
-        markers = dict(self._markers)
-        changed = False
-        for marker in msg.markers:
-            k = (marker.ns, marker.id)
-            if marker.action == Marker.DELETEALL:
-                changed |= bool(markers)
-                markers.clear()
-            elif marker.action == Marker.DELETE:
-                changed |= markers.pop(k, None) is not None
-            elif marker.action == Marker.ADD:
-                if marker.header.frame_id not in ("", self.frame_id):
-                    self.get_logger().warning(
-                        f"obstacle marker/{marker.ns}/{marker.id} ignored: frame "
-                        f"'{marker.header.frame_id}' is not '{self.frame_id}'")
-                    continue
-                try:
-                    marker_obstacle(marker, self._config.collision.default_clearance)
-                except ValueError as exc:
-                    self.get_logger().warning(f"obstacle ignored: {exc}")
-                    continue
-                markers[k] = marker
-                changed = True
+        markers, changed, warnings = update_markers(
+            self._markers, msg, self.frame_id, self._config.collision.default_clearance)
+        for warning in warnings:
+            self.get_logger().warning(warning)
         limit = int(self._param("max_obstacles"))
         if len(markers) > limit:
             self._scene_note = (f"obstacle markers refused: {len(markers)} would exceed "

@@ -147,32 +147,43 @@ def marker_obstacle(marker: Marker, default_clearance: float) -> Obstacle:
     raise ValueError(f"{name}: marker type {marker.type} is not CUBE, SPHERE or CYLINDER")
 
 
-def update_marker_obstacles(obstacles: dict[tuple[str, int], Obstacle], msg: MarkerArray,
-                            frame_id: str, default_clearance: float
-                            ) -> tuple[dict[tuple[str, int], Obstacle], bool, list[str]]:
-    """The marker obstacles after ``msg`` (see the module docstring): a new ``{(ns, id):
-    Obstacle}``, whether it changed, and a warning per marker ignored (wrong frame, bad shape)."""
-    obstacles = dict(obstacles)
+def update_markers(markers: Mapping[tuple[str, int], Marker], msg: MarkerArray,
+                   frame_id: str, default_clearance: float
+                   ) -> tuple[dict[tuple[str, int], Marker], bool, list[str]]:
+    """The obstacle markers after ``msg`` (see the module docstring): a new ``{(ns, id):
+    Marker}`` of the markers that make valid obstacles, whether it changed, and a warning per
+    marker ignored (wrong frame, bad shape).  Markers are kept, not obstacles, so that an
+    obstacle without a clearance of its own gets the default in force when the scene is built
+    (:func:`marker_obstacles`)."""
+    markers = dict(markers)
     changed = False
     warnings: list[str] = []
     for marker in msg.markers:
         key = (marker.ns, marker.id)
         if marker.action == Marker.DELETEALL:
-            changed |= bool(obstacles)
-            obstacles.clear()
+            changed |= bool(markers)
+            markers.clear()
         elif marker.action == Marker.DELETE:
-            changed |= obstacles.pop(key, None) is not None
+            changed |= markers.pop(key, None) is not None
         elif marker.action == Marker.ADD:
             if marker.header.frame_id not in ("", frame_id):
                 warnings.append(f"obstacle marker/{marker.ns}/{marker.id} ignored: frame "
                                 f"'{marker.header.frame_id}' is not '{frame_id}'")
                 continue
             try:
-                obstacles[key] = marker_obstacle(marker, default_clearance)
-                changed = True
+                marker_obstacle(marker, default_clearance)
             except ValueError as exc:
                 warnings.append(f"obstacle ignored: {exc}")
-    return obstacles, changed, warnings
+                continue
+            markers[key] = marker
+            changed = True
+    return markers, changed, warnings
+
+
+def marker_obstacles(markers: Mapping[tuple[str, int], Marker],
+                     default_clearance: float) -> list[Obstacle]:
+    """The obstacles of kept markers, with ``default_clearance`` where a marker sets none."""
+    return [marker_obstacle(m, default_clearance) for m in markers.values()]
 
 
 def trajectory_message(config: PlannerConfig, traj: Trajectory, stamp: Any,
