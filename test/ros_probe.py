@@ -80,6 +80,15 @@ def state_msg(q: Any, names: list[str] | None = None) -> JointState:
     return msg
 
 
+def reference(msg: JointTrajectory, tau: float) -> tuple[np.ndarray, np.ndarray]:
+    """Position and velocity of a JointTrajectory message at its time ``tau``."""
+    t = np.array([p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points])
+    q = np.array([p.positions for p in msg.points])
+    qd = np.array([p.velocities for p in msg.points])
+    return (np.array([np.interp(tau, t, q[:, j]) for j in range(q.shape[1])]),
+            np.array([np.interp(tau, t, qd[:, j]) for j in range(q.shape[1])]))
+
+
 def positions(msg: JointState, names: list[str] = NAMES) -> np.ndarray:
     return np.array([msg.position[list(msg.name).index(n)] for n in names])
 

@@ -337,3 +337,29 @@ def test_the_sim_declares_only_the_parameters_it_uses(probe, stack):
     assert "boom.ground_depth" in names and "hydraulics.pump_flow_lpm" in names or \
         any(n.startswith("hydraulics.") for n in names)
     assert not [n for n in names if n.split(".")[0] in ("pso", "weights", "jog")], names
+
+
+def test_a_plan_that_cannot_keep_up_brakes_the_boom_and_plans_from_rest(probe, stack):
+    """With a handover lead no plan can meet (0.02 s, all of it publishing margin), a re-target
+    overruns three times: the boom is braked to rest along its path and the goal planned from
+    there, never refused because the boom was moving."""
+    wait_for(lambda: at_rest(probe), 60, "the boom at rest")
+    set_planner_parameter(probe, "handover_lead_s", 0.02)
+    try:
+        first = probe.status(probe.goal((-20.0, 25.0, 10.0)))
+        assert first.level == DiagnosticStatus.OK, first.message
+        probe.execution(values(first)["trajectory_stamp"], "started", timeout=10)
+        time.sleep(0.5)
+        traj0 = probe.count("/boom/joint_trajectory")
+        second = probe.status(probe.goal((25.0, -20.0, 12.0)), timeout=60)
+        assert second.level == DiagnosticStatus.OK, second.message
+        assert values(second)["handover"] == "rest"
+        published = probe.since("/boom/joint_trajectory", traj0)
+        assert len(published) >= 2                      # the braking, then the plan
+        brake = published[0][1]
+        assert np.max(np.abs(brake.points[-1].velocities)) == 0.0
+        done = values(probe.execution(values(second)["trajectory_stamp"], "finished",
+                                      timeout=120))
+        assert float(done["outlet_error_m"]) <= 0.05
+    finally:
+        set_planner_parameter(probe, "handover_lead_s", 0.3)

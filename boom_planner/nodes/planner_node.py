@@ -187,7 +187,9 @@ class PlannerNode(Node):
             "the velocity limits explain) stop all planning", 0.01, 30.0))
         declare(self, "handover_lead_s", 0.3, _seconds(
             "Re-targeting while moving: the new commands take over this long (s, ROS time) "
-            "after the goal arrives; a plan that takes longer is planned again", 0.05, 5.0))
+            "after the goal arrives; a plan that takes longer is planned again, and after "
+            "3 overruns the boom is braked to rest and the goal planned from there (at "
+            "0.02 s every re-target brakes first)", 0.02, 5.0))
         declare(self, "jog_rate_hz", 20.0, ParameterDescriptor(
             description="Rate (Hz) at which the jog streams its short trajectories",
             read_only=True, floating_point_range=[FloatingPointRange(
@@ -646,7 +648,8 @@ class PlannerNode(Node):
         config = self._config
         stop = slow_down(moving.executing.trajectory, moving.executing.tau(at),
                          config.trajectory.max_acceleration, config.trajectory.sample_period)
-        self._publish_commands(stop, at, moving.goal_id)
+        # It replaces what the executor follows at its stamp (confirmed): the goal waits for it.
+        self._publish_commands(stop, at, moving.goal_id, confirmed=True)
         self.get_logger().warning(f"braking the boom to rest: planning could not keep up "
                                   f"({stop.duration:.1f} s)")
 
