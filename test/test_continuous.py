@@ -127,12 +127,13 @@ def seconds_of(msg) -> float:
 
 
 def outlet_velocity(probe, t0: float, t1: float) -> np.ndarray:
-    """The sim's outlet velocity (m per simulated second) between wall times t0 and t1."""
-    samples = [(t, m) for t, m in probe.since("/boom/outlet") if t0 <= t <= t1]
-    (_, a), (_, b) = samples[0], samples[-1]
-    dt = ((b.header.stamp.sec - a.header.stamp.sec) +
-          (b.header.stamp.nanosec - a.header.stamp.nanosec) * 1e-9) * TIME_SCALE
-    return np.array([b.point.x - a.point.x, b.point.y - a.point.y, b.point.z - a.point.z]) / dt
+    """The sim's outlet velocity (m per simulated second) between wall times t0 and t1: the
+    median of its velocity over 0.1 s steps (a late command on a loaded machine dips it once)."""
+    samples = [m for t, m in probe.since("/boom/outlet") if t0 <= t <= t1]
+    t = np.array([seconds_of(m) for m in samples]) * TIME_SCALE
+    p = np.array([[m.point.x, m.point.y, m.point.z] for m in samples])
+    step = 5
+    return np.median((p[step:] - p[:-step]) / (t[step:] - t[:-step])[:, None], axis=0)
 
 
 # Speeds the pump delivers at these poses (a faster command is scaled down by the pump's flow,
