@@ -128,8 +128,6 @@ MAX_COMMAND_AGE = 5.0
 #: time; below it the hydraulics catch up in their sub-steps, so the boom stays where its
 #: time-aligned reference (the planner's prediction) has it on a loaded machine.
 MAX_TICK = 0.5
-#: Period at which the executor wakes to notice a SIGINT/SIGTERM (s).
-SIGNAL_POLL = 0.1
 #: Serialized bytes a trajectory point may take per joint value beyond the fixed part (a
 #: bound on ragged points: positions, velocities, accelerations, effort of 8 bytes each).
 BYTES_PER_VALUE = 4 * 8
@@ -323,9 +321,6 @@ class BoomSimNode(Node):
         self._loop_thread = threading.Thread(target=self._loop, name="boom_sim_loop", daemon=True,
                                              args=(1.0 / rate, 1.0 / state_rate))
         self._loop_thread.start()
-        # rclpy's wait returns only for ROS work, and Python runs a SIGINT handler only when the
-        # main thread is back in Python: without a timer an idle executor never sees Ctrl-C.
-        self.create_timer(SIGNAL_POLL, lambda: None, callback_group=control)
         self.get_logger().info(
             f"simulating {len(self._joint_names)} joints from "
             f"{np.round(pose, 1).tolist()} deg, following {source}, time_scale "
