@@ -71,6 +71,65 @@ def at_rest(probe, window: int = 10) -> bool:
     return len(states) == window and all(np.max(np.abs(m.velocity)) < 1e-4 for _, m in states)
 
 
+def jog_for(probe, seconds_: float, linear, angular=(0.0, 0.0, 0.0), frame="boom_base",
+            rate: float = 20.0) -> tuple[float, float]:
+    """Stream one jog command for ``seconds_``; (wall time of the first, of the last)."""
+    began = time.monotonic()
+    while time.monotonic() - began < seconds_:
+        probe.jog(linear, angular, frame)
+        time.sleep(1.0 / rate)
+    return began, time.monotonic()
+
+
+def seconds_of(msg) -> float:
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
+def outlet_velocity(probe, t0: float, t1: float) -> np.ndarray:
+    """The sim's outlet velocity (m per simulated second) between wall times t0 and t1: the
+    median of its velocity over 0.1 s steps (a late command on a loaded machine dips it once)."""
+    samples = [m for t, m in probe.since("/boom/outlet") if t0 <= t <= t1]
+    t = np.array([seconds_of(m) for m in samples]) * TIME_SCALE
+    p = np.array([[m.point.x, m.point.y, m.point.z] for m in samples])
+    step = 5
+    return np.median((p[step:] - p[:-step]) / (t[step:] - t[:-step])[:, None], axis=0)
+
+
+# Speeds the pump delivers at these poses (a faster command is scaled down by the pump's flow,
+# which the jog reports; the unconstrained case is what is asserted here).  First in the module,
+# from the deployed POSE_DEG with every arm joint off its limits: elsewhere a joint limit or the
+# pump can rightly take part of the command.
+@pytest.mark.parametrize("frame, linear, angular, expected", [
+    ("boom_base", (0.1, 0.1, 0.0), (0.0, 0.0, 0.0), None),
+    ("boom_cylindrical", (0.0, 0.0, 0.15), (0.0, 0.0, 0.0), (0.0, 0.0, 0.15)),
+])
+def test_jog_moves_the_outlet_as_commanded_and_stops_when_the_stream_ends(
+        probe, stack, frame, linear, angular, expected):
+    wait_for(lambda: at_rest(probe), 60, "the boom at rest")
+    # At speed: the last 3 s of a 6 s stream.  A stall of the command stream longer than the
+    # jog timeout (a loaded 2-core machine) rightly brakes the boom and ramps it up again; the
+    # median of 0.1 s steps looks past such a dip.
+    began, ended = jog_for(probe, 6.0, linear, angular, frame)
+    velocity = outlet_velocity(probe, ended - 3.1, ended - 0.1)
+    want = np.array(expected if expected is not None else linear)
+    assert abs(np.linalg.norm(velocity) - np.linalg.norm(want)) <= 0.05 * np.linalg.norm(want)
+    cosine = velocity @ want / np.linalg.norm(velocity) / np.linalg.norm(want)
+    assert math.degrees(math.acos(min(1.0, cosine))) <= 3.0, velocity
+    # Stream cut: at rest within the braking the acceleration limits give, after the command
+    # goes stale (jog.timeout, ROS time) and the steps already streamed (JOG_STEPS periods).
+    recent = [m for _, m in probe.since("/joint_states")[-6:]]
+    cut = recent[-1]
+    span = (seconds_of(cut) - seconds_of(recent[0])) * TIME_SCALE
+    qd = np.abs(positions(cut) - positions(recent[0])) / span
+    braking = float(np.max(qd / MAX_ACC))
+    coast = (0.3 + (JOG_STEPS + 1) / 20.0) * TIME_SCALE
+    reach = float(joint_levers(CONFIG.boom) @ (qd * (coast + braking / 2.0) * 1.2))
+    at_cut = outlet(CONFIG.boom, positions(cut))
+    wait_for(lambda: at_rest(probe), 10, "the boom at rest after the stream ended")
+    rest = outlet(CONFIG.boom, probe.joint_state())
+    assert np.linalg.norm(rest - at_cut) <= reach + 0.01
+
+
 def test_retarget_while_moving_is_planned_from_the_handover_and_continuous(probe, stack):
     """Goals sent at random moments of a motion are all accepted; each new trajectory starts
     where the old one has the boom at the switch (position and velocity); the boom ends at the
@@ -110,60 +169,6 @@ def test_retarget_while_moving_is_planned_from_the_handover_and_continuous(probe
     t = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for _, m in states])
     speed = np.abs(np.diff(q, axis=0)) / np.maximum(np.diff(t), 1e-3)[:, None] / TIME_SCALE
     assert np.all(speed <= CONFIG.trajectory.max_velocity * 1.5 + 1e-3)
-
-
-def jog_for(probe, seconds_: float, linear, angular=(0.0, 0.0, 0.0), frame="boom_base",
-            rate: float = 20.0) -> tuple[float, float]:
-    """Stream one jog command for ``seconds_``; (wall time of the first, of the last)."""
-    began = time.monotonic()
-    while time.monotonic() - began < seconds_:
-        probe.jog(linear, angular, frame)
-        time.sleep(1.0 / rate)
-    return began, time.monotonic()
-
-
-def seconds_of(msg) -> float:
-    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-
-
-def outlet_velocity(probe, t0: float, t1: float) -> np.ndarray:
-    """The sim's outlet velocity (m per simulated second) between wall times t0 and t1: the
-    median of its velocity over 0.1 s steps (a late command on a loaded machine dips it once)."""
-    samples = [m for t, m in probe.since("/boom/outlet") if t0 <= t <= t1]
-    t = np.array([seconds_of(m) for m in samples]) * TIME_SCALE
-    p = np.array([[m.point.x, m.point.y, m.point.z] for m in samples])
-    step = 5
-    return np.median((p[step:] - p[:-step]) / (t[step:] - t[:-step])[:, None], axis=0)
-
-
-# Speeds the pump delivers at these poses (a faster command is scaled down by the pump's flow,
-# which the jog reports; the unconstrained case is what is asserted here).
-@pytest.mark.parametrize("frame, linear, angular, expected", [
-    ("boom_base", (0.1, 0.1, 0.0), (0.0, 0.0, 0.0), None),
-    ("boom_cylindrical", (0.0, 0.0, 0.15), (0.0, 0.0, 0.0), (0.0, 0.0, 0.15)),
-])
-def test_jog_moves_the_outlet_as_commanded_and_stops_when_the_stream_ends(
-        probe, stack, frame, linear, angular, expected):
-    wait_for(lambda: at_rest(probe), 60, "the boom at rest")
-    began, ended = jog_for(probe, 4.0, linear, angular, frame)
-    velocity = outlet_velocity(probe, ended - 1.6, ended - 0.1)      # at speed
-    want = np.array(expected if expected is not None else linear)
-    assert abs(np.linalg.norm(velocity) - np.linalg.norm(want)) <= 0.05 * np.linalg.norm(want)
-    cosine = velocity @ want / np.linalg.norm(velocity) / np.linalg.norm(want)
-    assert math.degrees(math.acos(min(1.0, cosine))) <= 3.0, velocity
-    # Stream cut: at rest within the braking the acceleration limits give, after the command
-    # goes stale (jog.timeout, ROS time) and the steps already streamed (JOG_STEPS periods).
-    recent = [m for _, m in probe.since("/joint_states")[-6:]]
-    cut = recent[-1]
-    span = (seconds_of(cut) - seconds_of(recent[0])) * TIME_SCALE
-    qd = np.abs(positions(cut) - positions(recent[0])) / span
-    braking = float(np.max(qd / MAX_ACC))
-    coast = (0.3 + (JOG_STEPS + 1) / 20.0) * TIME_SCALE
-    reach = float(joint_levers(CONFIG.boom) @ (qd * (coast + braking / 2.0) * 1.2))
-    at_cut = outlet(CONFIG.boom, positions(cut))
-    wait_for(lambda: at_rest(probe), 10, "the boom at rest after the stream ended")
-    rest = outlet(CONFIG.boom, probe.joint_state())
-    assert np.linalg.norm(rest - at_cut) <= reach + 0.01
 
 
 def capsule_distance(q: np.ndarray, obstacle: fcl.CollisionObject) -> float:
