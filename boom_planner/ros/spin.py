@@ -16,6 +16,7 @@
 
 from __future__ import annotations
 
+import gc
 import signal
 import sys
 import threading
@@ -72,6 +73,11 @@ def stop_spinning(executor: Executor | None, node: Node | None) -> None:
         executor.shutdown()
     if node is not None:
         node.destroy_node()
+    else:
+        # A node whose __init__ raised is unreachable but kept by reference cycles (its bound
+        # callbacks): collected here its DDS entities go while the context is valid, not at
+        # interpreter exit after rclpy's shutdown (once seen to hang the process there).
+        gc.collect()
     rclpy.try_shutdown()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
