@@ -23,23 +23,22 @@ The tests start the installed console scripts (``planner_node``, ``boom-bag``, .
 would; the scripts directory of the interpreter running pytest (``.venv/bin``) goes first on
 ``PATH`` so that ``python -m pytest`` finds them without an activated venv.
 
-Fast DDS shared memory: a participant killed with SIGKILL (the dead-man tests do that, and so
-does a crashed run) leaves its shared-memory segments behind, and later participants on the
-machine can lose samples through such zombie ports.  ``fastdds shm clean`` (shipped with the Fast
-DDS wheels) removes only segments whose owner is gone, so it is run once per session.
+Fast DDS transport: UDPv4 only (``FASTDDS_BUILTIN_TRANSPORTS``, Fast DDS >= 2.13).  The
+dead-man tests SIGKILL nodes on purpose, and Fast DDS 2.14's shared-memory transport does not
+recover from that for the participants left alive: their shared-memory ports can keep losing
+samples (eProsima/Fast-DDS#5469, #5053).  Seen here after SIGKILLs earlier in a session: a
+second run lost samples between the probe and a planner, and a CI run's jog stream moved the
+boom in one test and not at all in the next.  ``fastdds shm clean`` removes only segments whose
+owner is gone and did not prevent the second.  Localhost UDP exercises the same DDS, QoS and
+discovery; what the tests measure of the nodes does not depend on the transport.
 """
 
 import os
 import random
-import shutil
-import subprocess
 import sysconfig
 import time
 
 os.environ["ROS_DOMAIN_ID"] = str(random.Random(os.getpid() ^ time.time_ns()).randint(1, 100))
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+os.environ["FASTDDS_BUILTIN_TRANSPORTS"] = "UDPv4"
 os.environ["PATH"] = sysconfig.get_path("scripts") + os.pathsep + os.environ.get("PATH", "")
-
-_fastdds = shutil.which("fastdds")
-if _fastdds is not None:
-    subprocess.run([_fastdds, "shm", "clean"], capture_output=True, timeout=60, check=False)

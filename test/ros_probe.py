@@ -215,9 +215,22 @@ class Spinner:
 
 
 def start(*cmd: str, name: str) -> subprocess.Popen:
-    """A node process logging to a file in the temp dir (a full pipe would block it)."""
-    log = open(Path(os.environ.get("TMPDIR", "/tmp")) / f"{name}_{os.getpid()}.log", "w+")
-    return subprocess.Popen(list(cmd), stdout=log, stderr=subprocess.STDOUT, text=True)
+    """A node process logging to a file in the temp dir (a full pipe would block it); the
+    file's path is the process's ``log_path`` (see :func:`log_lines`)."""
+    path = Path(os.environ.get("TMPDIR", "/tmp")) / f"{name}_{os.getpid()}.log"
+    proc = subprocess.Popen(list(cmd), stdout=open(path, "w+"), stderr=subprocess.STDOUT,
+                            text=True)
+    proc.log_path = path
+    return proc
+
+
+def log_lines(proc: subprocess.Popen, *containing: str, last: int = 20) -> str:
+    """The last ``last`` lines of a :func:`start` ed node's log that contain any of
+    ``containing`` (every line when none is given): what an assertion message shows of the
+    node's side of a failure."""
+    lines = [line for line in proc.log_path.read_text(errors="replace").splitlines()
+             if not containing or any(text in line for text in containing)]
+    return "\n".join(lines[-last:])
 
 
 def interrupted(proc: subprocess.Popen, signals: int) -> str:

@@ -34,8 +34,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 from boom_planner.kinematics import joint_points, outlet
 from boom_planner.nodes.planner_node import JOG_STEPS
 from boom_planner.trajectory import joint_levers
-from ros_probe import (CONFIG, Spinner, positions, reference, seconds, start, terminate,
-                       values, wait_for)
+from ros_probe import (CONFIG, Spinner, log_lines, positions, reference, seconds, start,
+                       terminate, values, wait_for)
 
 pytestmark = pytest.mark.ros
 
@@ -112,7 +112,9 @@ def test_jog_moves_the_outlet_as_commanded_and_stops_when_the_stream_ends(
     began, ended = jog_for(probe, 6.0, linear, angular, frame)
     velocity = outlet_velocity(probe, ended - 3.1, ended - 0.1)
     want = np.array(expected if expected is not None else linear)
-    assert abs(np.linalg.norm(velocity) - np.linalg.norm(want)) <= 0.05 * np.linalg.norm(want)
+    assert abs(np.linalg.norm(velocity) - np.linalg.norm(want)) <= 0.05 * np.linalg.norm(want), \
+        f"outlet velocity {velocity}; planner: {log_lines(stack[0], 'jog')}\n" \
+        f"sim: {log_lines(stack[1], 'WARN', 'ERROR')}"
     cosine = velocity @ want / np.linalg.norm(velocity) / np.linalg.norm(want)
     assert math.degrees(math.acos(min(1.0, cosine))) <= 3.0, velocity
     # Stream cut: at rest within the braking the acceleration limits give, after the command
