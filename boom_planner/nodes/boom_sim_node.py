@@ -96,6 +96,7 @@ from std_msgs.msg import Bool, Empty
 from trajectory_msgs.msg import JointTrajectory
 
 from boom_planner.config import ConfigError, config_from_params
+from boom_planner.log_gate import LogGate
 from boom_planner.simulation import (
     BoomSimulation,
     Command,
@@ -135,6 +136,9 @@ BYTES_PER_VALUE = 4 * 8
 BYTES_PER_POINT, BYTES_PER_MESSAGE = 24, 65536
 
 #: How the log names a command by its source.
+#: Routine trajectory events (accepted, started, finished, replaced) logged per window (s): a
+#: goal's or a re-target's all; a streamed jog's 60 a second become a few and one count.
+ROUTINE_LOG_BURST, ROUTINE_LOG_WINDOW = 6, 2.0
 HALF_NAMES = {"joints": "joint trajectory", "cylinders": "cylinder commands"}
 EVENT_LEVELS = {"accepted": DiagnosticStatus.OK, "started": DiagnosticStatus.OK,
                 "finished": DiagnosticStatus.OK, "refused": DiagnosticStatus.ERROR,
@@ -290,6 +294,7 @@ class BoomSimNode(Node):
         self._pairing = HalfPairing()
         self._alive: dict[str, int] = {}           # lease-offering command publishers alive
         self._warned_no_lease: set[str] = set()
+        self._routine_log = LogGate(ROUTINE_LOG_BURST, ROUTINE_LOG_WINDOW, "trajectory events")
 
         commands = MutuallyExclusiveCallbackGroup()
         control = MutuallyExclusiveCallbackGroup()
@@ -450,6 +455,9 @@ class BoomSimNode(Node):
                 f" [trajectory {event.key}" + (f", {event.reason}]" if event.reason else "]")
             if event.kind == "refused" or event.reason == "dead_man":
                 self.get_logger().warning(text)
+            elif event.kind != "aborted" or event.reason == "replaced":
+                if self._routine_log.admit(time.monotonic()):
+                    self.get_logger().info(text)
             else:
                 self.get_logger().info(text)
 
@@ -517,6 +525,10 @@ class BoomSimNode(Node):
             if now >= next_state:
                 self._publish_state(stamp or self.get_clock().now())
                 next_state = max(next_state + state_period, now)
+                with self._lock:           # the gate is also fed under the lock
+                    note = self._routine_log.summary(now)
+                if note:
+                    self.get_logger().info(note)
             wake = min(next_state, now + step_period) if busy else next_state
             self._wake.wait(max(0.0, wake - time.monotonic()))
             self._wake.clear()
