@@ -316,3 +316,27 @@ def test_sigint_while_planning_exits_0_without_traceback(probe, planner, signals
         out = interrupted(proc, signals)
     assert proc.returncode == 0, out
     assert "traceback" not in out.lower() and "exception" not in out.lower(), out
+
+
+def test_a_jog_the_boom_does_not_follow_is_streamed_from_the_measured_boom(probe, planner):
+    """A boom that does not move on its jog commands (a stuck valve, a controller that refused
+    them): every streamed trajectory still starts at the measured boom (within the following
+    tolerance and one control period), never from where the earlier commands would have put
+    it: such a reference far off would pull the boom there once it is free."""
+    from boom_planner.nodes.planner_node import FOLLOWING_TOLERANCE
+    from ros_probe import positions
+    trajectories0 = probe.count("/boom/joint_trajectory")
+    began = time.monotonic()
+    while time.monotonic() - began < 8.0:            # the probe's joint states stay at POSE
+        probe.jog((0.8, 0.0, 0.4), frame="boom_cylindrical")
+        time.sleep(0.05)
+    streamed = [m for _, m in probe.since("/boom/joint_trajectory", trajectories0)]
+    assert len(streamed) > 50
+    offsets = [float(np.max(np.abs(np.array(m.points[0].positions) -
+                                   positions(probe.state, list(m.joint_names)))))
+               for m in streamed]
+    one_period = max(float(np.max(np.abs(np.array(m.points[1].positions) -
+                                         np.array(m.points[0].positions)))) for m in streamed)
+    assert max(offsets) <= FOLLOWING_TOLERANCE + 2 * one_period, \
+        f"largest start offset {math.degrees(max(offsets)):.2f} deg"
+    wait_for(lambda: state_value(probe, "state") == "ready", 10, "the jog ended")

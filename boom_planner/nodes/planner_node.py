@@ -482,7 +482,8 @@ class PlannerNode(Node):
 
     def _jog_tick(self) -> None:
         """Stream the jog: a few control periods of the newest command, then braking to rest,
-        from where the executing commands have the boom one period from now."""
+        from where the executing commands have the boom one period from now (from the measured
+        boom, at rest, when it is more than ``FOLLOWING_TOLERANCE`` off those commands)."""
         if not self._jogging:
             return
         measured = self._measured()
@@ -496,10 +497,17 @@ class PlannerNode(Node):
         at = self._ros_now() + period
         with self._lock:
             published, command, jog = self._published, self._jog_command, self._jog
+        q, qd = measured, np.zeros_like(measured)
         if published is not None and not published.executing.finished(at):
-            q, qd = published.executing.state(at)
-        else:
-            q, qd = measured, np.zeros_like(measured)
+            gap = np.abs(published.executing.state(self._ros_now())[0] - measured)
+            if np.max(gap) <= FOLLOWING_TOLERANCE:
+                q, qd = published.executing.state(at)
+            else:   # not following (a stuck valve, refused commands): never stream from there
+                j = int(np.argmax(gap))
+                self.get_logger().warning(
+                    f"jog: the boom is {math.degrees(gap[j]):.1f} deg from its command at "
+                    f"{self._config.boom.joint_names[j]}: jogging on from the measured boom",
+                    throttle_duration_sec=1.0)
         dt = period * self._time_scale
         try:
             horizon = jog.horizon(q, qd, command, dt, JOG_STEPS, now=at)
