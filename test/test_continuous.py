@@ -347,12 +347,42 @@ def test_the_sim_declares_only_the_parameters_it_uses(probe, stack):
     assert not [n for n in names if n.split(".")[0] in ("pso", "weights", "jog")], names
 
 
-def test_a_plan_that_cannot_keep_up_brakes_the_boom_and_plans_from_rest(probe, stack):
-    """With a handover lead no plan can meet (0.02 s, all of it publishing margin), a re-target
-    overruns three times: the boom is braked to rest along its path and the goal planned from
-    there, never refused because the boom was moving."""
+def test_a_plan_slower_than_the_handover_lead_is_planned_again_for_a_longer_one(probe, stack):
+    """With a handover lead no plan meets (0.02 s, all of it publishing margin), a re-target
+    overruns once and is planned again for twice that plan's time: it takes over from the
+    moving boom, continuous, instead of braking it."""
     wait_for(lambda: at_rest(probe), 60, "the boom at rest")
     set_planner_parameter(probe, "handover_lead_s", 0.02)
+    try:
+        first = probe.status(probe.goal((-20.0, 25.0, 10.0)))
+        assert first.level == DiagnosticStatus.OK, first.message
+        probe.execution(values(first)["trajectory_stamp"], "started", timeout=10)
+        time.sleep(0.5)
+        second = probe.status(probe.goal((25.0, -20.0, 12.0)), timeout=60)
+        assert second.level == DiagnosticStatus.OK, second.message
+        assert values(second)["handover"] == "moving"
+        old = probe.trajectory(values(first)["trajectory_stamp"])
+        new = probe.trajectory(values(second)["trajectory_stamp"])
+        started = values(probe.execution(values(first)["trajectory_stamp"], "started"))
+        tau = (seconds(values(second)["trajectory_stamp"]) - seconds(started["starts_at"])) * \
+            float(started["time_scale"])
+        q_old, v_old = reference(old, tau)
+        assert np.max(np.abs(np.array(new.points[0].positions) - q_old)) <= math.radians(0.5)
+        assert np.all(np.abs(np.array(new.points[0].velocities) - v_old) <= MAX_ACC * PERIOD)
+        done = values(probe.execution(values(second)["trajectory_stamp"], "finished",
+                                      timeout=120))
+        assert float(done["outlet_error_m"]) <= 0.05
+    finally:
+        set_planner_parameter(probe, "handover_lead_s", 0.3)
+
+
+def test_a_plan_that_cannot_keep_up_brakes_the_boom_and_plans_from_rest(probe, stack):
+    """With a handover lead no plan can meet even when lengthened (0.02 s, all of it publishing
+    margin, and at most 0.02 s), a re-target overruns three times: the boom is braked to rest
+    along its path and the goal planned from there, never refused because the boom was moving."""
+    wait_for(lambda: at_rest(probe), 60, "the boom at rest")
+    set_planner_parameter(probe, "handover_lead_s", 0.02)
+    set_planner_parameter(probe, "handover_max_lead_s", 0.02)
     try:
         first = probe.status(probe.goal((-20.0, 25.0, 10.0)))
         assert first.level == DiagnosticStatus.OK, first.message
@@ -371,3 +401,4 @@ def test_a_plan_that_cannot_keep_up_brakes_the_boom_and_plans_from_rest(probe, s
         assert float(done["outlet_error_m"]) <= 0.05
     finally:
         set_planner_parameter(probe, "handover_lead_s", 0.3)
+        set_planner_parameter(probe, "handover_max_lead_s", 2.0)

@@ -47,7 +47,8 @@ Re-targeting while moving (:mod:`boom_planner.handover`): a goal that arrives wh
 executes is planned for a handover time ``now + handover_lead_s``: the boom brakes along the
 executing (already checked) path from its state then, and the new plan starts where it comes to
 rest; the new commands are stamped with the handover time, so the executor switches to them
-then.  A plan that overruns its handover time is planned again for a later one; after
+then.  A plan that overruns its handover time is planned again for a later one, with a lead of
+:data:`LEAD_GROWTH` times the overrun plan's time (at most ``handover_max_lead_s``); after
 ``MAX_HANDOVERS`` overruns the boom is braked to rest and the goal is planned from there.
 
 Planning runs in a worker thread on a :class:`~boom_planner.command_slot.CommandSlot`: a new goal
@@ -111,6 +112,9 @@ MAX_ATTEMPTS = 3
 MAX_HANDOVERS = 3
 #: A handover's commands must be published at least this long (s) before the handover time.
 PUBLISH_MARGIN = 0.02
+#: A re-target that overran its handover is planned again for this many times its plan's time
+#: (plans of one goal from nearby starts take similar times; twice leaves room for the noise).
+LEAD_GROWTH = 2.0
 #: Liveliness lease (s) of the command publishers: the executor's dead-man hears of a dead
 #: planner within it.
 COMMAND_LEASE = 0.5
@@ -187,9 +191,14 @@ class PlannerNode(Node):
             "the velocity limits explain) stop all planning", 0.01, 30.0))
         declare(self, "handover_lead_s", 0.3, _seconds(
             "Re-targeting while moving: the new commands take over this long (s, ROS time) "
-            "after the goal arrives; a plan that takes longer is planned again, and after "
-            "3 overruns the boom is braked to rest and the goal planned from there (at "
-            "0.02 s every re-target brakes first)", 0.02, 5.0))
+            "after the goal arrives; a plan that takes longer is planned again for a longer "
+            "lead (handover_max_lead_s), and after 3 overruns the boom is braked to rest and "
+            "the goal planned from there", 0.02, 5.0))
+        declare(self, "handover_max_lead_s", 2.0, _seconds(
+            "Longest handover lead (s) a re-target that overran is planned again for (twice "
+            "the overrun plan's time): how long the boom may go on towards the old goal before "
+            "the new trajectory takes over; a plan that cannot meet it brakes the boom first",
+            0.02, 10.0))
         declare(self, "jog_rate_hz", 20.0, ParameterDescriptor(
             description="Rate (Hz) at which the jog streams its short trajectories",
             read_only=True, floating_point_range=[FloatingPointRange(
@@ -572,15 +581,19 @@ class PlannerNode(Node):
         def cancelled() -> bool:
             return not self._slot.current(entry.id) or self._stopped or self._shutdown
 
-        handovers = 0
+        handovers, overrun = 0, 0.0
         for _ in range(MAX_ATTEMPTS + MAX_HANDOVERS):
             if cancelled():
                 return self._superseded(entry)
             measured = self._measured()
             if isinstance(measured, str):
                 return self._refuse(entry, measured)
-            lead = float(self._param("handover_lead_s"))
-            handover_at = self._ros_now() + lead
+            # After an overrun: twice that plan's time, within handover_max_lead_s.
+            lead = max(float(self._param("handover_lead_s")),
+                       min(float(self._param("handover_max_lead_s")),
+                           LEAD_GROWTH * overrun + PUBLISH_MARGIN))
+            began = self._ros_now()
+            handover_at = began + lead
             moving = self._executing(handover_at)
             prefix = None
             if moving is not None:
@@ -625,8 +638,10 @@ class PlannerNode(Node):
             if prefix is not None:
                 if self._ros_now() > handover_at - PUBLISH_MARGIN:
                     handovers += 1
-                    self.get_logger().info(f"goal {entry.id}: planning overran its handover "
-                                           f"time; planning again ({handovers}/{MAX_HANDOVERS})")
+                    overrun = self._ros_now() - began
+                    self.get_logger().info(f"goal {entry.id}: planning took {overrun:.2f} s, "
+                                           f"more than its {lead:.2f} s handover lead; planning "
+                                           f"again ({handovers}/{MAX_HANDOVERS})")
                     if handovers >= MAX_HANDOVERS:
                         self._brake(moving)
                         if not self._wait_until_executed(cancelled):
