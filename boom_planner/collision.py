@@ -364,12 +364,17 @@ class CollisionModel:
                 - self.boom.link_radius)
         return distance.reshape(n, n_arms, -1).min(axis=1)
 
+    def arm_pairs(self) -> np.ndarray:
+        """The non-adjacent arm pairs ``(i, j)``, ``i + 2 <= j``, that can cross, ``(P, 2)``."""
+        return self._pairs
+
     def self_collisions(self, q: np.ndarray) -> np.ndarray:
         """True where two non-adjacent arms cross in the boom plane, ``(N,)``."""
         return self.crossing_depth(q) > 0.0
 
     def crossing_depth(self, q: np.ndarray, strict: bool = False,
-                       planar: np.ndarray | None = None) -> np.ndarray:
+                       planar: np.ndarray | None = None,
+                       pairs: np.ndarray | None = None) -> np.ndarray:
         """How deep non-adjacent arms cross in the boom plane (m, summed over pairs), ``(N,)``.
 
         For each pair, the *straddle* of an arm is how far its ends reach across the other arm's
@@ -382,17 +387,22 @@ class CollisionModel:
         within ``collision.self_clearance`` of a crossing, so that a goal never sits folded or on
         the edge of a crossing, from where nearly every motion would cross.  ``planar``: the
         planar points of ``q`` (:func:`.planar_points`) when the caller has them already.
+        ``pairs``: only these pairs of :meth:`arm_pairs` (indices), e.g. those a partial
+        configuration already fixes (:func:`.lattice.build_lattice`).
         """
         q = np.atleast_2d(q)
-        if not len(self._pairs):
+        chosen, (len_u, len_v), between = self._pairs, self._pair_lengths, self._between
+        if pairs is not None:
+            chosen, between = chosen[pairs], between[pairs]
+            len_u, len_v = len_u[pairs], len_v[pairs]
+        if not len(chosen):
             return np.zeros(q.shape[0])
         points = planar_points(self.boom, q) if planar is None else planar
         x, z = points[..., 0], points[..., 1]                   # (N, n_arms + 1) each
-        i, j = self._pairs[:, 0], self._pairs[:, 1]             # arm i's ends: points i, i + 1
+        i, j = chosen[:, 0], chosen[:, 1]                       # arm i's ends: points i, i + 1
         ax0, az0, bx0, bz0 = x[:, i], z[:, i], x[:, j], z[:, j]
         ux, uz = x[:, i + 1] - ax0, z[:, i + 1] - az0           # the arms as vectors, (N, pairs)
         vx, vz = x[:, j + 1] - bx0, z[:, j + 1] - bz0
-        len_u, len_v = self._pair_lengths
         # Signed distances (m) of each arm's ends from the other arm's centre line (2-D cross
         # products, component by component: ~2x faster than on stacked (N, pairs, 2) arrays).
         dx, dz = ax0 - bx0, az0 - bz0
@@ -406,7 +416,7 @@ class CollisionModel:
         depth = np.minimum(straddle_a, straddle_b) + margin
         if not strict:
             folded = (q < self._stack_angle).astype(float)                # (N, n_joints)
-            fold_between = folded @ self._between.T > 0.0                 # (N, pairs)
+            fold_between = folded @ between.T > 0.0                      # (N, pairs)
             sine = np.abs(ux * vz - uz * vx) / (len_u * len_v)
             parallel = sine < self._stack_sine
             # Beyond the stack angle the tolerated depth fades from STACK_LAYER_DEPTH to zero at

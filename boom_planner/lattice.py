@@ -38,7 +38,7 @@ screened in one batch per chain (the two-box goal walled in by both boxes: 1.4 -
 
 The *hub* is the boom stretched and raised (:attr:`.LatticeBudget.hub_elevation_deg`): from there
 it slews above what the scene holds near the truck and unfolds into most goals.  Built once per
-boom and ground (:meth:`.LatticeStore.get`, ~3 s and 2 MB for a five-arm boom, with 8 MB of
+boom and ground (:meth:`.LatticeStore.get`, ~0.3 s and 2 MB for a five-arm boom, with 8 MB of
 distances to the hub and 15 MB for a search's steps and parents; each arm more multiplies all by
 ~20) and kept by the store (:mod:`.lattice_cache`, in memory and on disk) for later plans.
 """
@@ -360,16 +360,42 @@ def build_lattice(boom: BoomGeometry, settings: CollisionSettings, floor: float,
                   cancelled: Callable[[], bool] | None = None) -> PlanarLattice | None:
     """Classify every node of the lattice: free when no two arms cross and every arm keeps
     ``floor`` plus :attr:`.LatticeBudget.margin`; None when ``cancelled()`` (polled between
-    batches of :attr:`.LatticeBudget.build_batch` nodes)."""
+    batches of :attr:`.LatticeBudget.build_batch` nodes).
+
+    Joint by joint: both constraints are conjunctions of terms that each depend on the joints up
+    to some arm (a joint point's height on the joints before it, a pair's crossing on the joints
+    up to the outer arm's end), so the prefixes of the first ``m`` arm joints that already break
+    a term are dropped before the next joint's values extend them, and each level checks only
+    the terms its joint completes (the joints not yet fixed are set straight; no checked term
+    depends on them).  Every node left is free and every node dropped is not: the same nodes as
+    classifying whole configurations (checked node for node on the 46 m boom), in 0.32 instead
+    of 2.3 s with the scenes' ground and 0.75 instead of 2.5 s without one.
+    """
     axes = lattice_axes(boom, budget)
     crossings = CollisionModel(boom, Scene(), settings)
     lattice = PlanarLattice(axes, np.zeros(int(np.prod([len(a) for a in axes])), bool), budget)
     lowest = floor + budget.margin + boom.link_radius
-    for begin in range(0, lattice.size, budget.build_batch):
-        if cancelled is not None and cancelled():
-            return None
-        nodes = np.arange(begin, min(lattice.size, begin + budget.build_batch))
-        q = lattice.configurations(nodes, 0.0)
-        above = planar_points(boom, q)[..., 1].min(axis=1) >= lowest
-        lattice.free[nodes] = above & (crossings.crossing_depth(q) <= 0.0)
+    outer = crossings.arm_pairs()[:, 1]
+    prefixes = np.zeros((1, 0), dtype=np.int64)       # lattice indices of the joints so far
+    for level, axis in enumerate(axes, start=1):      # q[level] is fixed from here on
+        pairs = np.flatnonzero(outer + 1 == level)    # pairs whose outer arm ends at point level
+        points = [0, level] if level == 1 else [level]
+        extended = np.hstack((np.repeat(prefixes, len(axis), axis=0),
+                              np.tile(np.arange(len(axis)), len(prefixes))[:, None]))
+        keep = np.zeros(len(extended), dtype=bool)
+        for begin in range(0, len(extended), budget.build_batch):
+            if cancelled is not None and cancelled():
+                return None
+            rows = extended[begin:begin + budget.build_batch]
+            q = np.full((len(rows), boom.n_joints), math.pi)
+            q[:, 0] = 0.0
+            for d in range(level):
+                q[:, d + 1] = axes[d][rows[:, d]]
+            planar = planar_points(boom, q)
+            ok = planar[:, points, 1].min(axis=1) >= lowest
+            if pairs.size:
+                ok &= crossings.crossing_depth(q, planar=planar, pairs=pairs) <= 0.0
+            keep[begin:begin + len(rows)] = ok
+        prefixes = extended[keep]
+    lattice.free[prefixes @ lattice.strides] = True
     return lattice
