@@ -23,7 +23,7 @@ from boom_planner.collision import CollisionModel
 from boom_planner.config import load_config
 from boom_planner.kinematics import planar_points
 from boom_planner.budget import LatticeBudget
-from boom_planner.lattice import PlanarLattice
+from boom_planner.lattice import PlanarLattice, build_lattice, ground_floor
 from boom_planner.lattice_cache import LatticeStore
 from boom_planner.scene import Scene, load_scene
 
@@ -103,6 +103,19 @@ def test_one_lattice_per_boom_and_ground():
     assert store.get(BOOM, CONFIG46.collision, POWER_LINE, COARSE) is first
     no_ground = store.get(BOOM, CONFIG46.collision, Scene(), COARSE)
     assert no_ground is not first and no_ground.free.sum() > first.free.sum()
+
+
+@pytest.mark.parametrize("scene", [POWER_LINE, Scene()], ids=["ground", "no_ground"])
+def test_the_joint_by_joint_build_frees_exactly_the_clear_configurations(scene):
+    budget = LatticeBudget(step_deg=20.0)
+    floor = ground_floor(scene)
+    lattice = build_lattice(BOOM, CONFIG46.collision, floor, budget)
+    q = lattice.configurations(np.arange(lattice.size), 0.0)
+    lowest = floor + budget.margin + BOOM.link_radius
+    whole = (planar_points(BOOM, q)[..., 1].min(axis=1) >= lowest) & (
+        CollisionModel(BOOM, Scene(), CONFIG46.collision).crossing_depth(q) <= 0.0)
+    assert 0 < whole.sum() < lattice.size
+    assert np.array_equal(lattice.free, whole)
 
 
 def test_a_cancelled_build_returns_none_and_keeps_nothing():
