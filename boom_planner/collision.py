@@ -262,16 +262,32 @@ class CollisionModel:
         self.scene = scene
         self.settings = settings
         self.clearances = np.array([o.clearance for o in scene.obstacles], dtype=float)
-        self._centres = np.array([o.position for o in scene.obstacles]).reshape(-1, 3)
-        self._bounds = np.array([o.bounding_radius for o in scene.obstacles], dtype=float)
-        self._sphere_bounded = np.array([k for k, o in enumerate(scene.obstacles)
-                                         if o.kind not in UNBOUNDED_KINDS], dtype=int)
+        kinds = [o.kind for o in scene.obstacles]
+        # Enclosing spheres (centres as columns, their squares, radius plus the arm's) of the
+        # obstacles that have one, for :meth:`lower_bounds`' one matrix product.
+        self._sphere_bounded = np.array([k for k, kind in enumerate(kinds)
+                                         if kind not in UNBOUNDED_KINDS], dtype=int)
+        centres = np.array([scene.obstacles[k].position for k in self._sphere_bounded])
+        self._centres_t = centres.reshape(-1, 3).T.copy()
+        self._centres_sq = (self._centres_t ** 2).sum(axis=0)
+        self._sphere_reach = np.array([scene.obstacles[k].bounding_radius
+                                       for k in self._sphere_bounded]) + boom.link_radius
+        self._grounds = np.array([k for k, kind in enumerate(kinds) if kind == "ground"],
+                                 dtype=int)
+        self._ground_levels = np.array([scene.obstacles[k].z for k in self._grounds]
+                                       ) + boom.link_radius
+        self._lines = [k for k, kind in enumerate(kinds) if kind == "power_line"]
+        # Obstacles whose bound is not already their distance (a sphere's enclosing sphere is
+        # itself, the unbounded kinds get theirs exactly) and are no box (boxes go in a batch).
+        self._refined = [k for k, kind in enumerate(kinds)
+                         if kind not in UNBOUNDED_KINDS + ("sphere", "box")]
         # Boxes stacked (indices, rotations, centres and half extents in their own frames), so
         # that their bounds and distances go in one numpy pass however many a scene has.
         boxes = [o for o in scene.obstacles if o.kind == "box"]
         self._boxes = np.array([k for k, o in enumerate(scene.obstacles) if o.kind == "box"],
                                dtype=int)
         self._box_rotations = np.array([o.rotation for o in boxes]).reshape(-1, 3, 3)
+        self._box_frames = np.hstack(list(self._box_rotations)) if boxes else np.zeros((3, 0))
         self._box_origins = np.array([o.position @ o.rotation for o in boxes]).reshape(-1, 3)
         self._box_halves = np.array([o.size / 2.0 for o in boxes]).reshape(-1, 3)
         self._fcl_obstacles = [fcl.CollisionObject(*_fcl_geometry(o)) for o in scene.obstacles]
@@ -305,29 +321,42 @@ class CollisionModel:
         box the larger of that and the gap between the box and the segment's bounding box in the
         box's frame (a building's enclosing sphere holds half the site).  The ground and power
         lines (:data:`UNBOUNDED_KINDS`; no useful enclosing sphere: a conductor spans the site)
-        get their exact distance.
+        get their exact distance, and so do spheres (their enclosing sphere is themselves).
+
+        The segment-to-centre distances of all enclosing spheres come from one matrix product:
+        ``|s + t d - c|^2 = |s - c|^2 - t (2 (c - s).d - t |d|^2)`` with ``t`` the clamped
+        projection (the squares of a site's coordinates, < 1e4 m^2, round to ~1e-12 m^2: the
+        square root is off by 2e-6 m at most where the segment passes through a centre, where
+        the bound is deep below zero, and by ~1e-12 m where it grazes a sphere).
         """
-        bounds = np.empty((start.shape[0], len(self.scene.obstacles)))
+        m = start.shape[0]
+        bounds = np.empty((m, len(self.scene.obstacles)))
         spheres = self._sphere_bounded
         if spheres.size:
             direction = end - start
-            rel = self._centres[None, spheres, :] - start[:, None, :]
-            length2 = np.maximum((direction * direction).sum(axis=-1), 1e-12)
-            t = np.clip((rel * direction[:, None, :]).sum(axis=-1) / length2[:, None], 0.0, 1.0)
-            gap = np.linalg.norm(rel - t[..., None] * direction[:, None, :], axis=-1)
-            bounds[:, spheres] = gap - self._bounds[spheres] - self.boom.link_radius
-        for k, obstacle in enumerate(self.scene.obstacles):
-            if obstacle.kind in UNBOUNDED_KINDS:
-                bounds[:, k] = segment_distance(obstacle, start, end) - self.boom.link_radius
-        if self._boxes.size:                     # (boxes, M, 3) in each box's frame
-            a = start @ self._box_rotations - self._box_origins[:, None, :]
-            b = end @ self._box_rotations - self._box_origins[:, None, :]
-            half = self._box_halves[:, None, :]
-            apart = np.maximum(np.maximum(np.minimum(a, b) - half, -half - np.maximum(a, b)),
-                               0.0)
-            bounds[:, self._boxes] = np.maximum(bounds[:, self._boxes],
-                                                np.linalg.norm(apart, axis=-1).T
-                                                - self.boom.link_radius)
+            to_centre = direction @ self._centres_t - np.einsum("ij,ij->i", start,
+                                                                direction)[:, None]
+            length2 = np.maximum(np.einsum("ij,ij->i", direction, direction), 1e-12)[:, None]
+            t = np.clip(to_centre / length2, 0.0, 1.0)
+            square = (np.einsum("ij,ij->i", start, start)[:, None]
+                      - 2.0 * (start @ self._centres_t) + self._centres_sq
+                      - t * (2.0 * to_centre - t * length2))
+            bounds[:, spheres] = np.sqrt(np.maximum(square, 0.0)) - self._sphere_reach
+        if self._grounds.size:
+            bounds[:, self._grounds] = (np.minimum(start[:, 2], end[:, 2])[:, None]
+                                        - self._ground_levels)
+        for k in self._lines:
+            bounds[:, k] = (segment_distance(self.scene.obstacles[k], start, end)
+                            - self.boom.link_radius)
+        if self._boxes.size:                     # (M, boxes, 3) in each box's frame
+            count = self._boxes.size
+            a = (start @ self._box_frames).reshape(m, count, 3) - self._box_origins
+            b = (end @ self._box_frames).reshape(m, count, 3) - self._box_origins
+            apart = np.maximum(np.maximum(np.minimum(a, b) - self._box_halves,
+                                          -self._box_halves - np.maximum(a, b)), 0.0)
+            bounds[:, self._boxes] = np.maximum(
+                bounds[:, self._boxes],
+                np.sqrt(np.einsum("mbi,mbi->mb", apart, apart)) - self.boom.link_radius)
         return bounds
 
     def obstacle_distances(self, q: np.ndarray, horizon: float | None = None,
@@ -335,8 +364,9 @@ class CollisionModel:
         """Surface distance from the boom to each obstacle, ``(N, n_obstacles)`` (numpy layer).
 
         Pairs whose lower bound is beyond ``clearance + horizon`` keep the bound (it is all the
-        objective needs there); the rest get :func:`segment_distance`.  ``points``: the joint
-        points of ``q`` (:func:`.joint_points`) when the caller has them already.
+        objective needs there); the rest get :func:`segment_distance` (spheres, the ground and
+        power lines have theirs already, :meth:`lower_bounds`).  ``points``: the joint points of
+        ``q`` (:func:`.joint_points`) when the caller has them already.
         """
         q = np.atleast_2d(q)
         n, n_arms = q.shape[0], self.boom.n_arms
@@ -348,20 +378,21 @@ class CollisionModel:
         end = end.reshape(-1, 3)
         horizon = self.settings.influence_distance if horizon is None else horizon
         distance = self.lower_bounds(start, end)
-        near = distance < self.clearances + horizon
-        for k, obstacle in enumerate(self.scene.obstacles):
-            rows = np.flatnonzero(near[:, k])
-            if rows.size and obstacle.kind not in UNBOUNDED_KINDS and obstacle.kind != "box":
-                distance[rows, k] = (segment_distance(obstacle, start[rows], end[rows])
-                                     - self.boom.link_radius)
-        rows, box = np.nonzero(near[:, self._boxes])     # every box's near arms in one call
-        if rows.size:
-            rotation = self._box_rotations[box]
-            local = np.einsum("pi,pij->pj", start[rows], rotation) - self._box_origins[box]
-            along = np.einsum("pi,pij->pj", end[rows] - start[rows], rotation)
-            distance[rows, self._boxes[box]] = (
-                box_segment_distance(local, along, self._box_halves[box])
-                - self.boom.link_radius)
+        limit = self.clearances + horizon
+        for k in self._refined:
+            rows = np.flatnonzero(distance[:, k] < limit[k])
+            if rows.size:
+                distance[rows, k] = (segment_distance(self.scene.obstacles[k], start[rows],
+                                                      end[rows]) - self.boom.link_radius)
+        if self._boxes.size:
+            rows, box = np.nonzero(distance[:, self._boxes] < limit[self._boxes])
+            if rows.size:                        # every box's near arms in one call
+                rotation = self._box_rotations[box]
+                local = np.einsum("pi,pij->pj", start[rows], rotation) - self._box_origins[box]
+                along = np.einsum("pi,pij->pj", end[rows] - start[rows], rotation)
+                distance[rows, self._boxes[box]] = (
+                    box_segment_distance(local, along, self._box_halves[box])
+                    - self.boom.link_radius)
         return distance.reshape(n, n_arms, -1).min(axis=1)
 
     def arm_pairs(self) -> np.ndarray:
