@@ -295,6 +295,10 @@ class CollisionModel:
                           for length in boom.arm_lengths]
         self._request = fcl.DistanceRequest(enable_signed_distance=False)  # see module doc
         self._coarse_verdicts: dict[tuple[bytes, bytes, float], bool] = {}
+        # Legs of paths verified clear with ``pin`` (:meth:`verify_legs`): their smallest FCL
+        # distance, and their coarse verdicts, which :meth:`forget` keeps.
+        self._pinned: dict[tuple[bytes, bytes, float], float] = {}
+        self._pinned_coarse: dict[tuple[bytes, bytes, float], bool] = {}
         self._plane_levers = joint_levers(boom).copy()
         self._plane_levers[0] = 0.0
         n = boom.n_arms
@@ -494,8 +498,16 @@ class CollisionModel:
             bounds[i, a, k] = np.minimum(depth - self.boom.link_radius, 0.0)
         return bounds.min(axis=1)
 
-    def verify_legs(self, waypoints: np.ndarray, check_step: float) -> Verification:
+    def verify_legs(self, waypoints: np.ndarray, check_step: float,
+                    pin: bool = False) -> Verification:
         """Check the straight joint-space legs through ``waypoints`` as a whole path.
+
+        ``pin``: when the path is clear, keep its legs as verified (their smallest distance and
+        coarse verdicts, beyond :meth:`forget`), so that later paths through them check only
+        their other legs: the warm-up's prepared chain out of the transport pose, the first
+        legs of every plan from there (its verification took 18-29 ms of each such plan on the
+        hard scenes).  A pinned leg gets the same checks at the same samples as any other once,
+        and a leg's verdict depends on nothing but its ends and ``check_step``.
 
         Most candidate paths (staged, hub, lift) are refused, many over long sweeps; a numpy
         pass at :data:`COARSE_STEP_FACTOR` times the step refuses those first (a violation at a
@@ -527,21 +539,36 @@ class CollisionModel:
                     return Verification(False, found.min_clearance,
                                         offset + (found.first_violation or 0), found.reason)
                 offset += len(samples)
-        crossing = self.self_collisions(np.vstack([self.plane_samples(a, b, check_step)
-                                                   for a, b in legs]))
-        if crossing.any():
-            return Verification(False, None, int(np.argmax(crossing)),
-                                "two arms cross each other")
+        keys = [(a.tobytes(), b.tobytes(), check_step) for a, b in legs]
+        pinned = [self._pinned.get(key) for key in keys]
+        blocks = [self.plane_samples(a, b, check_step) for a, b in legs]
+        todo = [k for k, known in enumerate(pinned) if known is None]
+        if todo:
+            crossing = self.self_collisions(np.vstack([blocks[k] for k in todo]))
+            if crossing.any():                    # index among all legs' samples
+                first = int(np.argmax(crossing))
+                ends = np.cumsum([len(blocks[k]) for k in todo])
+                j = int(np.searchsorted(ends, first, side="right"))
+                index = (sum(len(block) for block in blocks[:todo[j]]) + first
+                         - (int(ends[j - 1]) if j else 0))
+                return Verification(False, None, index, "two arms cross each other")
         if not self.has_obstacles:
             return Verification(True, None, None, "")
         levers = joint_levers(self.boom)
         min_clearance, offset = np.inf, 0
-        for a, b in legs:
+        smallest: list[float] = []
+        for (a, b), known in zip(legs, pinned):
             travel = float(np.abs(b - a) @ levers)
+            count = max(2, int(np.ceil(travel / check_step)) + 1)
+            if known is not None:
+                min_clearance = min(min_clearance, known)
+                smallest.append(known)
+                offset += count
+                continue
             fractions, distances = self._advance(a, b, travel, check_step)
             slack = (distances - self.clearances).min(axis=1)
             min_clearance = min(min_clearance, float(distances.min()))
-            count = max(2, int(np.ceil(travel / check_step)) + 1)
+            smallest.append(float(distances.min()))
             if (slack < 0.0).any():
                 first = int(np.argmax(slack < 0.0))
                 k = int(np.argmin(distances[first] - self.clearances))
@@ -551,13 +578,22 @@ class CollisionModel:
                                     f"{obstacle.name} at {distances[first, k]:.2f} m, inside "
                                     f"its {obstacle.clearance:.2f} m clearance")
             offset += count
+        if pin:
+            coarse = check_step * COARSE_STEP_FACTOR
+            for (first, second, _), distance in zip(keys, smallest):
+                self._pinned[(first, second, check_step)] = distance
+                verdict = self._coarse_verdicts.get((first, second, coarse))
+                if verdict is not None:
+                    self._pinned_coarse[(first, second, coarse)] = verdict
         return Verification(True, min_clearance, None, "")
 
     def forget(self) -> None:
-        """Drop the coarse leg verdicts kept from earlier calls (:meth:`coarsely_refused`): a
-        benchmark times each plan from the same state.  Planning never needs it: a verdict
-        depends on nothing but its leg."""
+        """Drop the coarse leg verdicts kept from earlier calls (:meth:`coarsely_refused`) but
+        those of pinned legs (:meth:`verify_legs`, the warm-up's): a benchmark times each plan
+        from the same state.  Planning never needs it: a verdict depends on nothing but its
+        leg."""
         self._coarse_verdicts.clear()
+        self._coarse_verdicts.update(self._pinned_coarse)
 
     def coarsely_refused(self, paths: list[np.ndarray], check_step: float) -> np.ndarray:
         """For each path (waypoints), whether :meth:`verify_legs` refuses it on its coarse

@@ -63,10 +63,10 @@ class PathChecker:
         self.check_step = check_step
         self.budget = budget
 
-    def verify(self, waypoints: np.ndarray) -> Verification:
+    def verify(self, waypoints: np.ndarray, pin: bool = False) -> Verification:
         """The straight legs through ``waypoints`` checked as one path
-        (:meth:`.CollisionModel.verify_legs`)."""
-        return self.collision.verify_legs(waypoints, self.check_step)
+        (:meth:`.CollisionModel.verify_legs`; ``pin``: keep its legs as verified)."""
+        return self.collision.verify_legs(waypoints, self.check_step, pin)
 
     def refused(self, paths: list[np.ndarray]) -> np.ndarray:
         """Which ``paths`` the coarse numpy screen refuses, in one batch (``(len(paths),)``)."""

@@ -246,7 +246,8 @@ class LatticePath:
         """Search the lattice chain out of ``q`` to the hub now and keep it shortcut and
         verified (on screened legs first, on verified legs when that fails), for a start every
         session begins from (the transport pose: its chain is the same for every goal, and the
-        longest, ~80 lattice steps); False when ``cancelled()`` stopped it."""
+        longest, ~80 lattice steps), its legs pinned as verified
+        (:meth:`.CollisionModel.verify_legs`); False when ``cancelled()`` stopped it."""
         stop = cancelled or (lambda: False)
         lattice = self.lattice(stop)
         if lattice is None:
@@ -256,10 +257,11 @@ class LatticePath:
             chain = self._to_hub(lattice, q, stop, LegCheck.SCREENED)
             if chain is not None:
                 chain = self.check.shortcut(chain, LegCheck.SCREENED)   # (a handful of points)
-                if not self.check.verify(chain).collision_free:
+                if not self.check.verify(chain, pin=True).collision_free:
                     chain = self._to_hub(lattice, q, stop, LegCheck.VERIFIED)
                     if chain is not None:
                         chain = self.check.shortened(chain).waypoints
+                        self.check.verify(chain, pin=True)
         except PlanCancelled:
             return False
         for check in LegCheck:
@@ -298,13 +300,17 @@ class LatticePath:
         if key in self._prepared:
             out = self._prepared[key]
         else:
-            out = self._to_hub(lattice, start, cancelled, check)
+            out = self._straight_to_hub(lattice, start, check)
+            if out is None:
+                out = self._to_hub(lattice, start, cancelled, check)
         if out is None:
             out = self._slewed_to_hub(lattice, start, goal_q[0], cancelled, check)
         if out is None:
             self.blocked = "start"
             return None
-        into = self._to_hub(lattice, goal_q, cancelled, check)
+        into = self._straight_to_hub(lattice, goal_q, check)
+        if into is None:
+            into = self._to_hub(lattice, goal_q, cancelled, check)
         if into is None:
             into = self._slewed_to_hub(lattice, goal_q, start[0], cancelled, check)
         if into is None:
@@ -314,6 +320,15 @@ class LatticePath:
             self.blocked = "turn"
             return None
         return np.vstack((out, into[::-1]))
+
+    def _straight_to_hub(self, lattice: PlanarLattice, q: np.ndarray,
+                         check: LegCheck) -> np.ndarray | None:
+        """``q`` and the hub at ``q``'s slew when the one straight leg between them is clear,
+        else None: a goal in the open unfolds from the raised stretched boom in one leg, which
+        costs one leg check instead of a lattice search (the transport starts of the hard
+        scenes, whose chain out is prepared: see ``bench/TUNING.md``)."""
+        leg = np.vstack((q, lattice.configurations(np.array([lattice.hub]), float(q[0]))))
+        return leg if self.check.is_clear(leg, check) else None
 
     def _slewed_to_hub(self, lattice: PlanarLattice, q: np.ndarray, other_slew: float,
                        cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:

@@ -293,3 +293,31 @@ def test_paths_refused_on_the_coarse_pass_match_verify_legs():
     assert len(crossed) == 3
     crossing = [np.vstack((q, q)) for q in crossed]         # nothing left for the distances
     assert model.coarsely_refused(crossing, 0.05).tolist() == [True] * 3
+
+
+def test_pinned_legs_give_the_verdicts_of_a_full_check():
+    """Legs kept as verified (``pin``) are not checked again, and a later path through them gets
+    the verdict, smallest clearance and violation index that checking every leg gives, also
+    after :meth:`forget`."""
+    config = load_config("config/boom_46m.yaml")
+    line = load_scene("config/scenes/power_line.yaml", 0.5, "industry")
+    raised = np.deg2rad([[0, 70, 180, 180, 180, 180], [10, 70, 170, 180, 180, 180],
+                         [20, 65, 160, 175, 180, 180]])
+    free = np.deg2rad([[-30, 0, 30, 0, 0, 0], [0, 0, 30, 0, 0, 0]])
+    for scene, out, ends in (
+            (line, raised, ([20, 60, 165, 175, 180, 180],       # clear
+                            [20, 65, 160, 175, 30, 180])),      # the line's clearance
+            (Scene(), free, ([180, 0, 30, 90, 0, 0],)),         # arm 3 through arm 1
+    ):
+        fresh = CollisionModel(config.boom, scene, config.collision)
+        pinned = CollisionModel(config.boom, scene, config.collision)
+        assert pinned.verify_legs(out, 0.05, pin=True).collision_free
+        pinned.forget()
+        for last in ends:
+            path = np.vstack((out, np.deg2rad(last)))
+            expected, got = fresh.verify_legs(path, 0.05), pinned.verify_legs(path, 0.05)
+            assert got.collision_free == expected.collision_free
+            assert got.first_violation == expected.first_violation
+            assert got.reason == expected.reason
+            if expected.min_clearance is not None:
+                assert got.min_clearance == pytest.approx(expected.min_clearance)
