@@ -115,12 +115,15 @@ class GoalPoseSearch:
 
     def random_poses(self, fitness: Fitness, start: np.ndarray, goal: np.ndarray,
                      rng: np.random.Generator) -> GoalPoses:
-        """:attr:`.SearchBudget.restart_seeds` random poses (slew at or away from the goal),
+        """:attr:`.SearchBudget.restart_seeds` random poses (slew at or away from the goal; the
+        first ones the evenly bent arcs of :func:`arc_poses`),
         :attr:`.SearchBudget.restart_iterations` damped-least-squares steps onto it."""
         lower, upper = self.boom.joint_min, self.boom.joint_max
         count = self.budget.restart_seeds
         seeds = lower + rng.random((count, self.boom.n_joints)) * (upper - lower)
         seeds[:, 0] = self.goal_slews(start, goal, count)
+        arcs = arc_poses(self.boom, goal, self.goal_slew(start, goal))
+        seeds[:len(arcs)] = arcs[:count]
         refined, errors = refine_position(self.boom, seeds, goal,
                                           tolerance=POSITION_TOLERANCE / 10.0,
                                           iterations=self.budget.restart_iterations)
@@ -274,3 +277,45 @@ class GoalPoseSearch:
         q[0] = self.goal_slew(start, goal)
         q[1] = math.atan2(goal[2] - self.boom.base_height, math.hypot(goal[0], goal[1]))
         return np.clip(q, self.boom.joint_min, self.boom.joint_max)
+
+
+#: Bends (rad, per interior joint) :func:`arc_poses` scans for the one whose chord fits.
+ARC_BENDS = np.linspace(0.0, math.radians(60.0), 121)
+
+
+def arc_poses(boom: BoomGeometry, goal: np.ndarray, slew: float) -> np.ndarray:
+    """Poses whose arms bend evenly, by the same angle at every interior joint, so that the
+    chord from the arm-1 pivot to the outlet has the goal's length and points at it: bent
+    downwards (interior angles below 180 deg) and upwards, clipped to the limits; none for a
+    goal beyond the stretched boom or nearer than the most bent arc of :data:`ARC_BENDS`.
+
+    A goal near the edge of the reach needs the boom almost stretched, where damped least
+    squares from random poses mostly stalls: a hard tank goal 38 m out and 27 m up
+    (``tank_behind``, case 5) was reached by 5 of 256 random poses with any slew and by none of
+    the 256 the restart aims at it, so its plan failed with "best outlet error 40.6 m".  An
+    arc within the limits ends within centimetres of the goal (the scan's 0.5 deg steps,
+    interpolated), one clipped to them metres off (that goal: 4.6 m, arm 1 at 90 deg); the
+    restart's steps take it the rest of the way (that goal is planned).
+    """
+    height = float(goal[2]) - boom.base_height
+    radius = math.hypot(float(goal[0]), float(goal[1]))
+    reach = math.hypot(radius, height)
+    lengths = np.asarray(boom.arm_lengths, dtype=float)
+    turns = np.arange(len(lengths))
+    chords = (lengths * np.exp(-1j * np.outer(ARC_BENDS, turns))).sum(axis=1)   # complex (R, z)
+    fits = np.flatnonzero(np.abs(chords) <= reach)
+    if reach >= np.abs(chords[0]) or not fits.size:
+        return np.zeros((0, boom.n_joints))
+    k = int(fits[0])                       # >= 1: between the bends k - 1 and k, linearly
+    longer, shorter = np.abs(chords[k - 1]), np.abs(chords[k])
+    bend = ARC_BENDS[k - 1] + (ARC_BENDS[k] - ARC_BENDS[k - 1]) * (longer - reach) / (
+        longer - shorter)
+    poses = []
+    for sign in (1.0, -1.0):
+        chord = (lengths * np.exp(-1j * sign * bend * turns)).sum()
+        q = np.empty(boom.n_joints)
+        q[0] = slew
+        q[1] = math.atan2(height, radius) - float(np.angle(chord))
+        q[2:] = math.pi - sign * bend
+        poses.append(np.clip(q, boom.joint_min, boom.joint_max))
+    return np.array(poses)

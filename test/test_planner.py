@@ -19,6 +19,7 @@ import pytest
 
 from boom_planner.collision import CollisionModel
 from boom_planner.config import load_config
+from boom_planner.goal_pose import arc_poses
 from boom_planner.kinematics import in_limits, joint_points, outlet
 from boom_planner.path_check import LegCheck
 from boom_planner.planner import Planner
@@ -393,3 +394,25 @@ def test_a_goal_most_poses_reach_only_near_crossing_is_still_planned():
     start = np.deg2rad([90.364, 2.724, 15.64, 118.864, 139.587, 130.497])
     goal = np.array([8.1112, 2.9896, 24.2697])
     assert_valid_plan(planner, planner.plan(start, goal, seed=18), goal)
+
+
+def test_a_goal_near_the_edge_of_the_reach_behind_a_tank_is_planned():
+    """38 m out and 27 m up beside a tank (bench/scenes/tank_behind.yaml, hard case 5): the
+    boom must be nearly stretched, which random poses aimed at the goal seldom reach; the
+    evenly bent arcs among them do (this goal failed with "best outlet error 40.6 m")."""
+    scene = load_scene("bench/scenes/tank_behind.yaml", 0.5, "industry")
+    planner = Planner(CONFIG46, scene)
+    start = np.deg2rad([96.13, 10.43, 0.97, 130.76, 138.0, 169.88])
+    goal = np.array([-18.863, 18.576, 26.726])
+    result = planner.plan(start, goal, seed=5)
+    assert_valid_plan(planner, result, goal)
+
+
+@pytest.mark.parametrize("goal", [[40.0, 0.0, 5.0], [30.0, 10.0, -2.0], [-20.0, -25.0, 10.0]])
+def test_arc_poses_point_the_bent_boom_at_the_goal(goal):
+    goal = np.array(goal)
+    slew = float(np.arctan2(goal[1], goal[0]))
+    down, up = arc_poses(CONFIG46.boom, goal, slew)
+    assert np.linalg.norm(outlet(CONFIG46.boom, down) - goal) < 0.05    # within the limits
+    assert in_limits(CONFIG46.boom, np.vstack((down, up))).all()
+    assert len(arc_poses(CONFIG46.boom, np.array([47.0, 0.0, 0.0]), 0.0)) == 0
