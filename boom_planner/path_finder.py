@@ -19,7 +19,9 @@ drawn only when they are needed, other poses on the goal (:meth:`.GoalPoseSearch
 :meth:`PathFinder.attempts` lists (poses, which of them, strategy) in the order they are tried,
 cheap before costly:
 
-1. the candidates with a direct leg;
+1. the candidates with a direct leg (then, from a wound-in start whose chain out the warm-up
+   prepared, e.g. the transport pose among the truck's cab and outriggers, step 4 at once: all
+   48 such plans of the hard scenes took the lattice, after 10-15 ms of alternatives);
 2. the candidates with staged, hub and lift paths, unless the start is wound in
    (:meth:`.StagedPaths.wound_in`) or the candidate is wound in from the stretched boom: those
    paths unfold (fold) it the same ways and all failed on the scene goals that needed the
@@ -161,6 +163,10 @@ class PathFinder:
         third is reached (so plans that need no other poses draw none)."""
         yield Attempt(candidates, goals, self.direct)
         wound = self.staged.wound_in(start)
+        via = goals[:self.budget.via_candidates]
+        early = bool(wound) and self.lattice.prepared(start)
+        if early:
+            yield Attempt(candidates, via, self.lattice)
 
         def promising(poses: GoalPoses, indices: list[int]) -> list[int]:
             if wound or not indices:
@@ -175,8 +181,8 @@ class PathFinder:
         others = clear[:self.budget.alternative_cheap]
         hopeful_others = promising(others_poses, others)
         yield Attempt(others_poses, hopeful_others, self.staged)
-        via = goals[:self.budget.via_candidates]
-        yield Attempt(candidates, via, self.lattice)
+        if not early:
+            yield Attempt(candidates, via, self.lattice)
         yield Attempt(candidates, [i for i in goals if i not in hopeful], self.staged)
         yield Attempt(others_poses, [i for i in others if i not in hopeful_others], self.staged)
         yield Attempt(candidates, via, self.sampling)

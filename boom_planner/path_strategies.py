@@ -268,6 +268,11 @@ class LatticePath:
             self._prepared[(q.tobytes(), check)] = chain
         return True
 
+    def prepared(self, q: np.ndarray) -> bool:
+        """Whether :meth:`prepare` found the chain out of ``q``."""
+        return self._prepared.get((np.asarray(q, dtype=float).tobytes(),
+                                   LegCheck.SCREENED)) is not None
+
     def lattice(self, cancelled: Cancelled | None = None) -> PlanarLattice | None:
         """This boom's lattice above this scene's ground (built now if the store has none)."""
         return self.lattices.get(self.boom, self.settings, self.scene, self.budget.lattice,
