@@ -296,7 +296,7 @@ class CollisionModel:
         self._request = fcl.DistanceRequest(enable_signed_distance=False)  # see module doc
         self._coarse_verdicts: dict[tuple[bytes, bytes, float], bool] = {}
         # Legs of paths verified clear with ``pin`` (:meth:`verify_legs`): their smallest FCL
-        # distance, and their coarse verdicts, which :meth:`forget` keeps.
+        # distance; coarse verdicts pinned by :meth:`pin_screened`.  :meth:`forget` keeps both.
         self._pinned: dict[tuple[bytes, bytes, float], float] = {}
         self._pinned_coarse: dict[tuple[bytes, bytes, float], bool] = {}
         self._plane_levers = joint_levers(boom).copy()
@@ -502,10 +502,10 @@ class CollisionModel:
                     pin: bool = False) -> Verification:
         """Check the straight joint-space legs through ``waypoints`` as a whole path.
 
-        ``pin``: when the path is clear, keep its legs as verified (their smallest distance and
-        coarse verdicts, beyond :meth:`forget`), so that later paths through them check only
-        their other legs: the warm-up's prepared chain out of the transport pose, the first
-        legs of every plan from there (its verification took 18-29 ms of each such plan on the
+        ``pin``: when the path is clear, keep its legs as verified (their smallest distance,
+        beyond :meth:`forget`), so that later paths through them check only their other legs:
+        the warm-up's prepared chain out of the transport pose, the first legs of every plan
+        from there (its verification took 18-29 ms of each such plan on the
         hard scenes).  A pinned leg gets the same checks at the same samples as any other once,
         and a leg's verdict depends on nothing but its ends and ``check_step``.
 
@@ -579,13 +579,14 @@ class CollisionModel:
                                     f"its {obstacle.clearance:.2f} m clearance")
             offset += count
         if pin:
-            coarse = check_step * COARSE_STEP_FACTOR
-            for (first, second, _), distance in zip(keys, smallest):
-                self._pinned[(first, second, check_step)] = distance
-                verdict = self._coarse_verdicts.get((first, second, coarse))
-                if verdict is not None:
-                    self._pinned_coarse[(first, second, coarse)] = verdict
+            self._pinned.update(zip(keys, smallest))
         return Verification(True, min_clearance, None, "")
+
+    def pin_screened(self) -> None:
+        """Keep every coarse leg verdict known now beyond :meth:`forget` (the warm-up's: the
+        legs its chain search and shortcut screened, which the shortcut of every plan from the
+        transport pose screens again)."""
+        self._pinned_coarse.update(self._coarse_verdicts)
 
     def forget(self) -> None:
         """Drop the coarse leg verdicts kept from earlier calls (:meth:`coarsely_refused`) but
@@ -610,8 +611,8 @@ class CollisionModel:
         step = check_step * COARSE_STEP_FACTOR
         legs = [list(zip(path[:-1], path[1:])) for path in paths]
         keys = [[(a.tobytes(), b.tobytes(), step) for a, b in path_legs] for path_legs in legs]
-        if len(self._coarse_verdicts) > COARSE_CACHE_LEGS:
-            self._coarse_verdicts.clear()       # (never during a call: verify_legs reads them)
+        if len(self._coarse_verdicts) > COARSE_CACHE_LEGS + len(self._pinned_coarse):
+            self.forget()                       # (never during a call: verify_legs reads them)
         refused = np.zeros(len(paths), dtype=bool)
         for k in range(max((len(path_keys) for path_keys in keys), default=0)):
             standing = [i for i in range(len(paths)) if not refused[i] and k < len(keys[i])]

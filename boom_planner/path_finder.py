@@ -116,7 +116,7 @@ class PathFinder:
         self.direct = DirectLeg(self.check)
         self.staged = StagedPaths(boom, self.check, budget)
         self.lattice = LatticePath(boom, collision, config.collision, scene, self.check,
-                                   budget, lattices)
+                                   budget, lattices, self.staged)
         self.sampling = SamplingPath(boom, collision, self.check,
                                      config.trajectory.path_search_extensions)
         #: Every strategy, in the order :meth:`find` tries them.

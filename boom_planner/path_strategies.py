@@ -224,7 +224,7 @@ class LatticePath:
 
     def __init__(self, boom: BoomGeometry, collision: CollisionModel,
                  settings: CollisionSettings, scene: Scene, check: PathChecker,
-                 budget: SearchBudget, lattices: LatticeStore) -> None:
+                 budget: SearchBudget, lattices: LatticeStore, staged: StagedPaths) -> None:
         self.boom = boom
         self.collision = collision
         self.settings = settings
@@ -232,6 +232,7 @@ class LatticePath:
         self.check = check
         self.budget = budget
         self.lattices = lattices
+        self.staged = staged
         # Screened chains to the hub prepared ahead (:meth:`prepare`), by configuration.
         self._prepared: dict[tuple[bytes, LegCheck], np.ndarray | None] = {}
         #: Where the last :meth:`find` that found nothing was stopped: "start" or "goal" (no
@@ -247,7 +248,8 @@ class LatticePath:
         verified (on screened legs first, on verified legs when that fails), for a start every
         session begins from (the transport pose: its chain is the same for every goal, and the
         longest, ~80 lattice steps), its legs pinned as verified
-        (:meth:`.CollisionModel.verify_legs`); False when ``cancelled()`` stopped it."""
+        (:meth:`.CollisionModel.verify_legs`) and the legs screened meanwhile kept
+        (:meth:`.CollisionModel.pin_screened`); False when ``cancelled()`` stopped it."""
         stop = cancelled or (lambda: False)
         lattice = self.lattice(stop)
         if lattice is None:
@@ -266,6 +268,7 @@ class LatticePath:
             return False
         for check in LegCheck:
             self._prepared[(q.tobytes(), check)] = chain
+        self.collision.pin_screened()
         return True
 
     def prepared(self, q: np.ndarray) -> bool:
@@ -328,12 +331,21 @@ class LatticePath:
 
     def _straight_to_hub(self, lattice: PlanarLattice, q: np.ndarray,
                          check: LegCheck) -> np.ndarray | None:
-        """``q`` and the hub at ``q``'s slew when the one straight leg between them is clear,
-        else None: a goal in the open unfolds from the raised stretched boom in one leg, which
-        costs one leg check instead of a lattice search (the transport starts of the hard
-        scenes, whose chain out is prepared: see ``bench/TUNING.md``)."""
-        leg = np.vstack((q, lattice.configurations(np.array([lattice.hub]), float(q[0]))))
-        return leg if self.check.is_clear(leg, check) else None
+        """Waypoints from ``q`` to the hub at ``q``'s slew without the lattice: one straight leg,
+        else staged (:meth:`.StagedPaths.staged_path`, arm group by arm group, outwards or
+        inwards, unfolding from ``q`` or folding from the hub), the first that is clear; None
+        when none is.  A goal in the open unfolds from the raised stretched boom so for a few
+        leg checks instead of a lattice search (the transport starts of the hard scenes, whose
+        chain out is prepared: see ``bench/TUNING.md``)."""
+        hub = lattice.configurations(np.array([lattice.hub]), float(q[0]))[0]
+        if self.check.is_clear(np.vstack((q, hub)), check):
+            return np.vstack((q, hub))
+        for outwards in (True, False):
+            for path in (self.staged.staged_path(q, hub, outwards),
+                         self.staged.staged_path(hub, q, outwards)[::-1]):
+                if self.check.is_clear(path, check):
+                    return path
+        return None
 
     def _slewed_to_hub(self, lattice: PlanarLattice, q: np.ndarray, other_slew: float,
                        cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:
