@@ -168,36 +168,47 @@ def box_segment_distance(start: np.ndarray, direction: np.ndarray,
 
     * outside the box the squared distance is a sum of squares over the axes the point lies
       beyond; that set (and the side) only changes where the segment crosses a face plane, so
-      between consecutive crossings (at most six) it is one quadratic, minimised in closed form;
+      between consecutive crossings (at most six) it is one quadratic.  Its derivative does not
+      decrease along the segment, so the minimum lies in the stretch where the derivative at
+      the crossings turns non-negative, minimised there in closed form (one stretch per
+      segment: half the time of minimising all seven and taking the least);
     * inside (only for the segments that reach the box), the distance is the largest of six
       linear functions (``+-x_i - h_i``), whose minimum is at an end or where two of them meet.
 
-    Coordinates run along the first axis (``(3, M, K)``) so that sums over them are plain adds
-    (:func:`_coordinate_sum`).
+    Coordinates run along the first axis (``(3, M)``, ``(3, breaks, M)``) so that sums over them
+    are plain adds (:func:`_coordinate_sum`).
     """
-    s, d = start.T[:, :, None], direction.T[:, :, None]
-    h = np.broadcast_to(half, start.shape).T[:, :, None]
+    s, d = start.T, direction.T
+    h = np.broadcast_to(half, start.shape).T
     with np.errstate(divide="ignore", invalid="ignore"):
-        planes = np.concatenate(((h - s) / d, (-h - s) / d))[..., 0]   # (6, M)
-    planes = np.where(np.isfinite(planes), np.clip(planes, 0.0, 1.0), 0.0).T
+        planes = np.concatenate(((h - s) / d, (-h - s) / d))          # (6, M)
+    planes = np.where(np.isfinite(planes), np.clip(planes, 0.0, 1.0), 0.0)
     m = start.shape[0]
-    breaks = np.sort(np.hstack((np.zeros((m, 1)), planes, np.ones((m, 1)))), axis=1)
-    lo, hi = breaks[:, :-1], breaks[:, 1:]
-    x = s + (lo + hi) / 2.0 * d
-    slope = np.where(np.abs(x) > h, d, 0.0)
-    numerator = -_coordinate_sum((s - np.copysign(h, x)) * slope)
+    breaks = np.sort(np.vstack((np.zeros((1, m)), planes, np.ones((1, m)))), axis=0)   # (8, M)
+    x = s[:, None, :] + breaks[None] * d[:, None, :]
+    beyond = np.maximum(np.abs(x) - h[:, None, :], 0.0)
+    rising = _coordinate_sum(np.copysign(beyond, x) * d[:, None, :]) >= 0.0   # (8, M)
+    k = np.where(rising.any(axis=0), np.argmax(rising, axis=0), len(breaks) - 1)
+    columns = np.arange(m)
+    lo, hi = breaks[np.maximum(k - 1, 0), columns], breaks[k, columns]
+    middle = s + (lo + hi) / 2.0 * d
+    slope = np.where(np.abs(middle) > h, d, 0.0)
+    numerator = -_coordinate_sum((s - np.copysign(h, middle)) * slope)
     denominator = _coordinate_sum(slope * slope)
-    outside = np.clip(np.divide(numerator, denominator, out=lo.copy(), where=denominator > 0.0),
-                      lo, hi)
-    distance = _box_signed(s, d, h, outside).min(axis=1)
+    t = np.clip(np.divide(numerator, denominator, out=lo.copy(), where=denominator > 0.0),
+                lo, hi)
+    distance = _box_signed(s[..., None], d[..., None], h[..., None], t[:, None])[:, 0]
     reach = np.flatnonzero(distance < 1e-9)          # on the surface, give or take rounding
     if reach.size:
-        offset = np.vstack((s[:, reach, 0] - h[:, reach, 0], -s[:, reach, 0] - h[:, reach, 0]))
-        rate = np.vstack((d[:, reach, 0], -d[:, reach, 0]))                  # lines a + b t
+        offset = np.vstack((s[:, reach] - h[:, reach], -s[:, reach] - h[:, reach]))
+        rate = np.vstack((d[:, reach], -d[:, reach]))                        # lines a + b t
         j, k = np.triu_indices(6, 1)
         gap = rate[k] - rate[j]
         meet = np.divide(offset[j] - offset[k], gap, out=np.zeros_like(gap), where=gap != 0.0)
-        inside = _box_signed(s[:, reach], d[:, reach], h[:, reach], np.clip(meet, 0.0, 1.0).T)
+        candidates = np.vstack((np.clip(meet, 0.0, 1.0), np.zeros((1, reach.size)),
+                                np.ones((1, reach.size)))).T
+        inside = _box_signed(s[:, reach, None], d[:, reach, None], h[:, reach, None],
+                             candidates)
         distance[reach] = np.minimum(distance[reach], inside.min(axis=1))
     return distance
 
