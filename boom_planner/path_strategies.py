@@ -247,7 +247,9 @@ class LatticePath:
         """Search the lattice chain out of ``q`` to the hub now and keep it shortcut and
         verified (on screened legs first, on verified legs when that fails), for a start every
         session begins from (the transport pose: its chain is the same for every goal, and the
-        longest, ~80 lattice steps), its legs pinned as verified
+        longest, ~80 lattice steps; turned first when no chain unfolds it where it stands, as
+        :meth:`path` would for every goal: the transport starts below a building's edge line,
+        ``bench/scenes/building_12m.yaml``), its legs pinned as verified
         (:meth:`.CollisionModel.verify_legs`) and the legs screened meanwhile kept
         (:meth:`.CollisionModel.pin_screened`); False when ``cancelled()`` stopped it."""
         stop = cancelled or (lambda: False)
@@ -255,12 +257,17 @@ class LatticePath:
         if lattice is None:
             return False
         q = np.asarray(q, dtype=float)
+
+        def out(check: LegCheck) -> np.ndarray | None:     # at its slew, else turned first
+            chain = self._to_hub(lattice, q, stop, check)
+            return chain if chain is not None else self._slewed_to_hub(lattice, q, float(q[0]),
+                                                                       stop, check)
         try:
-            chain = self._to_hub(lattice, q, stop, LegCheck.SCREENED)
+            chain = out(LegCheck.SCREENED)
             if chain is not None:
                 chain = self.check.shortcut(chain, LegCheck.SCREENED)   # (a handful of points)
                 if not self.check.verify(chain, pin=True).collision_free:
-                    chain = self._to_hub(lattice, q, stop, LegCheck.VERIFIED)
+                    chain = out(LegCheck.VERIFIED)
                     if chain is not None:
                         chain = self.check.shortened(chain).waypoints
                         self.check.verify(chain, pin=True)
