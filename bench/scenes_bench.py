@@ -21,7 +21,8 @@ same timing (:func:`run.timed`: each plan's fastest of :data:`run.TIMED_RUNS` pa
 collision caches forgotten before each, after ``Planner.warm_up``) and the same cold-start
 processes (:func:`run.cold_start`) as ``bench/run.py``; the peers and the comparison variants
 are left out.  Prints per kind and pooled: solved, median / p95 / slowest plan time, and the
-failures with their messages; writes ``bench/out/scenes.json``.
+failures with their messages (``--free``: also the sets without obstacles, pooled as in
+``bench/run.py``'s free-space target); writes ``bench/out/scenes.json``.
 """
 
 from __future__ import annotations
@@ -62,9 +63,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--shipped", type=int, default=run.FULL[2],
                         help="goals per shipped scene")
     parser.add_argument("--cold-runs", type=int, default=run.COLD_RUNS)
+    parser.add_argument("--free", action="store_true",
+                        help="also the goal sets without obstacles (paper cases, random goals)")
     args = parser.parse_args(argv)
     began = time.perf_counter()
-    shipped = [s for s in goals.goal_sets(1, 1, args.shipped) if s.name in run.SCENE_SETS]
+    every_set = goals.goal_sets(run.FULL[0] if args.free else 1, run.FULL[1] if args.free else 1,
+                                args.shipped)
+    shipped = [s for s in every_set if s.name in run.SCENE_SETS]
+    free = [s for s in every_set if s.name in run.NO_OBSTACLE_SETS] if args.free else []
     sets = goals.hard_sets(args.goals) + shipped
     solve = solvers.ours("improved")
     records: dict[str, list[solvers.Record]] = {}
@@ -85,7 +91,15 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{kind:16s} {summary(pooled)}; transport starts: {summary(transport)}")
     every = [r for rs in records.values() for r in rs]
     print(f"{'all':16s} {summary(every)}")
-    failed = [r for r in every if not r.success]
+    for goal_set in free:
+        config, scene = goals.load(goal_set.config_path, goal_set.scene_path)
+        planner = Planner(config, scene)
+        planner.warm_up()
+        records[goal_set.name] = run.timed(solve, planner, goal_set.cases)
+    if free:
+        print(f"{'no obstacles':16s} "
+              f"{summary([r for s in free for r in records[s.name]])}")
+    failed = [r for rs in records.values() for r in rs if not r.success]
     for r in failed:
         print(f"  failed {r.set_name} seed {r.seed} ({r.time * 1e3:.0f} ms): {r.message}")
     cold = run.cold_start(args.cold_runs) if args.cold_runs else {}
