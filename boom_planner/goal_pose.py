@@ -191,14 +191,14 @@ class GoalPoseSearch:
         goals: list[int] = []
         reason = ""
         q = poses.configurations
-        for index in ranked:
+        clear = self.collision.is_clear(q[ranked]) if ranked.size else np.zeros(0, bool)
+        for index, passed in zip(ranked, clear):   # (verify's rules, all in one batch)
             if any(np.abs(q[index] - q[g]).max() < DUPLICATE_TOLERANCE for g in goals):
                 continue
-            final = self.collision.verify(q[index][None, :])
-            if final.collision_free:
+            if passed:
                 goals.append(int(index))
             else:
-                reason = final.reason
+                reason = self.collision.verify(q[index][None, :]).reason
         return goals, reason
 
     def goal_slew(self, start: np.ndarray, goal: np.ndarray, behind: bool = False) -> float:
