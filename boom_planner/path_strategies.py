@@ -218,7 +218,8 @@ class StagedPaths:
 
 
 class LatticePath:
-    """Out of the start to the hub on the arm-joint lattice, slew there, and in to the goal."""
+    """Out of the start to the hub on the arm-joint lattice, slew there, and in to the goal (a
+    side that a straight or staged motion takes to the hub needs no lattice search)."""
 
     name = "lattice"
 
@@ -315,7 +316,7 @@ class LatticePath:
         if key in self._prepared:
             out = self._prepared[key]
         else:
-            out = self._straight_to_hub(lattice, start, check)
+            out = self._to_hub_directly(lattice, start, check)
             if out is None:
                 out = self._to_hub(lattice, start, cancelled, check)
         if out is None:
@@ -323,7 +324,7 @@ class LatticePath:
         if out is None:
             self.blocked = "start"
             return None
-        into = self._straight_to_hub(lattice, goal_q, check)
+        into = self._to_hub_directly(lattice, goal_q, check)
         if into is None:
             into = self._to_hub(lattice, goal_q, cancelled, check)
         if into is None:
@@ -336,14 +337,14 @@ class LatticePath:
             return None
         return np.vstack((out, into[::-1]))
 
-    def _straight_to_hub(self, lattice: PlanarLattice, q: np.ndarray,
+    def _to_hub_directly(self, lattice: PlanarLattice, q: np.ndarray,
                          check: LegCheck) -> np.ndarray | None:
         """Waypoints from ``q`` to the hub at ``q``'s slew without the lattice: one straight leg,
         else staged (:meth:`.StagedPaths.staged_path`, arm group by arm group, outwards or
         inwards, unfolding from ``q`` or folding from the hub), the first that is clear; None
-        when none is.  A goal in the open unfolds from the raised stretched boom so for a few
-        leg checks instead of a lattice search (the transport starts of the hard scenes, whose
-        chain out is prepared: see ``bench/TUNING.md``)."""
+        when none is.  A goal in the open is reached so from the raised stretched boom, for a
+        few leg checks instead of a lattice search (the transport starts of the hard scenes,
+        whose chain out is prepared: see ``bench/TUNING.md``)."""
         hub = lattice.configurations(np.array([lattice.hub]), float(q[0]))[0]
         if self.check.is_clear(np.vstack((q, hub)), check):
             return np.vstack((q, hub))
