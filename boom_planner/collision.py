@@ -168,36 +168,47 @@ def box_segment_distance(start: np.ndarray, direction: np.ndarray,
 
     * outside the box the squared distance is a sum of squares over the axes the point lies
       beyond; that set (and the side) only changes where the segment crosses a face plane, so
-      between consecutive crossings (at most six) it is one quadratic, minimised in closed form;
+      between consecutive crossings (at most six) it is one quadratic.  Its derivative does not
+      decrease along the segment, so the minimum lies in the stretch where the derivative at
+      the crossings turns non-negative, minimised there in closed form (one stretch per
+      segment: half the time of minimising all seven and taking the least);
     * inside (only for the segments that reach the box), the distance is the largest of six
       linear functions (``+-x_i - h_i``), whose minimum is at an end or where two of them meet.
 
-    Coordinates run along the first axis (``(3, M, K)``) so that sums over them are plain adds
-    (:func:`_coordinate_sum`).
+    Coordinates run along the first axis (``(3, M)``, ``(3, breaks, M)``) so that sums over them
+    are plain adds (:func:`_coordinate_sum`).
     """
-    s, d = start.T[:, :, None], direction.T[:, :, None]
-    h = np.broadcast_to(half, start.shape).T[:, :, None]
+    s, d = start.T, direction.T
+    h = np.broadcast_to(half, start.shape).T
     with np.errstate(divide="ignore", invalid="ignore"):
-        planes = np.concatenate(((h - s) / d, (-h - s) / d))[..., 0]   # (6, M)
-    planes = np.where(np.isfinite(planes), np.clip(planes, 0.0, 1.0), 0.0).T
+        planes = np.concatenate(((h - s) / d, (-h - s) / d))          # (6, M)
+    planes = np.where(np.isfinite(planes), np.clip(planes, 0.0, 1.0), 0.0)
     m = start.shape[0]
-    breaks = np.sort(np.hstack((np.zeros((m, 1)), planes, np.ones((m, 1)))), axis=1)
-    lo, hi = breaks[:, :-1], breaks[:, 1:]
-    x = s + (lo + hi) / 2.0 * d
-    slope = np.where(np.abs(x) > h, d, 0.0)
-    numerator = -_coordinate_sum((s - np.copysign(h, x)) * slope)
+    breaks = np.sort(np.vstack((np.zeros((1, m)), planes, np.ones((1, m)))), axis=0)   # (8, M)
+    x = s[:, None, :] + breaks[None] * d[:, None, :]
+    beyond = np.maximum(np.abs(x) - h[:, None, :], 0.0)
+    rising = _coordinate_sum(np.copysign(beyond, x) * d[:, None, :]) >= 0.0   # (8, M)
+    k = np.where(rising.any(axis=0), np.argmax(rising, axis=0), len(breaks) - 1)
+    columns = np.arange(m)
+    lo, hi = breaks[np.maximum(k - 1, 0), columns], breaks[k, columns]
+    middle = s + (lo + hi) / 2.0 * d
+    slope = np.where(np.abs(middle) > h, d, 0.0)
+    numerator = -_coordinate_sum((s - np.copysign(h, middle)) * slope)
     denominator = _coordinate_sum(slope * slope)
-    outside = np.clip(np.divide(numerator, denominator, out=lo.copy(), where=denominator > 0.0),
-                      lo, hi)
-    distance = _box_signed(s, d, h, outside).min(axis=1)
+    t = np.clip(np.divide(numerator, denominator, out=lo.copy(), where=denominator > 0.0),
+                lo, hi)
+    distance = _box_signed(s[..., None], d[..., None], h[..., None], t[:, None])[:, 0]
     reach = np.flatnonzero(distance < 1e-9)          # on the surface, give or take rounding
     if reach.size:
-        offset = np.vstack((s[:, reach, 0] - h[:, reach, 0], -s[:, reach, 0] - h[:, reach, 0]))
-        rate = np.vstack((d[:, reach, 0], -d[:, reach, 0]))                  # lines a + b t
+        offset = np.vstack((s[:, reach] - h[:, reach], -s[:, reach] - h[:, reach]))
+        rate = np.vstack((d[:, reach], -d[:, reach]))                        # lines a + b t
         j, k = np.triu_indices(6, 1)
         gap = rate[k] - rate[j]
         meet = np.divide(offset[j] - offset[k], gap, out=np.zeros_like(gap), where=gap != 0.0)
-        inside = _box_signed(s[:, reach], d[:, reach], h[:, reach], np.clip(meet, 0.0, 1.0).T)
+        candidates = np.vstack((np.clip(meet, 0.0, 1.0), np.zeros((1, reach.size)),
+                                np.ones((1, reach.size)))).T
+        inside = _box_signed(s[:, reach, None], d[:, reach, None], h[:, reach, None],
+                             candidates)
         distance[reach] = np.minimum(distance[reach], inside.min(axis=1))
     return distance
 
@@ -262,16 +273,32 @@ class CollisionModel:
         self.scene = scene
         self.settings = settings
         self.clearances = np.array([o.clearance for o in scene.obstacles], dtype=float)
-        self._centres = np.array([o.position for o in scene.obstacles]).reshape(-1, 3)
-        self._bounds = np.array([o.bounding_radius for o in scene.obstacles], dtype=float)
-        self._sphere_bounded = np.array([k for k, o in enumerate(scene.obstacles)
-                                         if o.kind not in UNBOUNDED_KINDS], dtype=int)
+        kinds = [o.kind for o in scene.obstacles]
+        # Enclosing spheres (centres as columns, their squares, radius plus the arm's) of the
+        # obstacles that have one, for :meth:`lower_bounds`' one matrix product.
+        self._sphere_bounded = np.array([k for k, kind in enumerate(kinds)
+                                         if kind not in UNBOUNDED_KINDS], dtype=int)
+        centres = np.array([scene.obstacles[k].position for k in self._sphere_bounded])
+        self._centres_t = centres.reshape(-1, 3).T.copy()
+        self._centres_sq = (self._centres_t ** 2).sum(axis=0)
+        self._sphere_reach = np.array([scene.obstacles[k].bounding_radius
+                                       for k in self._sphere_bounded]) + boom.link_radius
+        self._grounds = np.array([k for k, kind in enumerate(kinds) if kind == "ground"],
+                                 dtype=int)
+        self._ground_levels = np.array([scene.obstacles[k].z for k in self._grounds]
+                                       ) + boom.link_radius
+        self._lines = [k for k, kind in enumerate(kinds) if kind == "power_line"]
+        # Obstacles whose bound is not already their distance (a sphere's enclosing sphere is
+        # itself, the unbounded kinds get theirs exactly) and are no box (boxes go in a batch).
+        self._refined = [k for k, kind in enumerate(kinds)
+                         if kind not in UNBOUNDED_KINDS + ("sphere", "box")]
         # Boxes stacked (indices, rotations, centres and half extents in their own frames), so
         # that their bounds and distances go in one numpy pass however many a scene has.
         boxes = [o for o in scene.obstacles if o.kind == "box"]
         self._boxes = np.array([k for k, o in enumerate(scene.obstacles) if o.kind == "box"],
                                dtype=int)
         self._box_rotations = np.array([o.rotation for o in boxes]).reshape(-1, 3, 3)
+        self._box_frames = np.hstack(list(self._box_rotations)) if boxes else np.zeros((3, 0))
         self._box_origins = np.array([o.position @ o.rotation for o in boxes]).reshape(-1, 3)
         self._box_halves = np.array([o.size / 2.0 for o in boxes]).reshape(-1, 3)
         self._fcl_obstacles = [fcl.CollisionObject(*_fcl_geometry(o)) for o in scene.obstacles]
@@ -279,6 +306,10 @@ class CollisionModel:
                           for length in boom.arm_lengths]
         self._request = fcl.DistanceRequest(enable_signed_distance=False)  # see module doc
         self._coarse_verdicts: dict[tuple[bytes, bytes, float], bool] = {}
+        # Legs of paths verified clear with ``pin`` (:meth:`verify_legs`): their smallest FCL
+        # distance; coarse verdicts pinned by :meth:`pin_screened`.  :meth:`forget` keeps both.
+        self._pinned: dict[tuple[bytes, bytes, float], float] = {}
+        self._pinned_coarse: dict[tuple[bytes, bytes, float], bool] = {}
         self._plane_levers = joint_levers(boom).copy()
         self._plane_levers[0] = 0.0
         n = boom.n_arms
@@ -305,29 +336,42 @@ class CollisionModel:
         box the larger of that and the gap between the box and the segment's bounding box in the
         box's frame (a building's enclosing sphere holds half the site).  The ground and power
         lines (:data:`UNBOUNDED_KINDS`; no useful enclosing sphere: a conductor spans the site)
-        get their exact distance.
+        get their exact distance, and so do spheres (their enclosing sphere is themselves).
+
+        The segment-to-centre distances of all enclosing spheres come from one matrix product:
+        ``|s + t d - c|^2 = |s - c|^2 - t (2 (c - s).d - t |d|^2)`` with ``t`` the clamped
+        projection (the squares of a site's coordinates, < 1e4 m^2, round to ~1e-12 m^2: the
+        square root is off by 2e-6 m at most where the segment passes through a centre, where
+        the bound is deep below zero, and by ~1e-12 m where it grazes a sphere).
         """
-        bounds = np.empty((start.shape[0], len(self.scene.obstacles)))
+        m = start.shape[0]
+        bounds = np.empty((m, len(self.scene.obstacles)))
         spheres = self._sphere_bounded
         if spheres.size:
             direction = end - start
-            rel = self._centres[None, spheres, :] - start[:, None, :]
-            length2 = np.maximum((direction * direction).sum(axis=-1), 1e-12)
-            t = np.clip((rel * direction[:, None, :]).sum(axis=-1) / length2[:, None], 0.0, 1.0)
-            gap = np.linalg.norm(rel - t[..., None] * direction[:, None, :], axis=-1)
-            bounds[:, spheres] = gap - self._bounds[spheres] - self.boom.link_radius
-        for k, obstacle in enumerate(self.scene.obstacles):
-            if obstacle.kind in UNBOUNDED_KINDS:
-                bounds[:, k] = segment_distance(obstacle, start, end) - self.boom.link_radius
-        if self._boxes.size:                     # (boxes, M, 3) in each box's frame
-            a = start @ self._box_rotations - self._box_origins[:, None, :]
-            b = end @ self._box_rotations - self._box_origins[:, None, :]
-            half = self._box_halves[:, None, :]
-            apart = np.maximum(np.maximum(np.minimum(a, b) - half, -half - np.maximum(a, b)),
-                               0.0)
-            bounds[:, self._boxes] = np.maximum(bounds[:, self._boxes],
-                                                np.linalg.norm(apart, axis=-1).T
-                                                - self.boom.link_radius)
+            to_centre = direction @ self._centres_t - np.einsum("ij,ij->i", start,
+                                                                direction)[:, None]
+            length2 = np.maximum(np.einsum("ij,ij->i", direction, direction), 1e-12)[:, None]
+            t = np.clip(to_centre / length2, 0.0, 1.0)
+            square = (np.einsum("ij,ij->i", start, start)[:, None]
+                      - 2.0 * (start @ self._centres_t) + self._centres_sq
+                      - t * (2.0 * to_centre - t * length2))
+            bounds[:, spheres] = np.sqrt(np.maximum(square, 0.0)) - self._sphere_reach
+        if self._grounds.size:
+            bounds[:, self._grounds] = (np.minimum(start[:, 2], end[:, 2])[:, None]
+                                        - self._ground_levels)
+        for k in self._lines:
+            bounds[:, k] = (segment_distance(self.scene.obstacles[k], start, end)
+                            - self.boom.link_radius)
+        if self._boxes.size:                     # (M, boxes, 3) in each box's frame
+            count = self._boxes.size
+            a = (start @ self._box_frames).reshape(m, count, 3) - self._box_origins
+            b = (end @ self._box_frames).reshape(m, count, 3) - self._box_origins
+            apart = np.maximum(np.maximum(np.minimum(a, b) - self._box_halves,
+                                          -self._box_halves - np.maximum(a, b)), 0.0)
+            bounds[:, self._boxes] = np.maximum(
+                bounds[:, self._boxes],
+                np.sqrt(np.einsum("mbi,mbi->mb", apart, apart)) - self.boom.link_radius)
         return bounds
 
     def obstacle_distances(self, q: np.ndarray, horizon: float | None = None,
@@ -335,8 +379,9 @@ class CollisionModel:
         """Surface distance from the boom to each obstacle, ``(N, n_obstacles)`` (numpy layer).
 
         Pairs whose lower bound is beyond ``clearance + horizon`` keep the bound (it is all the
-        objective needs there); the rest get :func:`segment_distance`.  ``points``: the joint
-        points of ``q`` (:func:`.joint_points`) when the caller has them already.
+        objective needs there); the rest get :func:`segment_distance` (spheres, the ground and
+        power lines have theirs already, :meth:`lower_bounds`).  ``points``: the joint points of
+        ``q`` (:func:`.joint_points`) when the caller has them already.
         """
         q = np.atleast_2d(q)
         n, n_arms = q.shape[0], self.boom.n_arms
@@ -348,28 +393,34 @@ class CollisionModel:
         end = end.reshape(-1, 3)
         horizon = self.settings.influence_distance if horizon is None else horizon
         distance = self.lower_bounds(start, end)
-        near = distance < self.clearances + horizon
-        for k, obstacle in enumerate(self.scene.obstacles):
-            rows = np.flatnonzero(near[:, k])
-            if rows.size and obstacle.kind not in UNBOUNDED_KINDS and obstacle.kind != "box":
-                distance[rows, k] = (segment_distance(obstacle, start[rows], end[rows])
-                                     - self.boom.link_radius)
-        rows, box = np.nonzero(near[:, self._boxes])     # every box's near arms in one call
-        if rows.size:
-            rotation = self._box_rotations[box]
-            local = np.einsum("pi,pij->pj", start[rows], rotation) - self._box_origins[box]
-            along = np.einsum("pi,pij->pj", end[rows] - start[rows], rotation)
-            distance[rows, self._boxes[box]] = (
-                box_segment_distance(local, along, self._box_halves[box])
-                - self.boom.link_radius)
+        limit = self.clearances + horizon
+        for k in self._refined:
+            rows = np.flatnonzero(distance[:, k] < limit[k])
+            if rows.size:
+                distance[rows, k] = (segment_distance(self.scene.obstacles[k], start[rows],
+                                                      end[rows]) - self.boom.link_radius)
+        if self._boxes.size:
+            rows, box = np.nonzero(distance[:, self._boxes] < limit[self._boxes])
+            if rows.size:                        # every box's near arms in one call
+                rotation = self._box_rotations[box]
+                local = np.einsum("pi,pij->pj", start[rows], rotation) - self._box_origins[box]
+                along = np.einsum("pi,pij->pj", end[rows] - start[rows], rotation)
+                distance[rows, self._boxes[box]] = (
+                    box_segment_distance(local, along, self._box_halves[box])
+                    - self.boom.link_radius)
         return distance.reshape(n, n_arms, -1).min(axis=1)
+
+    def arm_pairs(self) -> np.ndarray:
+        """The non-adjacent arm pairs ``(i, j)``, ``i + 2 <= j``, that can cross, ``(P, 2)``."""
+        return self._pairs
 
     def self_collisions(self, q: np.ndarray) -> np.ndarray:
         """True where two non-adjacent arms cross in the boom plane, ``(N,)``."""
         return self.crossing_depth(q) > 0.0
 
     def crossing_depth(self, q: np.ndarray, strict: bool = False,
-                       planar: np.ndarray | None = None) -> np.ndarray:
+                       planar: np.ndarray | None = None,
+                       pairs: np.ndarray | None = None) -> np.ndarray:
         """How deep non-adjacent arms cross in the boom plane (m, summed over pairs), ``(N,)``.
 
         For each pair, the *straddle* of an arm is how far its ends reach across the other arm's
@@ -382,17 +433,22 @@ class CollisionModel:
         within ``collision.self_clearance`` of a crossing, so that a goal never sits folded or on
         the edge of a crossing, from where nearly every motion would cross.  ``planar``: the
         planar points of ``q`` (:func:`.planar_points`) when the caller has them already.
+        ``pairs``: only these pairs of :meth:`arm_pairs` (indices), e.g. those a partial
+        configuration already fixes (:func:`.lattice.build_lattice`).
         """
         q = np.atleast_2d(q)
-        if not len(self._pairs):
+        chosen, (len_u, len_v), between = self._pairs, self._pair_lengths, self._between
+        if pairs is not None:
+            chosen, between = chosen[pairs], between[pairs]
+            len_u, len_v = len_u[pairs], len_v[pairs]
+        if not len(chosen):
             return np.zeros(q.shape[0])
         points = planar_points(self.boom, q) if planar is None else planar
         x, z = points[..., 0], points[..., 1]                   # (N, n_arms + 1) each
-        i, j = self._pairs[:, 0], self._pairs[:, 1]             # arm i's ends: points i, i + 1
+        i, j = chosen[:, 0], chosen[:, 1]                       # arm i's ends: points i, i + 1
         ax0, az0, bx0, bz0 = x[:, i], z[:, i], x[:, j], z[:, j]
         ux, uz = x[:, i + 1] - ax0, z[:, i + 1] - az0           # the arms as vectors, (N, pairs)
         vx, vz = x[:, j + 1] - bx0, z[:, j + 1] - bz0
-        len_u, len_v = self._pair_lengths
         # Signed distances (m) of each arm's ends from the other arm's centre line (2-D cross
         # products, component by component: ~2x faster than on stacked (N, pairs, 2) arrays).
         dx, dz = ax0 - bx0, az0 - bz0
@@ -406,7 +462,7 @@ class CollisionModel:
         depth = np.minimum(straddle_a, straddle_b) + margin
         if not strict:
             folded = (q < self._stack_angle).astype(float)                # (N, n_joints)
-            fold_between = folded @ self._between.T > 0.0                 # (N, pairs)
+            fold_between = folded @ between.T > 0.0                      # (N, pairs)
             sine = np.abs(ux * vz - uz * vx) / (len_u * len_v)
             parallel = sine < self._stack_sine
             # Beyond the stack angle the tolerated depth fades from STACK_LAYER_DEPTH to zero at
@@ -453,8 +509,16 @@ class CollisionModel:
             bounds[i, a, k] = np.minimum(depth - self.boom.link_radius, 0.0)
         return bounds.min(axis=1)
 
-    def verify_legs(self, waypoints: np.ndarray, check_step: float) -> Verification:
+    def verify_legs(self, waypoints: np.ndarray, check_step: float,
+                    pin: bool = False) -> Verification:
         """Check the straight joint-space legs through ``waypoints`` as a whole path.
+
+        ``pin``: when the path is clear, keep its legs as verified (their smallest distance,
+        beyond :meth:`forget`), so that later paths through them check only their other legs:
+        the warm-up's prepared chain out of the transport pose, the first legs of every plan
+        from there (its verification took 18-29 ms of each such plan on the
+        hard scenes).  A pinned leg gets the same checks at the same samples as any other once,
+        and a leg's verdict depends on nothing but its ends and ``check_step``.
 
         Most candidate paths (staged, hub, lift) are refused, many over long sweeps; a numpy
         pass at :data:`COARSE_STEP_FACTOR` times the step refuses those first (a violation at a
@@ -486,21 +550,36 @@ class CollisionModel:
                     return Verification(False, found.min_clearance,
                                         offset + (found.first_violation or 0), found.reason)
                 offset += len(samples)
-        crossing = self.self_collisions(np.vstack([self.plane_samples(a, b, check_step)
-                                                   for a, b in legs]))
-        if crossing.any():
-            return Verification(False, None, int(np.argmax(crossing)),
-                                "two arms cross each other")
+        keys = [(a.tobytes(), b.tobytes(), check_step) for a, b in legs]
+        pinned = [self._pinned.get(key) for key in keys]
+        blocks = [self.plane_samples(a, b, check_step) for a, b in legs]
+        todo = [k for k, known in enumerate(pinned) if known is None]
+        if todo:
+            crossing = self.self_collisions(np.vstack([blocks[k] for k in todo]))
+            if crossing.any():                    # index among all legs' samples
+                first = int(np.argmax(crossing))
+                ends = np.cumsum([len(blocks[k]) for k in todo])
+                j = int(np.searchsorted(ends, first, side="right"))
+                index = (sum(len(block) for block in blocks[:todo[j]]) + first
+                         - (int(ends[j - 1]) if j else 0))
+                return Verification(False, None, index, "two arms cross each other")
         if not self.has_obstacles:
             return Verification(True, None, None, "")
         levers = joint_levers(self.boom)
         min_clearance, offset = np.inf, 0
-        for a, b in legs:
+        smallest: list[float] = []
+        for (a, b), known in zip(legs, pinned):
             travel = float(np.abs(b - a) @ levers)
+            count = max(2, int(np.ceil(travel / check_step)) + 1)
+            if known is not None:
+                min_clearance = min(min_clearance, known)
+                smallest.append(known)
+                offset += count
+                continue
             fractions, distances = self._advance(a, b, travel, check_step)
             slack = (distances - self.clearances).min(axis=1)
             min_clearance = min(min_clearance, float(distances.min()))
-            count = max(2, int(np.ceil(travel / check_step)) + 1)
+            smallest.append(float(distances.min()))
             if (slack < 0.0).any():
                 first = int(np.argmax(slack < 0.0))
                 k = int(np.argmin(distances[first] - self.clearances))
@@ -510,13 +589,23 @@ class CollisionModel:
                                     f"{obstacle.name} at {distances[first, k]:.2f} m, inside "
                                     f"its {obstacle.clearance:.2f} m clearance")
             offset += count
+        if pin:
+            self._pinned.update(zip(keys, smallest))
         return Verification(True, min_clearance, None, "")
 
+    def pin_screened(self) -> None:
+        """Keep every coarse leg verdict known now beyond :meth:`forget` (the warm-up's: the
+        legs its chain search and shortcut screened, which the shortcut of every plan from the
+        transport pose screens again)."""
+        self._pinned_coarse.update(self._coarse_verdicts)
+
     def forget(self) -> None:
-        """Drop the coarse leg verdicts kept from earlier calls (:meth:`coarsely_refused`): a
-        benchmark times each plan from the same state.  Planning never needs it: a verdict
-        depends on nothing but its leg."""
+        """Drop the coarse leg verdicts kept from earlier calls (:meth:`coarsely_refused`) but
+        those of pinned legs (:meth:`verify_legs`, the warm-up's): a benchmark times each plan
+        from the same state.  Planning never needs it: a verdict depends on nothing but its
+        leg."""
         self._coarse_verdicts.clear()
+        self._coarse_verdicts.update(self._pinned_coarse)
 
     def coarsely_refused(self, paths: list[np.ndarray], check_step: float) -> np.ndarray:
         """For each path (waypoints), whether :meth:`verify_legs` refuses it on its coarse
@@ -533,8 +622,8 @@ class CollisionModel:
         step = check_step * COARSE_STEP_FACTOR
         legs = [list(zip(path[:-1], path[1:])) for path in paths]
         keys = [[(a.tobytes(), b.tobytes(), step) for a, b in path_legs] for path_legs in legs]
-        if len(self._coarse_verdicts) > COARSE_CACHE_LEGS:
-            self._coarse_verdicts.clear()       # (never during a call: verify_legs reads them)
+        if len(self._coarse_verdicts) > COARSE_CACHE_LEGS + len(self._pinned_coarse):
+            self.forget()                       # (never during a call: verify_legs reads them)
         refused = np.zeros(len(paths), dtype=bool)
         for k in range(max((len(path_keys) for path_keys in keys), default=0)):
             standing = [i for i in range(len(paths)) if not refused[i] and k < len(keys[i])]

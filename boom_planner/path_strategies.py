@@ -218,13 +218,14 @@ class StagedPaths:
 
 
 class LatticePath:
-    """Out of the start to the hub on the arm-joint lattice, slew there, and in to the goal."""
+    """Out of the start to the hub on the arm-joint lattice, slew there, and in to the goal (a
+    side that a straight or staged motion takes to the hub needs no lattice search)."""
 
     name = "lattice"
 
     def __init__(self, boom: BoomGeometry, collision: CollisionModel,
                  settings: CollisionSettings, scene: Scene, check: PathChecker,
-                 budget: SearchBudget, lattices: LatticeStore) -> None:
+                 budget: SearchBudget, lattices: LatticeStore, staged: StagedPaths) -> None:
         self.boom = boom
         self.collision = collision
         self.settings = settings
@@ -232,6 +233,7 @@ class LatticePath:
         self.check = check
         self.budget = budget
         self.lattices = lattices
+        self.staged = staged
         # Screened chains to the hub prepared ahead (:meth:`prepare`), by configuration.
         self._prepared: dict[tuple[bytes, LegCheck], np.ndarray | None] = {}
         #: Where the last :meth:`find` that found nothing was stopped: "start" or "goal" (no
@@ -246,25 +248,41 @@ class LatticePath:
         """Search the lattice chain out of ``q`` to the hub now and keep it shortcut and
         verified (on screened legs first, on verified legs when that fails), for a start every
         session begins from (the transport pose: its chain is the same for every goal, and the
-        longest, ~80 lattice steps); False when ``cancelled()`` stopped it."""
+        longest, ~80 lattice steps; turned first when no chain unfolds it where it stands, as
+        :meth:`path` would for every goal: the transport starts below a building's edge line,
+        ``bench/scenes/building_12m.yaml``), its legs pinned as verified
+        (:meth:`.CollisionModel.verify_legs`) and the legs screened meanwhile kept
+        (:meth:`.CollisionModel.pin_screened`); False when ``cancelled()`` stopped it."""
         stop = cancelled or (lambda: False)
         lattice = self.lattice(stop)
         if lattice is None:
             return False
         q = np.asarray(q, dtype=float)
+
+        def out(check: LegCheck) -> np.ndarray | None:     # at its slew, else turned first
+            chain = self._to_hub(lattice, q, stop, check)
+            return chain if chain is not None else self._slewed_to_hub(lattice, q, float(q[0]),
+                                                                       stop, check)
         try:
-            chain = self._to_hub(lattice, q, stop, LegCheck.SCREENED)
+            chain = out(LegCheck.SCREENED)
             if chain is not None:
                 chain = self.check.shortcut(chain, LegCheck.SCREENED)   # (a handful of points)
-                if not self.check.verify(chain).collision_free:
-                    chain = self._to_hub(lattice, q, stop, LegCheck.VERIFIED)
+                if not self.check.verify(chain, pin=True).collision_free:
+                    chain = out(LegCheck.VERIFIED)
                     if chain is not None:
                         chain = self.check.shortened(chain).waypoints
+                        self.check.verify(chain, pin=True)
         except PlanCancelled:
             return False
         for check in LegCheck:
             self._prepared[(q.tobytes(), check)] = chain
+        self.collision.pin_screened()
         return True
+
+    def prepared(self, q: np.ndarray) -> bool:
+        """Whether :meth:`prepare` found the chain out of ``q``."""
+        return self._prepared.get((np.asarray(q, dtype=float).tobytes(),
+                                   LegCheck.SCREENED)) is not None
 
     def lattice(self, cancelled: Cancelled | None = None) -> PlanarLattice | None:
         """This boom's lattice above this scene's ground (built now if the store has none)."""
@@ -298,13 +316,17 @@ class LatticePath:
         if key in self._prepared:
             out = self._prepared[key]
         else:
-            out = self._to_hub(lattice, start, cancelled, check)
+            out = self._to_hub_directly(lattice, start, check)
+            if out is None:
+                out = self._to_hub(lattice, start, cancelled, check)
         if out is None:
             out = self._slewed_to_hub(lattice, start, goal_q[0], cancelled, check)
         if out is None:
             self.blocked = "start"
             return None
-        into = self._to_hub(lattice, goal_q, cancelled, check)
+        into = self._to_hub_directly(lattice, goal_q, check)
+        if into is None:
+            into = self._to_hub(lattice, goal_q, cancelled, check)
         if into is None:
             into = self._slewed_to_hub(lattice, goal_q, start[0], cancelled, check)
         if into is None:
@@ -314,6 +336,24 @@ class LatticePath:
             self.blocked = "turn"
             return None
         return np.vstack((out, into[::-1]))
+
+    def _to_hub_directly(self, lattice: PlanarLattice, q: np.ndarray,
+                         check: LegCheck) -> np.ndarray | None:
+        """Waypoints from ``q`` to the hub at ``q``'s slew without the lattice: one straight leg,
+        else staged (:meth:`.StagedPaths.staged_path`, arm group by arm group, outwards or
+        inwards, unfolding from ``q`` or folding from the hub), the first that is clear; None
+        when none is.  A goal in the open is reached so from the raised stretched boom, for a
+        few leg checks instead of a lattice search (the transport starts of the hard scenes,
+        whose chain out is prepared: see ``bench/TUNING.md``)."""
+        hub = lattice.configurations(np.array([lattice.hub]), float(q[0]))[0]
+        if self.check.is_clear(np.vstack((q, hub)), check):
+            return np.vstack((q, hub))
+        for outwards in (True, False):
+            for path in (self.staged.staged_path(q, hub, outwards),
+                         self.staged.staged_path(hub, q, outwards)[::-1]):
+                if self.check.is_clear(path, check):
+                    return path
+        return None
 
     def _slewed_to_hub(self, lattice: PlanarLattice, q: np.ndarray, other_slew: float,
                        cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:
