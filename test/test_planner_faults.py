@@ -340,3 +340,28 @@ def test_a_jog_the_boom_does_not_follow_is_streamed_from_the_measured_boom(probe
     assert max(offsets) <= FOLLOWING_TOLERANCE + 2 * one_period, \
         f"largest start offset {math.degrees(max(offsets)):.2f} deg"
     wait_for(lambda: state_value(probe, "state") == "ready", 10, "the jog ended")
+
+
+def test_a_stop_state_written_before_a_resume_does_not_stop_the_planner_again(probe, planner):
+    """A latched boom/stopped true written before the resume and heard after it (a participant
+    discovered only after the resume): the resumed planner stays ready and plans."""
+    from rclpy.context import Context
+    from rclpy.duration import Duration
+    from std_msgs.msg import Bool
+    probe.pubs["/boom/stop"].publish(Empty())
+    wait_for(lambda: state_value(probe, "state") == "stopped", 10, "stopped")
+    context = Context()
+    rclpy.init(context=context)
+    late = rclpy.create_node("late_stop_echo", namespace="/iso", context=context)
+    try:
+        echo = late.create_publisher(Bool, "boom/stopped", TOPICS["/boom/stopped"].qos)
+        echo.publish(Bool(data=True))                   # written now, delivered once matched
+        probe.pubs["/boom/resume"].publish(Empty())     # written after it
+        wait_for(lambda: state_value(probe, "state") == "ready", 10, "resumed")
+        wait_for(lambda: echo.get_subscription_count() >= 1, 20, "the echo matched")
+        assert echo.wait_for_all_acked(Duration(seconds=10.0))
+        planned(probe)
+        assert state_value(probe, "state") == "ready"
+    finally:
+        late.destroy_node()
+        rclpy.try_shutdown(context=context)

@@ -42,6 +42,7 @@ rclpy = pytest.importorskip("rclpy")
 from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
 from geometry_msgs.msg import PointStamped  # noqa: E402
 from rclpy.context import Context  # noqa: E402
+from rclpy.duration import Duration  # noqa: E402
 from rclpy.executors import MultiThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
@@ -501,6 +502,37 @@ def test_stop_aborts_then_stopped_is_refused_until_resume(probe, sim):
     probe.resume.publish(Empty())
     wait_for(lambda: False in probe.stopped[stopped0:], 10, "boom/stopped false")
     assert probe.event(probe.send(t, q), "finished").level == DiagnosticStatus.OK
+
+
+def test_a_stop_state_written_before_a_resume_does_not_stop_the_sim_again(probe, sim):
+    """Another node's latched boom/stopped true, written before the operator's resume and heard
+    after it (here: from a participant discovered only after the resume), leaves the resumed
+    sim running: the newer write wins.  (It stopped the sim again, which then refused the
+    planner's plans while the planner said ready.)"""
+    stopped0 = len(probe.stopped)
+    probe.stop.publish(Empty())
+    wait_for(lambda: True in probe.stopped[stopped0:], 10, "boom/stopped true")
+    context = Context()
+    rclpy.init(context=context)
+    late = rclpy.create_node("late_stop_echo", context=context)
+    try:
+        echo = late.create_publisher(Bool, "boom/stopped", TOPICS["/boom/stopped"].qos)
+        echo.publish(Bool(data=True))                   # written now, delivered once matched
+        probe.resume.publish(Empty())                   # written after it
+        wait_for(lambda: False in probe.stopped[stopped0:], 10, "the sim's boom/stopped false")
+        # The sim and the probe match the echo and acknowledge its latched true.
+        wait_for(lambda: echo.get_subscription_count() >= 2, 20, "the echo matched")
+        assert echo.wait_for_all_acked(Duration(seconds=10.0))
+        here = probe.q()
+        t, q = ramp(here, here, 5.0, n=11)
+        key = probe.send(t, q)
+        wait_for(lambda: {values(e)["event"] for e in probe.events_of(key)} &
+                 {"finished", "refused"}, 30, "the sim's answer")
+        refused = [e for e in probe.events_of(key) if values(e)["event"] == "refused"]
+        assert not refused, refused[0].message
+    finally:
+        late.destroy_node()
+        rclpy.try_shutdown(context=context)
 
 
 # ---- dead-man ---------------------------------------------------------------------------------

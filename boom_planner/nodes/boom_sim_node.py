@@ -78,6 +78,7 @@ import threading
 import time
 from dataclasses import replace
 from functools import partial
+from typing import Any
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
@@ -97,6 +98,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from boom_planner.config import ConfigError, config_from_params
 from boom_planner.log_gate import LogGate
+from boom_planner.stop_order import StopOrder
 from boom_planner.simulation import (
     BoomSimulation,
     Command,
@@ -295,6 +297,7 @@ class BoomSimNode(Node):
         self._alive: dict[str, int] = {}           # lease-offering command publishers alive
         self._warned_no_lease: set[str] = set()
         self._routine_log = LogGate(ROUTINE_LOG_BURST, ROUTINE_LOG_WINDOW, "trajectory events")
+        self._stop_order = StopOrder()
 
         commands = MutuallyExclusiveCallbackGroup()
         control = MutuallyExclusiveCallbackGroup()
@@ -494,12 +497,14 @@ class BoomSimNode(Node):
     def _on_stop(self, _msg: Empty) -> None:
         self._stop("boom/stop")
 
-    def _on_stopped(self, msg: Bool) -> None:
-        if msg.data and not self.sim.stopped:
+    def _on_stopped(self, msg: Bool, info: Any) -> None:
+        if msg.data and not self.sim.stopped and \
+                self._stop_order.counts(info.get("source_timestamp", 0)):
             self._stop("boom/stopped is true")
 
-    def _on_resume(self, _msg: Empty) -> None:
+    def _on_resume(self, _msg: Empty, info: Any) -> None:
         with self._lock:
+            self._stop_order.resumed(info.get("source_timestamp", 0))
             was = self.sim.resume()
         if was:
             self._stopped_pub.publish(Bool(data=False))
