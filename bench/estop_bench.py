@@ -63,6 +63,7 @@ def trial(probe, goal: np.ndarray, moving_for: float) -> dict | None:
     time.sleep(moving_for)
     events0, stopped0 = probe.count("/boom/execution"), probe.count("/boom/stopped")
     states0 = probe.count("/joint_states")
+    states_of_planner0 = probe.count("/boom/planner_state")
     sent_wall = time.monotonic()
     sent_ros = probe.get_clock().now().nanoseconds * 1e-9
     probe.pubs["/boom/stop"].publish(Empty())
@@ -92,12 +93,18 @@ def trial(probe, goal: np.ndarray, moving_for: float) -> dict | None:
            "rest_ms": (stamp_of(rest) - sent_ros) * 1e3,
            "travel_mm": float(np.linalg.norm(outlet(CONFIG.boom, positions(rest)) - at_stop))
            * 1e3, "joint_speed_deg_s": math.degrees(speed)}
-    resumed0 = probe.count("/boom/stopped")
+    wait_for(lambda: state_since(probe, states_of_planner0) == "stopped", 10,
+             "the planner stopped")
+    resumed0 = probe.count("/boom/planner_state")
     probe.pubs["/boom/resume"].publish(Empty())
-    wait_for(lambda: any(not m.data for _, m in probe.since("/boom/stopped", resumed0)), 10,
-             "boom/stopped false")
-    probe.ready(30)
+    wait_for(lambda: state_since(probe, resumed0) == "ready", 30, "the planner resumed")
     return row
+
+
+def state_since(probe, index: int) -> str:
+    """The planner's newest latched state published since ``index``, or ''."""
+    states = probe.since("/boom/planner_state", index)
+    return values(states[-1][1]).get("state", "") if states else ""
 
 
 def main() -> int:

@@ -342,9 +342,9 @@ def test_a_jog_the_boom_does_not_follow_is_streamed_from_the_measured_boom(probe
     wait_for(lambda: state_value(probe, "state") == "ready", 10, "the jog ended")
 
 
-def test_a_stop_state_written_before_a_resume_does_not_stop_the_planner_again(probe, planner):
-    """A latched boom/stopped true written before the resume and heard after it (a participant
-    discovered only after the resume): the resumed planner stays ready and plans."""
+def test_a_stop_echo_heard_after_the_resume_does_not_stop_the_planner_again(probe, planner):
+    """A latched boom/stopped true, the echo of the stop, heard after the resume (from a
+    participant discovered only after the resume): the resumed planner stays ready and plans."""
     from rclpy.context import Context
     from rclpy.duration import Duration
     from std_msgs.msg import Bool

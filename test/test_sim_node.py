@@ -504,11 +504,11 @@ def test_stop_aborts_then_stopped_is_refused_until_resume(probe, sim):
     assert probe.event(probe.send(t, q), "finished").level == DiagnosticStatus.OK
 
 
-def test_a_stop_state_written_before_a_resume_does_not_stop_the_sim_again(probe, sim):
-    """Another node's latched boom/stopped true, written before the operator's resume and heard
-    after it (here: from a participant discovered only after the resume), leaves the resumed
-    sim running: the newer write wins.  (It stopped the sim again, which then refused the
-    planner's plans while the planner said ready.)"""
+def test_a_stop_echo_heard_after_the_resume_does_not_stop_the_sim_again(probe, sim):
+    """Another node's latched boom/stopped true, the echo of the stop, heard after the
+    operator's resume (here: from a participant discovered only after the resume), leaves the
+    resumed sim running: the command decides.  (It stopped the sim again, which then refused
+    the planner's plans while the planner said ready.)"""
     stopped0 = len(probe.stopped)
     probe.stop.publish(Empty())
     wait_for(lambda: True in probe.stopped[stopped0:], 10, "boom/stopped true")

@@ -78,7 +78,6 @@ import threading
 import time
 from dataclasses import replace
 from functools import partial
-from typing import Any
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
@@ -98,7 +97,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from boom_planner.config import ConfigError, config_from_params
 from boom_planner.log_gate import LogGate
-from boom_planner.stop_order import StopOrder
+from boom_planner.stop_echo import StopEchoes
 from boom_planner.simulation import (
     BoomSimulation,
     Command,
@@ -297,7 +296,7 @@ class BoomSimNode(Node):
         self._alive: dict[str, int] = {}           # lease-offering command publishers alive
         self._warned_no_lease: set[str] = set()
         self._routine_log = LogGate(ROUTINE_LOG_BURST, ROUTINE_LOG_WINDOW, "trajectory events")
-        self._stop_order = StopOrder()
+        self._stop_echoes = StopEchoes()
 
         commands = MutuallyExclusiveCallbackGroup()
         control = MutuallyExclusiveCallbackGroup()
@@ -495,16 +494,17 @@ class BoomSimNode(Node):
                                   f"trajectory")
 
     def _on_stop(self, _msg: Empty) -> None:
+        self._stop_echoes.commanded(time.monotonic())
         self._stop("boom/stop")
 
-    def _on_stopped(self, msg: Bool, info: Any) -> None:
+    def _on_stopped(self, msg: Bool) -> None:
         if msg.data and not self.sim.stopped and \
-                self._stop_order.counts(info.get("source_timestamp", 0)):
+                self._stop_echoes.counts(time.monotonic()):
             self._stop("boom/stopped is true")
 
-    def _on_resume(self, _msg: Empty, info: Any) -> None:
+    def _on_resume(self, _msg: Empty) -> None:
         with self._lock:
-            self._stop_order.resumed(info.get("source_timestamp", 0))
+            self._stop_echoes.commanded(time.monotonic())
             was = self.sim.resume()
         if was:
             self._stopped_pub.publish(Bool(data=False))

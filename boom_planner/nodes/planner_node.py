@@ -88,7 +88,7 @@ from boom_planner.handover import ExecutingTrajectory, append, slow_down
 from boom_planner.jog import JogController
 from boom_planner.jog_command import JogCommand, jog_command
 from boom_planner.jog_settings import jog_settings_from_params
-from boom_planner.stop_order import StopOrder
+from boom_planner.stop_echo import StopEchoes
 from boom_planner.joint_state_monitor import JointStateMonitor, MonitorSettings
 from boom_planner.kinematics import joint_points, outlet
 from boom_planner.planner import Planner
@@ -222,7 +222,7 @@ class PlannerNode(Node):
         self._monitor = self._make_monitor(self._config)
         self._slot: CommandSlot[Goal] = CommandSlot()
         self._stopped = False
-        self._stop_order = StopOrder()
+        self._stop_echoes = StopEchoes()
         self._published: Published | None = None
         self._time_scale = 1.0
         self._executions: dict[str, str] = {}
@@ -419,6 +419,7 @@ class PlannerNode(Node):
         self._stopped_pub.publish(Bool(data=stopped))
 
     def _on_stop(self, _msg: Empty) -> None:
+        self._stop_echoes.commanded(time.monotonic())
         with self._lock:
             was = self._stopped
             self._published = None
@@ -428,18 +429,18 @@ class PlannerNode(Node):
         if not was:
             self.get_logger().warning("EMERGENCY STOP: goals are refused until boom/resume")
 
-    def _on_stopped(self, msg: Bool, info: Any) -> None:
+    def _on_stopped(self, msg: Bool) -> None:
         """The latched stop state (another node's, or this node's before a restart), unless it
-        was written before the last resume (:mod:`boom_planner.stop_order`)."""
+        is the echo of a command this node heard (:mod:`boom_planner.stop_echo`)."""
         if msg.data and not self._stopped and \
-                self._stop_order.counts(info.get("source_timestamp", 0)):
+                self._stop_echoes.counts(time.monotonic()):
             self._stopped = True
             self._cancel("cancelled by the emergency stop")
             self.get_logger().warning("the boom is stopped (boom/stopped): goals are refused "
                                       "until boom/resume")
 
-    def _on_resume(self, _msg: Empty, info: Any) -> None:
-        self._stop_order.resumed(info.get("source_timestamp", 0))
+    def _on_resume(self, _msg: Empty) -> None:
+        self._stop_echoes.commanded(time.monotonic())
         was = self._stopped
         self._set_stopped(False)
         if was:
