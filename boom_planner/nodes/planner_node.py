@@ -28,7 +28,7 @@ Topics (relative names, so ``-r __ns:=/truck_2`` moves them; QoS from ``ros/topi
                                                                   rod speed (m/s), effort = valve
                                                                   current (mA, sign = direction)
     pub  boom/plan_status        diagnostic_msgs/DiagnosticStatus one per goal (see below)
-    pub  boom/planner_state      diagnostic_msgs/DiagnosticStatus latched: ready/waiting/stopped
+    pub  boom/planner_state      diagnostic_msgs/DiagnosticStatus latched: ready/planning/...
     pub  boom/stopped            std_msgs/Bool (latched)          this node's stop state
     pub  boom/markers            visualization_msgs/MarkerArray   boom, obstacles, goal, path
 
@@ -49,6 +49,22 @@ executing (already checked) path from its state then, and the new plan starts wh
 rest; the new commands are stamped with the handover time, so the executor switches to them
 then.  A plan that overruns its handover time is planned again for a later one; after
 ``MAX_HANDOVERS`` overruns the boom is braked to rest and the goal is planned from there.
+
+Planner state (latched, on change): ``values`` ``state`` is ``stopped``, ``waiting`` (no usable
+joint state; level WARN), ``planning`` (the worker plans ``goal_stamp``), ``braking`` (it waits
+for the boom to stop before planning ``goal_stamp``), ``jogging``, ``executing`` or ``ready``
+(level OK), with the scene's obstacle counts.
+
+Time: every decision takes its time from the node's ROS clock (the handover time, the executing
+trajectory's state, the jog's staleness and tick, the joint states' age), so that with
+``use_sim_time:=true`` the node follows ``/clock`` alone: ``boom-bag replay`` runs a recorded
+session on the bag's timeline that way and holds the clock still while the node plans.  On wall
+time the joint states' age is measured on the monotonic clock (a system clock step does not
+make them stale).  On simulated time the jog's tick is re-phased to the command that starts a
+jog, and the state also gives the node's clock (``clock``, published as it moves), whether it
+jogs (``jogging``: yes/no), the newest jog command taken (``jog_stamp``) and the counts of joint
+states and executor events received (``joint_states``, ``executions``), so that a replay can
+feed them one by one.
 
 Planning runs in a worker thread on a :class:`~boom_planner.command_slot.CommandSlot`: a new goal
 replaces a waiting one and pre-empts the plan in progress.  Subscriptions run in a
@@ -73,6 +89,7 @@ from geometry_msgs.msg import Point, PointStamped, TwistStamped
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.clock import JumpThreshold
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import LivelinessPolicy, QoSProfile
@@ -221,6 +238,10 @@ class PlannerNode(Node):
         self._state_text: tuple = ()
         self._scene_note = ""
         self._jogging = False
+        self._activity: tuple[str, str] = ("", "")     # (planning | braking, goal stamp)
+        self._state_lock = threading.Lock()
+        self._sim_time = bool(self.get_parameter("use_sim_time").value)
+        self._heard = {"joint_states": 0, "executions": 0}    # counted on simulated time
         self._jog_command: JogCommand | None = None
         self._jog = self._build_jog()
         self._shutdown = False
@@ -256,9 +277,14 @@ class PlannerNode(Node):
         subscription(self, Empty, "/boom/resume", self._on_resume, callback_group=stop_group)
         subscription(self, Bool, "/boom/stopped", self._on_stopped, callback_group=stop_group)
         self.create_timer(1.0 / MARKER_RATE, self._publish_markers, callback_group=scene_group)
-        self.create_timer(1.0 / float(self._param("jog_rate_hz")), self._jog_tick,
-                          callback_group=MutuallyExclusiveCallbackGroup())
+        self._jog_timer = self.create_timer(1.0 / float(self._param("jog_rate_hz")),
+                                            self._jog_tick,
+                                            callback_group=MutuallyExclusiveCallbackGroup())
         self.create_timer(0.2, self._publish_state, callback_group=stop_group)
+        if self._sim_time:      # the state says when the clock moved (a replay waits for it)
+            self._clock_jump = self.get_clock().create_jump_callback(
+                JumpThreshold(min_forward=Duration(nanoseconds=1), min_backward=None),
+                post_callback=lambda _jump: self._publish_state())
         self._worker = threading.Thread(target=self._work, name="planner", daemon=True)
         self._ready = True
         self._worker.start()
@@ -340,7 +366,7 @@ class PlannerNode(Node):
 
     # ---- inputs ----------------------------------------------------------------------------
     def _on_joint_state(self, msg: JointState, info: Any) -> None:
-        received = time.monotonic()
+        received = self._state_clock()
         try:
             q, error = joint_vector(msg.name, msg.position, self._config.boom.joint_names), ""
         except ValueError as exc:
@@ -348,6 +374,9 @@ class PlannerNode(Node):
         with self._lock:
             self._monitor.add(q, error, received, stamp_seconds(msg.header.stamp),
                               self._ros_now(), info.get("publication_sequence_number"))
+        if self._sim_time:      # a replay's held clock fires no state timer
+            self._heard["joint_states"] += 1
+            self._publish_state()
 
     def _on_execution(self, msg: DiagnosticStatus) -> None:
         values = {kv.key: kv.value for kv in msg.values}
@@ -361,19 +390,24 @@ class PlannerNode(Node):
             while len(self._executions) > EXECUTION_MEMORY:
                 self._executions.pop(next(iter(self._executions)))
             published = self._published
-            if published is None or published.stamp != stamp:
-                return
-            if event in ("refused", "aborted", "finished"):
+            ours = published is not None and published.stamp == stamp
+            if ours and event in ("refused", "aborted", "finished"):
                 self._published = None
-            elif event in ("accepted", "started"):
+            elif ours and event in ("accepted", "started"):
                 old = published.executing
                 starts_at = seconds_of_text(values.get("starts_at", "")) or old.starts_at
                 published.executing = ExecutingTrajectory(old.trajectory, starts_at,
                                                           self._time_scale)
                 published.confirmed = True
-        if event == "refused":
+        if ours and event == "refused":
             self.get_logger().warning(f"goal {published.goal_id}: the executor refused its "
                                       f"trajectory: {msg.message}")
+        self._heard_execution()
+
+    def _heard_execution(self) -> None:
+        if self._sim_time:
+            self._heard["executions"] += 1
+            self._publish_state()
 
     def _on_obstacles(self, msg: MarkerArray, info: Any) -> None:
         key = (info.get("source_timestamp", 0), info.get("publication_sequence_number", 0))
@@ -476,9 +510,13 @@ class PlannerNode(Node):
             starting = not self._jogging and not command.is_zero
             if starting:
                 self._jogging = True
+                if self._sim_time:      # ticks one period after the jog's start (see above)
+                    self._jog_timer.reset()
         if starting:
             self._cancel("superseded by a jog command")
             self.get_logger().info(f"jogging ({command.frame})")
+        if starting or self._sim_time:
+            self._publish_state()
 
     def _jog_tick(self) -> None:
         """Stream the jog: a few control periods of the newest command, then braking to rest,
@@ -525,6 +563,8 @@ class PlannerNode(Node):
         status = DiagnosticStatus(level=level, name=f"{self.get_name()}: jog", message=message,
                                   hardware_id=self.frame_id)
         self._status_pub.publish(status)
+        if self._sim_time:
+            self._publish_state()
 
     # ---- planning worker -------------------------------------------------------------------
     def _work(self) -> None:
@@ -538,18 +578,31 @@ class PlannerNode(Node):
             entry = self._slot.take()
             if entry is None:
                 continue
+            self._set_activity("planning", entry.item.stamp)
             try:
                 self._plan_goal(entry)
             except Exception as exc:   # noqa: BLE001 - a bug must not kill the worker silently
                 self.get_logger().error(f"goal {entry.id}: planning failed: {exc!r}")
                 self._status(entry, DiagnosticStatus.ERROR, f"internal error: {exc!r}")
+            finally:
+                self._set_activity("", "")
+
+    def _set_activity(self, activity: str, goal_stamp: str) -> None:
+        """What the worker does (planning or braking for a goal, '' idle), in the state now."""
+        self._activity = (activity, goal_stamp)
+        self._publish_state()
 
     def _ros_now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
+    def _state_clock(self) -> float:
+        """The clock of the joint states' arrival and age: ROS time on simulated time (a replay's
+        clock), else monotonic (a system clock step must not make them stale)."""
+        return self._ros_now() if self._sim_time else time.monotonic()
+
     def _measured(self) -> np.ndarray | str:
         with self._lock:
-            return self._monitor.current(time.monotonic())
+            return self._monitor.current(self._state_clock())
 
     def _executing(self, ros_time: float) -> Published | None:
         """The commands the boom is following at ``ros_time``, if it is still moving on them."""
@@ -585,7 +638,7 @@ class PlannerNode(Node):
                         f"trajectory at {self._config.boom.joint_names[j]}: braking to rest "
                         f"and planning from there")
                     self._brake(moving)
-                    if not self._wait_until_executed(cancelled):
+                    if not self._wait_until_executed(cancelled, entry):
                         return self._superseded(entry)
                     continue
                 config = self._config
@@ -621,7 +674,7 @@ class PlannerNode(Node):
                                            f"time; planning again ({handovers}/{MAX_HANDOVERS})")
                     if handovers >= MAX_HANDOVERS:
                         self._brake(moving)
-                        if not self._wait_until_executed(cancelled):
+                        if not self._wait_until_executed(cancelled, entry):
                             return self._superseded(entry)
                     continue
                 return self._publish_plan(entry, result, append(prefix, result.trajectory),
@@ -633,14 +686,18 @@ class PlannerNode(Node):
                                    f"planning again")
         self._refuse(entry, "the boom or the scene kept changing while planning")
 
-    def _wait_until_executed(self, cancelled: Any) -> bool:
+    def _wait_until_executed(self, cancelled: Any, entry: Entry[Goal]) -> bool:
         """Wait until the commands published last are done (by their own timing, or the
         executor's report); False when a newer input came first."""
-        while self._executing(self._ros_now()) is not None:
-            if cancelled():
-                return False
-            time.sleep(0.02)
-        return True
+        self._set_activity("braking", entry.item.stamp)
+        try:
+            while self._executing(self._ros_now()) is not None:
+                if cancelled():
+                    return False
+                time.sleep(0.02)
+            return True
+        finally:
+            self._set_activity("planning", entry.item.stamp)
 
     def _brake(self, moving: Published) -> None:
         """Bring the boom to rest along its path, now (planning could not keep up with it)."""
@@ -715,8 +772,11 @@ class PlannerNode(Node):
         self._status_pub.publish(status)
 
     def _publish_state(self) -> None:
-        """The latched planner state, when it changes: what clients wait for before a goal."""
+        """The latched planner state, when it changes: what clients wait for before a goal
+        (see the module docstring)."""
         measured = self._measured()
+        activity, goal_stamp = self._activity
+        extra = {}
         if self._stopped:
             level, state, text = DiagnosticStatus.WARN, "stopped", "stopped: send boom/resume"
         elif isinstance(measured, str):
@@ -724,20 +784,32 @@ class PlannerNode(Node):
             if text.startswith("joint states are stale"):
                 text = "waiting for fresh joint states"
         else:
-            moving = self._executing(self._ros_now())
-            level, state = DiagnosticStatus.OK, "executing" if moving else "ready"
-            text = "ready: goals are accepted"
+            level, text = DiagnosticStatus.OK, "ready: goals are accepted"
+            if activity:
+                state, extra = activity, {"goal_stamp": goal_stamp}
+            elif self._jogging:
+                state = "jogging"
+            else:
+                state = "executing" if self._executing(self._ros_now()) else "ready"
         with self._lock:
             obstacles, in_reach = len(self._full_scene), len(self._planner.scene)
+            command = self._jog_command
         summary = {"state": state, "obstacles": str(obstacles), "within_reach": str(in_reach),
-                   "scene": self._scene_note or "ok"}
-        if (level, text, summary) == self._state_text:
-            return
-        self._state_text = (level, text, summary)
-        status = DiagnosticStatus(level=level, name=f"{self.get_name()}: state", message=text,
-                                  hardware_id=self.frame_id)
-        status.values = [KeyValue(key=k, value=v) for k, v in summary.items()]
-        self._state_pub.publish(status)
+                   "scene": self._scene_note or "ok", **extra}
+        if self._sim_time:
+            summary["clock"] = stamp_text(self.get_clock().now().to_msg())
+            summary.update({k: str(v) for k, v in self._heard.items()})
+            summary["jogging"] = "yes" if self._jogging else "no"
+            if command is not None and command.stamp is not None:
+                summary["jog_stamp"] = stamp_text(to_time(command.stamp))
+        with self._state_lock:
+            if (level, text, summary) == self._state_text:
+                return
+            self._state_text = (level, text, summary)
+            status = DiagnosticStatus(level=level, name=f"{self.get_name()}: state",
+                                      message=text, hardware_id=self.frame_id)
+            status.values = [KeyValue(key=k, value=v) for k, v in summary.items()]
+            self._state_pub.publish(status)
 
     def _publish_markers(self) -> None:
         measured = self._measured()
