@@ -26,6 +26,10 @@ own :func:`~boom_planner.ros.messages.update_markers`):
   them, sampled at ``trajectory.check_step`` (as the planner checks its paths);
 * the outlet of the final point within ``goal_tolerance`` (1 cm) of the goal.
 
+Statuses that name their trajectory (``trajectory_stamp``) are paired with it by that stamp;
+a trajectory no goal's status names (a jog tick, a braking) holds all but the last invariant,
+in the scene of every obstacle received.
+
 A bag that recorded trajectories but no plan statuses (``ros2 bag record /boom/goal
 /joint_states /boom/joint_trajectory``) pairs each trajectory with the last goal recorded before
 it instead (``trajectory_stamps``: the bag times of the trajectories).
@@ -83,13 +87,34 @@ def check_invariants(inputs: Sequence[Event], outputs: dict[str, Sequence[Any]],
     if trajectory_stamps is not None:
         stamps = [_goal_before(inputs, t) for t in trajectory_stamps]
     else:
-        planned = [s for s in outputs.get("/boom/plan_status", ())
-                   if s.level == DiagnosticStatus.OK]
-        stamps = [status_values(s).get("goal_stamp", "") for s in planned]
-        if len(planned) != len(trajectories):
-            findings.append(Difference(TRAJECTORY, None, f"{len(trajectories)} trajectories for "
-                                                         f"{len(planned)} OK plan status(es)"))
+        planned = [status_values(s) for s in outputs.get("/boom/plan_status", ())
+                   if s.level == DiagnosticStatus.OK and any(kv.key == "goal_stamp"
+                                                             for kv in s.values)]
+        named = {v["trajectory_stamp"]: v["goal_stamp"] for v in planned
+                 if "trajectory_stamp" in v}
+        if len(named) == len(planned):
+            stamps = [named.get(stamp_text(t.header.stamp)) for t in trajectories]
+            published = {stamp_text(t.header.stamp) for t in trajectories}
+            for v in planned:
+                if v["trajectory_stamp"] not in published:
+                    findings.append(Difference(TRAJECTORY, None, (
+                        f"no trajectory stamped {v['trajectory_stamp']} for the plan of goal "
+                        f"{v['goal_stamp']}")))
+        else:
+            stamps = [v.get("goal_stamp", "") for v in planned]
+            if len(planned) != len(trajectories):
+                findings.append(Difference(TRAJECTORY, None, f"{len(trajectories)} trajectories "
+                                                             f"for {len(planned)} OK plan "
+                                                             f"status(es)"))
+    everything = file_scene.merged(marker_obstacles(
+        _all_markers(inputs, frame_id, config.collision.default_clearance),
+        config.collision.default_clearance))
     for i, (stamp, trajectory) in enumerate(zip(stamps, trajectories)):
+        if stamp is None:       # no goal's: a jog tick or a braking
+            problem = trajectory_problem(trajectory, None, config, everything, goal_tolerance)
+            if problem:
+                findings.append(Difference(TRAJECTORY, i, f"no goal's (jog): {problem}"))
+            continue
         matches = goals.get(stamp)
         if not matches:
             findings.append(Difference(TRAJECTORY, i, f"planned for goal stamp {stamp!r}, "
@@ -103,15 +128,23 @@ def check_invariants(inputs: Sequence[Event], outputs: dict[str, Sequence[Any]],
     return findings
 
 
+def _all_markers(inputs: Sequence[Event], frame_id: str, default_clearance: float) -> dict:
+    markers: dict = {}
+    for event in inputs:
+        if event.topic == "/boom/obstacles":
+            markers, _, _ = update_markers(markers, event.msg, frame_id, default_clearance)
+    return markers
+
+
 def _goal_before(inputs: Sequence[Event], stamp: int) -> str:
     """The header stamp key of the last goal recorded before bag time ``stamp`` ('' if none)."""
     before = [e for e in inputs if e.topic == "/boom/goal" and e.stamp <= stamp]
     return stamp_text(before[-1].msg.header.stamp) if before else ""
 
 
-def trajectory_problem(msg: Any, goal: np.ndarray, config: PlannerConfig, scene: Scene,
+def trajectory_problem(msg: Any, goal: np.ndarray | None, config: PlannerConfig, scene: Scene,
                        goal_tolerance: float) -> str:
-    """The first invariant ``msg`` (a JointTrajectory) breaks, or ''."""
+    """The first invariant ``msg`` (a JointTrajectory) breaks, or '' (no goal: not the last)."""
     boom = config.boom
     if list(msg.joint_names) != list(boom.joint_names):
         return f"joint names {list(msg.joint_names)} are not the boom's"
@@ -149,6 +182,8 @@ def trajectory_problem(msg: Any, goal: np.ndarray, config: PlannerConfig, scene:
     if not verification.collision_free:
         k = int(point_of[verification.first_violation])
         return f"not collision-free at point {k}: {verification.reason}"
+    if goal is None:
+        return ""
     error = float(np.linalg.norm(outlet(boom, q[-1]) - goal))
     if error > goal_tolerance:
         return f"final outlet {error:.4f} m from the goal (tolerance {goal_tolerance:g} m)"
