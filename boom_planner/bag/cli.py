@@ -21,16 +21,17 @@
     boom-bag info BAG
     boom-bag replay BAG [--params-file F] [--seed N] [--running [--namespace NS]]
                     [--check-invariants] [--recorded] [--value-tolerance X]
-                    [--time-tolerance S] [--start-tolerance RAD] [--goal-tolerance M]
-                    [--plan-timeout S]
+                    [--time-tolerance S] [--start-tolerance RAD] [--stamp-tolerance S]
+                    [--goal-tolerance M] [--plan-timeout S]
 
 ``replay`` (see :mod:`.replay`) feeds the bag's planner inputs to a planner_node it starts (or
 to a ``--running`` one) and compares the outputs with the recorded ones (those the bag recorded;
 a line ``not compared: TOPIC: why`` names each of the others); ``--check-invariants``
 also checks every replayed trajectory (limits, collisions, final outlet), ``--recorded`` checks
-the recorded trajectories instead, with no planner.  Each difference or broken invariant is one
-line on stdout, then a summary; exit 0 when all agree, 1 when something differs or the planner
-stopped answering.
+the recorded trajectories instead, with no planner.  A session with re-targets while moving or a
+jog is replayed on the bag's timeline, the planner on simulated time (:mod:`.timeline`).  Each
+difference or broken invariant is one line on stdout, then a summary; exit 0 when all agree, 1
+when something differs or the planner stopped answering.
 
 Bad input (missing/truncated bag, unknown type, topic not in bag, bad argument) prints one line
 ``boom-bag: error: ...`` to stderr and exits 2; ``play`` that published nothing from a bag that
@@ -136,6 +137,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="time_from_start (s, default 1e-6)")
     rep.add_argument("--start-tolerance", type=_nonneg_float, default=1e-3, metavar="RAD",
                      help="recorded joint state vs recorded plan start (rad, default 1e-3)")
+    rep.add_argument("--stamp-tolerance", type=_nonneg_float, default=1e-6, metavar="S",
+                     help="handover and jog-tick stamps of a re-target or jog session "
+                          "(s, default 1e-6)")
     rep.add_argument("--goal-tolerance", type=_positive_float, default=0.01, metavar="M",
                      help="final outlet vs goal for --check-invariants (m, default 0.01)")
     rep.add_argument("--plan-timeout", type=_positive_float, default=120.0, metavar="S",
@@ -261,7 +265,8 @@ def _replay(args: argparse.Namespace) -> int:
         result = replay_bag(
             args.bag, params_file=args.params_file, seed=args.seed, start_planner=not args.running,
             namespace=args.namespace, check=args.check_invariants,
-            tolerances=Tolerances(args.value_tolerance, args.time_tolerance, args.start_tolerance),
+            tolerances=Tolerances(args.value_tolerance, args.time_tolerance, args.start_tolerance,
+                                  args.stamp_tolerance),
             goal_tolerance=args.goal_tolerance, plan_timeout=args.plan_timeout)
     except ReplayError as exc:
         print(f"{PROG}: replay failed: {exc}", file=sys.stderr)

@@ -51,12 +51,14 @@ class Tolerances:
     ``value``: trajectory numbers (rad, rad/s, m, mA ...), relative above 1, absolute below;
     ``time``: ``time_from_start`` (s); ``start`` (rad, any joint): how far the first point of a
     recorded trajectory may be from a recorded joint state for that state to count as the one the
-    planner planned from (the replay then plans from it).
+    planner planned from (the replay then plans from it); ``stamp`` (s): header stamps a replay of
+    a continuous session compares (handovers, jog ticks: :mod:`.timeline`).
     """
 
     value: float = 1e-9
     time: float = 1e-6
     start: float = 1e-3
+    stamp: float = 1e-6
 
 
 @dataclass(frozen=True)

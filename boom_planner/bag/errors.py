@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The one exception ``boom-bag`` raises for bad input; the CLI prints it on one line, exit 2."""
+"""The exceptions of ``boom-bag``: bad input (one line, exit 2) and a replay's planner that did
+not respond (one line, exit 1)."""
 
 from __future__ import annotations
 
@@ -26,3 +27,7 @@ class BagError(Exception):
         super().__init__(f"{path}: {problem}")
         self.path = Path(path)
         self.problem = problem
+
+
+class ReplayError(Exception):
+    """The planner did not respond as a replay needs (no status, no markers): one line, exit 1."""

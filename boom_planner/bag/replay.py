@@ -56,6 +56,19 @@ destroyed, so that no callback runs on a destroyed handle at exit.
 What cannot be replayed this way shows up as a difference: a goal superseded by the next one, or
 a stop that arrived while a plan was running (inputs recorded during a plan are fed after its
 status).
+
+A session that uses the continuous-control features (a jog, or a goal the recording planned
+while the boom moved: :attr:`.session.Session.continuous`) is replayed differently, on the bag's
+timeline: the planner runs with ``use_sim_time:=true`` on the replay's ``/clock`` (in its
+namespace), every recorded input and executor event goes out at its recorded time on that clock,
+and the clock stands still while the planner plans (:mod:`.timeline`).  Its handover and
+jog-tick stamps are compared too (``Tolerances.stamp``).  Such a bag needs ``/boom/execution``
+(the executor's timing; without it the replay says so as a finding), and a ``--running``
+planner must be on simulated time (else exit 2).
+
+The planner is started with the bag's parameter file; a section for ``planner_node`` (which ROS
+matches against ``/planner_node`` only) is renamed to the replay's namespace in a copy, so that
+it applies (a seed or ``handover_lead_s`` set there).
 """
 
 from __future__ import annotations
@@ -72,7 +85,10 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 import rclpy
+import yaml
+from builtin_interfaces.msg import Time as RosTime
 from diagnostic_msgs.msg import DiagnosticStatus
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from rclpy.context import Context
 from rclpy.duration import Duration
@@ -80,6 +96,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from visualization_msgs.msg import Marker, MarkerArray
@@ -94,18 +111,25 @@ from boom_planner.scene import Scene, load_scene
 from boom_planner.workspace import with_ground
 
 from .compare import Difference, Tolerances, compare_outputs, status_values
-from .errors import BagError
+from .errors import BagError, ReplayError
 from .invariants import GOAL_TOLERANCE, check_invariants
 from .reader import message_class
-from .session import INPUTS, OUTPUTS, Event, Session, bag_params_file, load_session
+from .session import (EXECUTION, INPUTS, OUTPUTS, Event, Session, bag_params_file,
+                      load_session)
+from .timeline import TimelineReplayer, missing_execution, stamp_differences
 from boom_planner.ros.topics import TOPICS
 
 #: Seconds before an unanswered parameter request to the planner is sent again.
 PARAMETER_RETRY = 5.0
 #: Parameters of planner_node itself (beside the core schema) that the replay needs.
-NODE_PARAMETERS = ("frame_id", "obstacles_file", "max_state_age", "seed")
+NODE_PARAMETERS = ("frame_id", "obstacles_file", "max_state_age", "seed", "handover_lead_s",
+                   "jog_rate_hz", "use_sim_time")
 #: planner_node's defaults for them, for checking recorded outputs without a planner.
-NODE_DEFAULTS = {"frame_id": "boom_base", "obstacles_file": "", "max_state_age": 0.5}
+NODE_DEFAULTS = {"frame_id": "boom_base", "obstacles_file": "", "max_state_age": 0.5,
+                 "handover_lead_s": 0.3, "jog_rate_hz": 20.0, "use_sim_time": False}
+#: Wall-clock period (s) at which the replay's clock is published again while it stands still
+#: (the planner subscribes to it best effort).
+CLOCK_REPUBLISH = 0.05
 #: Rate (Hz) at which the held joint state is republished.
 HOLD_RATE = 20.0
 #: Longest wait (s) of one spin of the replay's executor: how soon it notices a stop.
@@ -113,12 +137,11 @@ SPIN_PERIOD = 0.05
 #: Marker namespaces of the planner's boom line strip and its obstacles.
 BOOM_NS, OBSTACLES_NS = "boom", "obstacles"
 
+#: The replay's clock: as rclpy's time source subscribes to it.
+CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+
 #: The planner executable and node name a replay starts and talks to.
 PLANNER_NODE = "planner_node"
-
-
-class ReplayError(Exception):
-    """The planner did not respond as a replay needs (no status, no markers): one line, exit 1."""
 
 
 @dataclass
@@ -158,6 +181,9 @@ class PlannerSetup:
     frame_id: str
     file_scene: Scene
     max_state_age: float
+    handover_lead: float = 0.3
+    jog_period: int = 50_000_000        # ns
+    sim_time: bool = False
 
 
 # ---------------------------------------------------------------------------------- setup
@@ -174,7 +200,10 @@ def planner_setup(params: dict[str, Any], where: str | Path) -> PlannerSetup:
                            config.collision.power_line_rule) if scene_file else Scene()
     except ConfigError as exc:
         raise BagError(where, f"planner parameters: {exc}") from None
-    return PlannerSetup(config, str(params["frame_id"]), scene, float(params["max_state_age"]))
+    return PlannerSetup(config, str(params["frame_id"]), scene, float(params["max_state_age"]),
+                        float(params.get("handover_lead_s", NODE_DEFAULTS["handover_lead_s"])),
+                        int(1e9 / float(params.get("jog_rate_hz", NODE_DEFAULTS["jog_rate_hz"]))),
+                        bool(params.get("use_sim_time", False)))
 
 
 def file_parameters(params_file: str | Path | None) -> tuple[dict[str, Any], Path]:
@@ -202,7 +231,11 @@ class _ReplayNode(Node):
         self.held: JointState | None = None
         self.publishers_ = {
             name: self.create_publisher(message_class(TOPICS[name].msgtype), self.name_of(name),
-                                        TOPICS[name].qos) for name in INPUTS}
+                                        TOPICS[name].qos) for name in INPUTS + (EXECUTION,)}
+        self.clock_pub = self.create_publisher(Clock, self.name_of("/clock"), CLOCK_QOS)
+        self._clock_ns: int | None = None
+        self._clock_lock = threading.Lock()
+        self.create_timer(CLOCK_REPUBLISH, self._republish_clock)
         self.subscriptions_ = [
             self.create_subscription(message_class(TOPICS[name].msgtype), self.name_of(name),
                                      lambda msg, name=name: self._keep(name, msg),
@@ -217,6 +250,23 @@ class _ReplayNode(Node):
 
     def name_of(self, topic: str) -> str:
         return self.namespace + topic
+
+    def set_clock(self, ns: int) -> None:
+        """Publish the replay's clock (ns), and again while it stands still."""
+        with self._clock_lock:
+            self._clock_ns = ns
+            self.clock_pub.publish(Clock(clock=RosTime(sec=ns // 10**9, nanosec=ns % 10**9)))
+
+    def _republish_clock(self) -> None:
+        with self._clock_lock:
+            if self._clock_ns is not None:
+                ns = self._clock_ns
+                self.clock_pub.publish(Clock(clock=RosTime(sec=ns // 10**9,
+                                                           nanosec=ns % 10**9)))
+
+    def acked(self, topic: str, timeout: float) -> None:
+        """Wait until every reader of ``topic`` acknowledged what was published on it."""
+        self.publishers_[topic].wait_for_all_acked(Duration(seconds=timeout))
 
     def _keep(self, topic: str, msg: Any) -> None:
         with self.cond:
@@ -456,17 +506,22 @@ def replay_bag(bag: str | Path, *, params_file: str | Path | None = None,
     _, params_path = file_parameters(params_file)    # a bad file fails here, in one line
     ns = namespace if namespace is not None else (f"/boom_replay_{os.getpid()}"
                                                   if start_planner else "")
-    fed = sorted({"/boom/goal", "/joint_states"} | {e.topic for e in session.inputs})
+    continuous = session.continuous
+    fed = sorted({"/boom/goal", "/joint_states"} | {e.topic for e in session.inputs}
+                 | ({EXECUTION} if continuous and session.executions else set()))
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     log = tempfile.TemporaryFile("w+")
+    log_dir = tempfile.TemporaryDirectory(prefix="boom_bag_replay_")
     process = None
     try:
         if start_planner:
             extra = ["-r", f"__ns:={ns}"] if ns else []
+            if continuous:      # on the replay's clock (see .timeline)
+                extra += ["-p", "use_sim_time:=true", "-r", f"/clock:={ns}/clock"]
             if seed is not None:
                 extra += ["-p", f"seed:={int(seed)}"]
-            process = _start_planner(params_path, extra, log)
+            process = _start_planner(_in_namespace(params_path, ns, log_dir.name), extra, log)
         node = _ReplayNode(ns, context)
         spinner = _Spinner(node, context)
         try:
@@ -477,7 +532,20 @@ def replay_bag(bag: str | Path, *, params_file: str | Path | None = None,
                                   f"to the replay within {startup_timeout:g} s"
                                   + (f" (no subscriber on {', '.join(unheard)})"
                                      if unheard else ""))
-            _Replayer(node, session, setup, tolerances, plan_timeout, sync_timeout).run()
+            if continuous:
+                if not setup.sim_time:
+                    raise BagError(bag, f"this session re-targets or jogs: its replay needs "
+                                        f"planner_node in namespace '{ns or '/'}' on simulated "
+                                        f"time (-p use_sim_time:=true), on the replay's /clock")
+                if not node.wait(lambda: node.clock_pub.get_subscription_count() > 0,
+                                 startup_timeout):
+                    raise ReplayError(f"planner_node in namespace '{ns or '/'}' did not "
+                                      f"subscribe to the replay's clock within "
+                                      f"{startup_timeout:g} s")
+                TimelineReplayer(node, session, setup.handover_lead, setup.jog_period,
+                                 plan_timeout, sync_timeout).run()
+            else:
+                _Replayer(node, session, setup, tolerances, plan_timeout, sync_timeout).run()
             _wait_for_trajectories(node, sync_timeout)
             outputs = {t: list(node.outputs[t]) for t in OUTPUTS}
         finally:
@@ -487,15 +555,24 @@ def replay_bag(bag: str | Path, *, params_file: str | Path | None = None,
         if process is not None:
             stop_process(process)
         log.close()
+        log_dir.cleanup()
         rclpy.try_shutdown(context=context)
     recorded = {t: [e.msg for e in session.outputs.get(t, [])] for t in OUTPUTS}
     differences = compare_outputs(recorded, outputs, tolerances, session.compared) \
         if session.has_outputs else []
+    not_compared = session.not_compared()
+    if continuous:
+        differences = missing_execution(session) + differences
+        if "/boom/joint_trajectory" in session.compared:
+            differences += stamp_differences(session, outputs["/boom/joint_trajectory"],
+                                             tolerances.stamp)
+            not_compared["header stamps of plans from rest"] = (
+                "stamped when published: on the replay's held clock at their goal's time, in "
+                "the recording its planning latency later")
     violations = check_invariants(session.inputs, outputs, setup.config, setup.file_scene,
                                   setup.frame_id, goal_tolerance) if check else []
     return ReplayResult(Path(bag), len(session.goals), time.monotonic() - began, outputs,
-                        session.has_outputs, check, differences, violations,
-                        session.not_compared())
+                        session.has_outputs, check, differences, violations, not_compared)
 
 
 class _Spinner:
@@ -541,6 +618,24 @@ def check_recorded(bag: str | Path, *, params_file: str | Path | None = None,
 
 
 # ------------------------------------------------------------------------------ helpers
+def _in_namespace(params_path: Path, ns: str, directory: str) -> Path:
+    """The parameter file for a planner in namespace ``ns``: a section for ``planner_node``
+    names the node without its namespace, which ROS matches against ``/planner_node`` only (the
+    planner in the replay's namespace would not get it), so it is renamed to ``NS/planner_node``
+    in a copy; the file itself when nothing needs it."""
+    try:
+        document = yaml.safe_load(params_path.read_text())
+    except (OSError, yaml.YAMLError):
+        return params_path      # read and refused before: file_parameters
+    names = (PLANNER_NODE, f"/{PLANNER_NODE}")
+    if not ns or not isinstance(document, dict) or not any(k in names for k in document):
+        return params_path
+    renamed = {f"{ns}/{PLANNER_NODE}" if k in names else k: v for k, v in document.items()}
+    copy = Path(directory) / params_path.name
+    copy.write_text(yaml.safe_dump(renamed, sort_keys=False))
+    return copy
+
+
 def _start_planner(params_path: Path, extra: Sequence[str], log: Any) -> subprocess.Popen:
     return subprocess.Popen(node_command(PLANNER_NODE, params_path, *extra), stdout=log,
                             stderr=subprocess.STDOUT, text=True)

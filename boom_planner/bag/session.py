@@ -20,7 +20,9 @@ The planner's inputs are ``/boom/goal``, ``/joint_states``, ``/boom/obstacles``,
 bag recorded (a topic is recorded when the bag has it, even with no message: ``ros2 bag record
 /boom/goal /joint_states /boom/joint_trajectory`` gives a bag whose trajectories are compared and
 whose plan statuses are not); :meth:`Session.not_compared` says which topics were not compared
-and why.  Other topics in the bag are ignored.
+and why.  The executor's ``/boom/execution`` events are kept apart (``Session.executions``): a
+replay of the continuous-control features feeds them to the planner, which takes the executing
+trajectory's timing from them.  Other topics in the bag are ignored.
 
 A bag may carry the planner's parameter file as ``params.yaml`` in its directory (the session
 generator ``test/data/record_sessions.py`` puts it there): :func:`bag_params_file`.
@@ -36,17 +38,20 @@ from rclpy.serialization import deserialize_message
 
 from .errors import BagError
 from .reader import check_types, open_bag, read_raw
+from boom_planner.ros.topics import TOPICS
 
 INPUTS = ("/boom/goal", "/joint_states", "/boom/obstacles", "/boom/stop", "/boom/resume",
           "/boom/jog")
 OUTPUTS = ("/boom/joint_trajectory", "/boom/cylinder_commands", "/boom/plan_status")
+EXECUTION = "/boom/execution"
 #: Topics a session may have recorded that a replay does not compare, and why.
 UNCOMPARED = {
     "/boom/planner_state": "the planner's state follows the timing of its joint states, which a "
                            "replay holds still",
     "/boom/markers": "drawings of the planner's state (a replay synchronises on them)",
     "/boom/stopped": "published by the planner and the sim alike; a bag does not say by which",
-    "/boom/execution": "published by the sim, which a replay does not run",
+    EXECUTION: "the executor's events: a replay does not run the sim (a continuous session's "
+               "are fed to the planner)",
     "/boom/outlet": "published by the sim, which a replay does not run",
     "/boom/cylinder_states": "published by the sim, which a replay does not run",
 }
@@ -73,6 +78,7 @@ class Session:
     inputs: list[Event] = field(default_factory=list)
     outputs: dict[str, list[Event]] = field(default_factory=dict)
     recorded: frozenset[str] = frozenset()
+    executions: list[Event] = field(default_factory=list)
 
     @property
     def goals(self) -> list[Event]:
@@ -98,6 +104,14 @@ class Session:
         why.update({t: reason for t, reason in UNCOMPARED.items() if t in self.recorded})
         return why
 
+    @property
+    def continuous(self) -> bool:
+        """Whether the session uses the continuous-control features: a jog, or a goal the
+        recorded planner planned while the boom moved (a re-target)."""
+        return any(e.topic == "/boom/jog" for e in self.inputs) or any(
+            kv.key == "handover" and kv.value == "moving"
+            for e in self.outputs.get("/boom/plan_status", []) for kv in e.msg.values)
+
     def goal_of(self, stamp: int) -> Event | None:
         """The last goal recorded before bag time ``stamp``."""
         before = [g for g in self.goals if g.stamp <= stamp]
@@ -108,11 +122,13 @@ def load_session(bag_path: str | Path) -> Session:
     """Read the planner topics of a bag; BagError (naming the file) if it has no goals."""
     path = Path(bag_path)
     with open_bag(path) as bag:
-        topics = [t for t in bag.topics if t.name in INPUTS + OUTPUTS]
+        # The executor's events are read when they have its type (else they are not fed).
+        topics = [t for t in bag.topics if t.name in INPUTS + OUTPUTS or (
+            t.name == EXECUTION and t.msgtype == TOPICS[EXECUTION].msgtype)]
         classes = check_types(topics, path)
         recorded = frozenset(t.name for t in bag.topics)
     session = Session(path, recorded=recorded)
-    if not topics:
+    if not [t for t in topics if t.name != EXECUTION]:
         raise BagError(path, f"no planner topics in bag (needs {INPUTS[0]}; "
                              f"also replays {', '.join(INPUTS[1:])})")
     for topic, stamp, data in read_raw(path, sorted({t.name for t in topics})):
@@ -124,6 +140,8 @@ def load_session(bag_path: str | Path) -> Session:
         event = Event(topic.name, stamp, data, msg)
         if event.topic in INPUTS:
             session.inputs.append(event)
+        elif event.topic == EXECUTION:
+            session.executions.append(event)
         else:
             session.outputs.setdefault(event.topic, []).append(event)
     if not session.goals:

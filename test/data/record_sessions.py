@@ -33,7 +33,12 @@ Sessions:
 ``bad_inputs``
     from the deployed pose, a NaN goal, a goal in the wrong frame, one beyond the reach, one
     while the joint states are stale (the sim paused with SIGSTOP until the planner shows no
-    boom), a stop, a goal while stopped, a resume and a goal that is planned.
+    boom), a stop, a goal while stopped, a resume and a goal that is planned;
+``continuous``
+    the continuous-control features (issue 15) at ``time_scale`` 4 from the deployed pose: a
+    goal, a re-target 1.5 s (wall) into its motion (``handover_lead_s`` 1.0), and 1.2 s after
+    that plan is out (the boom follows it) a 1 s tip jog at 20 Hz ending with a zero twist;
+    then until the boom rests.
 
 Run from the repository root (on a ROS domain of your own: recording hears every publisher on
 it)::
@@ -75,9 +80,11 @@ PAPER_GOAL = (45.5, 0.0, 1.5)
 TIME_SCALE = 25.0
 #: Recorded beside the planner's inputs and outputs (a replay does not compare them).
 STATE_TOPICS = ("/boom/planner_state", "/boom/stopped", "/boom/execution")
-#: Planner parameters of every session (over the shipped config/boom_46m.yaml).
-PARAMS = {"planner_node": {"ros__parameters": {"seed": 0}}}
 SIM_PARAMS = ("-p", f"time_scale:={TIME_SCALE}", "-p", "state_rate_hz:=10.0")
+#: The continuous session: a slower sim (the re-target must come while the boom moves) and a
+#: handover lead that a plan on a loaded machine meets.
+CONTINUOUS_SIM = ("-p", "time_scale:=4.0", "-p", "state_rate_hz:=10.0")
+CONTINUOUS_PARAMS = {"seed": 0, "handover_lead_s": 1.0}
 #: A deployed, in-limits start (deg): later goals are short moves, so the bags stay small.
 DEPLOYED = (0.0, 70.0, 120.0, 160.0, 170.0, 170.0)   # deg: opened, every arm above the ground
 DEADLINE = 60.0
@@ -86,7 +93,8 @@ DEADLINE = 60.0
 class Session:
     """The nodes, the recorder and a remote for one recording."""
 
-    def __init__(self, bag: Path, params: Path, pose_deg: tuple[float, ...] | None = None) -> None:
+    def __init__(self, bag: Path, params: Path, pose_deg: tuple[float, ...] | None = None,
+                 sim_params: tuple[str, ...] = SIM_PARAMS) -> None:
         self.bag = bag
         self.params = params
         pose = ("-p", f"initial_pose_deg:={list(pose_deg)}") if pose_deg else ()
@@ -97,7 +105,7 @@ class Session:
             [str(beside) if beside.exists() else "boom-bag", "record", "-o", str(bag),
              "--compression", "zstd", "--topics", *INPUTS, *OUTPUTS, *STATE_TOPICS])
         self.planner = subprocess.Popen(node_command("planner_node", params))
-        self.sim = subprocess.Popen(node_command("boom_sim_node", params, *SIM_PARAMS, *pose))
+        self.sim = subprocess.Popen(node_command("boom_sim_node", params, *sim_params, *pose))
         self.remote = RemoteController("record_sessions_remote")
         self.obstacles_pub = self.remote.create_publisher(
             MarkerArray, "/boom/obstacles", TOPICS["/boom/obstacles"].qos)
@@ -200,15 +208,37 @@ def bad_inputs(s: Session) -> None:
     s.go((34.0, 0.0, 10.0))           # a short move from the deployed pose
 
 
-#: name -> (what happens, the sim's initial pose or None for the transport pose)
-SESSIONS: dict[str, tuple[Callable[[Session], Any], tuple[float, ...] | None]] = {
-    "section6": (section6, None), "obstacles": (obstacles, DEPLOYED),
-    "bad_inputs": (bad_inputs, DEPLOYED)}
+def continuous(s: Session) -> None:
+    first = s.remote.publish_goal((12.0, 34.0, 12.0))
+    s.until(lambda: s.remote.status_of(first) is not None, "the first goal's status")
+    print(f"  goal 1: {s.remote.status_of(first).message}")
+    s.remote.spin_until(lambda: False, 1.5)             # into the motion
+    second = s.remote.publish_goal((34.0, 6.0, 12.0))
+    s.until(lambda: s.remote.status_of(second) is not None, "the re-target's status")
+    status = s.remote.status_of(second)
+    handover = next((v.value for v in status.values if v.key == "handover"), "?")
+    print(f"  re-target: {status.message} (handover {handover})")
+    if handover != "moving":
+        raise SystemExit("record_sessions: the re-target was not planned while moving")
+    s.remote.spin_until(lambda: False, 1.2)             # past the handover: on the new plan
+    outcome = s.remote.jog((0.0, 0.0, 0.15), (0.0, 0.0, 0.0), "boom_cylindrical", 1.0)
+    print(f"  jog: {outcome.describe()}")
 
 
-def write_params(path: Path) -> None:
+#: name -> (what happens, the sim's initial pose or None for the transport pose, the sim's
+#: parameters, the planner's parameters)
+SESSIONS: dict[str, tuple[Callable[[Session], Any], tuple[float, ...] | None,
+                          tuple[str, ...], dict[str, Any]]] = {
+    "section6": (section6, None, SIM_PARAMS, {"seed": 0}),
+    "obstacles": (obstacles, DEPLOYED, SIM_PARAMS, {"seed": 0}),
+    "bad_inputs": (bad_inputs, DEPLOYED, SIM_PARAMS, {"seed": 0}),
+    "continuous": (continuous, DEPLOYED, CONTINUOUS_SIM, CONTINUOUS_PARAMS)}
+
+
+def write_params(path: Path, params: dict[str, Any] | None = None) -> None:
     path.write_text("# Planner parameters of a recorded session (over config/boom_46m.yaml).\n"
-                    + yaml.safe_dump(PARAMS, sort_keys=False))
+                    + yaml.safe_dump({"planner_node": {"ros__parameters": params or {"seed": 0}}},
+                                     sort_keys=False))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -229,11 +259,11 @@ def main(argv: list[str] | None = None) -> int:
             if bag.exists():
                 shutil.rmtree(bag)
             params = args.out / f".{name}_params.yaml"
-            write_params(params)
+            scenario, pose, sim_params, planner_params = SESSIONS[name]
+            write_params(params, planner_params)
             began = time.monotonic()
             print(f"{name}:")
-            scenario, pose = SESSIONS[name]
-            session = Session(bag, params, pose)
+            session = Session(bag, params, pose, sim_params)
             try:
                 session.start()
                 scenario(session)
