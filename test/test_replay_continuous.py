@@ -155,25 +155,55 @@ def test_cli_replays_the_continuous_session_and_checks_invariants():
 @pytest.mark.ros
 def test_continuous_session_without_executor_events_gets_a_finding(tmp_path):
     """The planner needs the executor's word to hand over from a moving trajectory."""
-    from rosbags.rosbag2 import Reader, StoragePlugin, Writer
-    from rosbags.typesys import Stores, get_typestore
-
-    typestore = get_typestore(Stores.ROS2_JAZZY)
     bag = tmp_path / "no_execution"
-    with Reader(BAG) as reader, Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP) as w:
-        conns = {c.id: w.add_connection(c.topic, c.msgtype, typestore=typestore,
-                                        offered_qos_profiles=c.ext.offered_qos_profiles)
-                 for c in reader.connections if c.topic != "/boom/execution"}
-        for conn, stamp, data in reader.messages():
-            if conn.id in conns:
-                w.write(conns[conn.id], stamp, bytes(data))
-    shutil.copy(BAG / "params.yaml", bag / "params.yaml")
+    _rewrite(BAG, bag, keep=lambda topic: topic != "/boom/execution")
     r = run("replay", str(bag))
     assert r.returncode == 1, r.stdout + r.stderr
     assert "Traceback" not in r.stdout + r.stderr
     assert r.stdout.splitlines()[0].startswith(
         "/boom/execution: not recorded, but this session re-targets or jogs"), r.stdout
     assert "difference(s) from the recording" in r.stdout.splitlines()[-1]
+
+
+def _rewrite(src: Path, dst: Path, keep=lambda topic: True, edit=None) -> None:
+    """A copy of a bag with the topics ``keep`` accepts, ``edit(topic, msg)`` applied."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    from boom_planner.bag.reader import message_class
+
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    with Reader(src) as reader, Writer(dst, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        conns = {c.id: w.add_connection(c.topic, c.msgtype, typestore=typestore,
+                                        offered_qos_profiles=c.ext.offered_qos_profiles)
+                 for c in reader.connections if keep(c.topic)}
+        for conn, stamp, data in reader.messages():
+            if conn.id not in conns:
+                continue
+            if edit is not None:
+                msg = edit(conn.topic, deserialize_message(bytes(data),
+                                                           message_class(conn.msgtype)))
+                data = serialize_message(msg)
+            w.write(conns[conn.id], stamp, bytes(data))
+    shutil.copy(src / "params.yaml", dst / "params.yaml")
+
+
+@pytest.mark.ros
+def test_continuous_session_with_garbled_executor_events_does_not_crash(tmp_path):
+    from diagnostic_msgs.msg import KeyValue
+
+    def garble(topic, msg):
+        if topic == "/boom/execution":
+            msg.values = [KeyValue(key=kv.key, value="x" if kv.key in ("starts_at", "time_scale")
+                                   else kv.value) for kv in msg.values]
+        return msg
+
+    bag = tmp_path / "garbled"
+    _rewrite(BAG, bag, edit=garble)
+    r = run("replay", str(bag))
+    assert r.returncode in (0, 1) and "Traceback" not in r.stdout + r.stderr, r.stdout + r.stderr
+    assert f"{bag}: replayed 2 goal(s) in " in r.stdout.splitlines()[-1], r.stdout + r.stderr
 
 
 @pytest.mark.ros

@@ -119,7 +119,8 @@ class Session:
 
 
 def load_session(bag_path: str | Path) -> Session:
-    """Read the planner topics of a bag; BagError (naming the file) if it has no goals."""
+    """Read the planner topics of a bag; BagError (naming the file) if it has no goals (and no
+    jog)."""
     path = Path(bag_path)
     with open_bag(path) as bag:
         # The executor's events are read when they have its type (else they are not fed).
@@ -144,7 +145,7 @@ def load_session(bag_path: str | Path) -> Session:
             session.executions.append(event)
         else:
             session.outputs.setdefault(event.topic, []).append(event)
-    if not session.goals:
+    if not session.goals and not any(e.topic == "/boom/jog" for e in session.inputs):
         raise BagError(path, "topic /boom/goal missing or empty: no goals to replay")
     return session
 

@@ -132,17 +132,20 @@ def is_jog_status(status: Any) -> bool:
     return status.name.endswith(": jog")
 
 
-def ns_of_text(text: str) -> int:
-    """A ``sec.nanosec`` stamp text in nanoseconds."""
+def ns_of_text(text: str) -> int | None:
+    """A ``sec.nanosec`` stamp text in nanoseconds (None if it is not one)."""
     sec, _, nanosec = text.partition(".")
-    return int(sec) * 10**9 + int(nanosec or 0)
+    try:
+        return int(sec) * 10**9 + int(nanosec or 0)
+    except ValueError:
+        return None
 
 
 def build_timeline(session: Session, lead: float, period: int) -> list[Feed]:
     """Every input and executor event with the clock value to feed it at (see the module
     docstring), in feeding order."""
     plans = _plans(session)
-    handovers = {v["goal_stamp"]: ns_of_text(v["trajectory_stamp"])
+    handovers = {v.get("goal_stamp"): ns_of_text(v["trajectory_stamp"])
                  for v in plans.values() if v.get("handover") == "moving"}
     # The recorded jog ticks: trajectories no goal's status names, (bag time, tick's clock).
     ticks = [(e.stamp, clock_for(ns_of(e.msg.header.stamp), period * 1e-9))
@@ -195,11 +198,16 @@ def _order_around_ticks(session: Session, feeds: list[Feed], plans: dict[str, An
                 status_values(f.event.msg).get("trajectory_stamp") == name]
         if not near:
             continue
-        starts = [ns_of(before.header.stamp) * 1e-9] + [
-            ns_of_text(status_values(f.event.msg).get("starts_at", name)) * 1e-9 for f in near]
-        scale = float(status_values(near[0].event.msg).get("time_scale", "1"))
+        starts = [ns_of(before.header.stamp)] + [
+            ns_of_text(status_values(f.event.msg).get("starts_at", name)) for f in near]
+        try:
+            scale = float(status_values(near[0].event.msg).get("time_scale", "1"))
+        except ValueError:
+            continue
+        if None in starts or not recorded[i].msg.points:
+            continue        # not the executor's events as it writes them: the bag's order
         first = np.asarray(recorded[i].msg.points[0].positions, dtype=float)
-        errors = [_error(before, start, scale, tick * 1e-9 + period * 1e-9, first)
+        errors = [_error(before, start * 1e-9, scale, tick * 1e-9 + period * 1e-9, first)
                   for start in starts]
         had = sum(f.event.stamp < tick for f in near)      # the bag's order, unless clearly not
         best = int(np.argmin(errors))
@@ -213,7 +221,12 @@ def _error(msg: Any, starts_at: float, scale: float, at: float, first: np.ndarra
     """How far ``msg`` (executing from ``starts_at`` at ``scale``) has the boom at ``at`` from
     ``first`` (rad, any joint)."""
     t = np.array([p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points])
-    q = np.array([p.positions for p in msg.points], dtype=float)
+    try:
+        q = np.array([p.positions for p in msg.points], dtype=float)
+    except ValueError:
+        return np.inf
+    if q.ndim != 2 or not t.size:
+        return np.inf
     tau = float(np.clip((at - starts_at) * scale, 0.0, t[-1]))
     position = np.array([np.interp(tau, t, q[:, j]) for j in range(q.shape[1])])
     return float(np.max(np.abs(position - first))) if position.shape == first.shape else np.inf
