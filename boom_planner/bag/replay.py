@@ -116,7 +116,7 @@ from .invariants import GOAL_TOLERANCE, check_invariants
 from .reader import message_class
 from .session import (EXECUTION, INPUTS, OUTPUTS, Event, Session, bag_params_file,
                       load_session)
-from .timeline import TimelineReplayer, missing_execution, stamp_differences
+from .timeline import TimelineReplayer, ambiguous_ticks, missing_execution, stamp_differences
 from boom_planner.ros.topics import TOPICS
 
 #: Seconds before an unanswered parameter request to the planner is sent again.
@@ -566,6 +566,7 @@ def replay_bag(bag: str | Path, *, params_file: str | Path | None = None,
         if "/boom/joint_trajectory" in session.compared:
             differences += stamp_differences(session, outputs["/boom/joint_trajectory"],
                                              tolerances.stamp)
+            differences += _explained(differences, ambiguous_ticks(session, setup.jog_period))
             not_compared["header stamps of plans from rest"] = (
                 "stamped when published: on the replay's held clock at their goal's time, in "
                 "the recording its planning latency later")
@@ -618,6 +619,16 @@ def check_recorded(bag: str | Path, *, params_file: str | Path | None = None,
 
 
 # ------------------------------------------------------------------------------ helpers
+def _explained(differences: list[Difference], ambiguities: list[tuple[int, str]]
+               ) -> list[Difference]:
+    """The ambiguities of the recording (``(trajectory index, why)``) that come before a
+    difference of the commands: what explains it."""
+    commands = [d for d in differences if d.topic in ("/boom/joint_trajectory",
+                                                      "/boom/cylinder_commands")]
+    return [Difference("/boom/joint_trajectory", i, why) for i, why in ambiguities
+            if any(d.index is None or d.index >= i for d in commands)]
+
+
 def _in_namespace(params_path: Path, ns: str, directory: str) -> Path:
     """The parameter file for a planner in namespace ``ns``: a section for ``planner_node``
     names the node without its namespace, which ROS matches against ``/planner_node`` only (the

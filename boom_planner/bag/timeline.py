@@ -32,8 +32,9 @@ time (see ``planner_node``), so its decisions become a function of the bag alone
   planner that says ``braking`` (``boom/planner_state``: it waits for the boom to stop before it
   plans) gets the clock running again;
 * a goal the recording planned while moving is fed at the clock value its recorded handover
-  stamp says the recorded planner read (``stamp - handover_lead_s``, to the nanosecond): what a
-  plan that overran its handover time on the recording machine replanned at is the time of the
+  stamp says the recorded planner read (``stamp - handover_lead_s``, to the nanosecond; a few
+  milliseconds before the recorder's time when the planner had the goal first): what a plan
+  that overran its handover time on the recording machine replanned at is the time of the
   replayed plan too;
 * a jog: after each jog command the clock waits until the planner's state names it
   (``jog_stamp``); the planner re-phases its jog timer to the command that starts a jog, which
@@ -41,7 +42,10 @@ time (see ``planner_node``), so its decisions become a function of the bag alone
   period``); it then steps the clock to each recorded tick time (or to the timer's next due
   time when the recording has no more) and waits for that tick's trajectory or jog status.  An
   input recorded between the timer's due time and the tick is fed just before the due time, so
-  that the tick fires at its recorded time, after it, as in the recording.
+  that the tick fires at its recorded time, after it, as in the recording.  Executor events
+  recorded within :data:`ORDER_WINDOW` of a tick are put on the side of it that the tick's
+  recorded first point says; a jog command that changes the twist recorded just before a tick
+  (:data:`JOG_LAG`) is fed after it (the planner hears jog commands later than the recorder).
 
 The replayed trajectories are compared as in a one-shot replay (positions, velocities,
 ``time_from_start``), and so are their header stamps where the planner takes them from its
@@ -79,6 +83,8 @@ STATE_WAIT = 2.0
 #: Executor events recorded this close (ns) to a jog tick may have reached the recorded planner
 #: on the other side of it (:func:`_order_around_ticks`).
 ORDER_WINDOW = 20_000_000
+#: How long (ns) after the recorder a jog command can reach the planner's jog tick.
+JOG_LAG = 10_000_000
 #: How much closer (rad) another order must bring the tick's first point to the recorded one to
 #: be taken instead of the bag's (a recorded trajectory's times are rounded to the nanosecond).
 ORDER_EVIDENCE = 1e-7
@@ -103,9 +109,16 @@ def clock_for(stamp_ns: int, offset: float) -> int:
 
 
 def tick_phase(ticks: list[int], period: int) -> int:
-    """The phase (ns, modulo ``period``) of the timer that fired at ``ticks``: the one after
-    which the latest tick is least late."""
-    return min((t % period for t in ticks), key=lambda p: max((t - p) % period for t in ticks))
+    """The phase (ns, modulo ``period``) of the timer whose callbacks read the clock at
+    ``ticks``: one that puts each tick in a period of its own (a callback can run late, the next
+    one on time), and of those the one after which the latest tick is least late."""
+    def consistent(phase: int) -> bool:
+        slots = [(t - phase) // period for t in ticks]
+        return all(b > a for a, b in zip(slots, slots[1:]))
+
+    candidates = sorted({t % period for t in ticks})
+    pool = [p for p in candidates if consistent(p)] or candidates
+    return min(pool, key=lambda p: max((t - p) % period for t in ticks))
 
 
 @dataclass
@@ -116,6 +129,7 @@ class Feed:
     at: int
     event: Event
     ticks: list[int] = field(default_factory=list)
+    ended: int | None = None        # bag time of the status that ended that jog
 
 
 def _plans(session: Session) -> dict[str, dict[str, str]]:
@@ -152,7 +166,8 @@ def build_timeline(session: Session, lead: float, period: int) -> list[Feed]:
              for e in session.outputs.get(TRAJECTORY, [])
              if stamp_text(e.msg.header.stamp) not in plans]
     # A jog ends with its status (ended, stopped), a goal or a stop.
-    ends = sorted([e.stamp for e in session.outputs.get(STATUS, []) if is_jog_status(e.msg)]
+    jog_statuses = [e.stamp for e in session.outputs.get(STATUS, []) if is_jog_status(e.msg)]
+    ends = sorted(jog_statuses
                   + [e.stamp for e in session.inputs if e.topic in ("/boom/goal", "/boom/stop")])
     feeds: list[Feed] = []
     jog_until: float | None = None      # bag time the jog in progress ends at (None: no jog)
@@ -162,16 +177,26 @@ def build_timeline(session: Session, lead: float, period: int) -> list[Feed]:
             jog_until = None
         if event.topic == "/boom/goal":
             at = handovers.get(stamp_text(event.msg.header.stamp))
-            if at is not None:
-                feed.at = max(event.stamp, clock_for(at, lead))
+            if at is not None:      # the planner may have had it before the recorder
+                feed.at = clock_for(at, lead)
         elif event.topic == "/boom/jog" and jog_until is None and _moves(event.msg):
             jog_until = next((t for t in ends if t >= event.stamp), float("inf"))
+            feed.ended = int(jog_until) if jog_until in jog_statuses else None
             feed.ticks = sorted(c for b, c in ticks if event.stamp <= b <= jog_until)
             if feed.ticks:      # in phase with the recorded ticks, one period before the first
                 first = feed.ticks[0] - period
                 feed.at = first - (first - tick_phase(feed.ticks, period)) % period
         feeds.append(feed)
     _order_around_ticks(session, feeds, plans, period)
+    # A jog command that changes the twist reaches the planner's tick later than the recorder
+    # (best effort, in the goals' callback group): recorded just before a tick, it was not had.
+    all_ticks = sorted(t for f in feeds for t in f.ticks)
+    jogs = [f for f in feeds if f.event.topic == "/boom/jog"]
+    for a, b in zip(jogs, jogs[1:]):
+        if not b.ticks and _twist(a.event.msg) != _twist(b.event.msg):
+            late = [t for t in all_ticks if b.event.stamp < t <= b.event.stamp + JOG_LAG]
+            if late:
+                b.at = late[0]
     return sorted(feeds, key=lambda f: f.at)
 
 
@@ -278,6 +303,34 @@ def stamp_differences(session: Session, replayed: list[Any],
     return differences
 
 
+def _twist(msg: Any) -> tuple[float, ...]:
+    t, r = msg.twist.linear, msg.twist.angular
+    return (t.x, t.y, t.z, r.x, r.y, r.z)
+
+
+def ambiguous_ticks(session: Session, period: int) -> list[tuple[int, str]]:
+    """Recorded jog ticks the bag cannot order an input against: a jog command that changes the
+    twist (the zero twist that ends a jog, say) recorded within :data:`ORDER_WINDOW` of the
+    tick.  Whether the recorded planner had it at that tick is not in the bag (its receipt and
+    the recorder's are milliseconds apart); the replay feeds one recorded up to
+    :data:`JOG_LAG` before a tick after it, others in the bag's order.  (index of the
+    trajectory, what to say when the replay differs from there on)."""
+    plans = _plans(session)
+    jogs = [e for e in session.inputs if e.topic == "/boom/jog"]
+    changes = [b for a, b in zip(jogs, jogs[1:]) if _twist(a.msg) != _twist(b.msg)]
+    found = []
+    for i, event in enumerate(session.outputs.get(TRAJECTORY, [])):
+        if stamp_text(event.msg.header.stamp) in plans:
+            continue
+        tick = clock_for(ns_of(event.msg.header.stamp), period * 1e-9)
+        for jog in changes:
+            if abs(jog.stamp - tick) <= ORDER_WINDOW:
+                found.append((i, f"the jog command recorded {(jog.stamp - tick) * 1e-6:+.1f} ms "
+                                 f"from this recorded tick changes the twist; whether the "
+                                 f"recorded planner had it at the tick is not in the bag"))
+    return found
+
+
 def jog_acknowledged(state: DiagnosticStatus | None, msg: Any, clock: int) -> bool:
     """Whether the planner's state names the jog command ``msg`` (fed at ``clock``) as the newest
     it took."""
@@ -326,6 +379,7 @@ class TimelineReplayer:
         self.jogging = False
         self.next_call = 0          # when the planner's jog timer is due next
         self.ticks: list[int] = []  # recorded tick times of the jog in progress
+        self.ended: int | None = None   # bag time of the recorded status that ended it
         self.braking: str | None = None     # goal stamp of a plan waiting for the boom
         self.skipped = 0            # executor events about trajectories the replay did not make
         self.lost = 0               # joint states the planner did not hear (best effort)
@@ -463,10 +517,19 @@ class TimelineReplayer:
             self.jogging = True     # its timer is re-phased to now
             self.next_call = self.clock + self.period
             self.ticks = list(feed.ticks)
+            self.ended = feed.ended
 
     def _tick_time(self) -> int:
+        """The recorded time of the planner's next jog tick; after the recorded ticks, the
+        bag time of the recorded jog status that ended the jog (the tick that found the boom at
+        rest read its clock shortly before: at rest then, at rest at the status), else the
+        timer's next due time."""
         self.ticks = [t for t in self.ticks if t >= self.next_call]
-        return self.ticks[0] if self.ticks else self.next_call
+        if self.ticks:
+            return self.ticks[0]
+        if self.ended is not None and self.ended >= self.next_call:
+            return self.ended
+        return self.next_call
 
     def _tick(self, at: int) -> None:
         outputs = self.node.outputs
