@@ -74,6 +74,18 @@ def test_clock_for_gives_the_clock_the_planner_read(offset):
         assert ns_of(to_time(again * 1e-9 + offset)) == stamp
 
 
+def test_tick_phase_puts_each_tick_in_a_period_of_its_own():
+    """Callbacks read the clock late, by 5 to 45 ms: one 45 ms late and the next 5 ms late are
+    30 ms apart, yet one period after the other."""
+    base = 1_797_000_000 * 10**9 + 3_000_000
+    late = [15, 16, 45, 5, 14, 16]          # ms after the timer was due
+    ticks = [base + k * PERIOD + ms * 1_000_000 for k, ms in enumerate(late)]
+    phase = tick_phase(ticks, PERIOD)
+    slots = [(t - phase) // PERIOD for t in ticks]
+    assert slots == sorted(set(slots))
+    assert (ticks[3] - phase) % PERIOD < PERIOD / 2 and phase == ticks[3] % PERIOD
+
+
 def test_timeline_feeds_the_retarget_and_the_jog_in_phase_with_the_recording():
     session = load_session(BAG)
     feeds = build_timeline(session, LEAD, PERIOD)
