@@ -715,14 +715,14 @@ class PlannerNode(Node):
         """Publish ``traj`` (stamped ``at``, or now) on both command topics; its stamp text."""
         now = self.get_clock().now()
         stamp = now.to_msg() if at is None else to_time(at)
-        self._traj_pub.publish(trajectory_message(self._config, traj, stamp, self.frame_id))
-        self._cyl_pub.publish(cylinder_message(self._config, traj, stamp, self.frame_id))
         text = stamp_text(stamp)
         starts_at = now.nanoseconds * 1e-9 if at is None else at
-        with self._lock:
+        with self._lock:        # before publishing: the executor's first event is about them
             self._published = Published(text, ExecutingTrajectory(traj, starts_at,
                                                                   self._time_scale), goal_id,
                                         confirmed)
+        self._traj_pub.publish(trajectory_message(self._config, traj, stamp, self.frame_id))
+        self._cyl_pub.publish(cylinder_message(self._config, traj, stamp, self.frame_id))
         return text
 
     def _publish_plan(self, entry: Entry[Goal], result: Any, traj: Trajectory,
