@@ -102,13 +102,18 @@ from rclpy.signals import SignalHandlerOptions
 from visualization_msgs.msg import Marker, MarkerArray
 
 from boom_planner.config import ConfigError, PlannerConfig, config_from_params, read_parameter_file
+from boom_planner.jog import JogController
+from boom_planner.jog_command import jog_command
+from boom_planner.jog_settings import JogSettings, jog_settings_from_params
 from boom_planner.kinematics import joint_points
-from boom_planner.ros.messages import (joint_vector, marker_obstacles, stamp_text,
-                                       update_markers)
+from boom_planner.nodes.planner_node import JOG_STEPS
+from boom_planner.planner import Planner
+from boom_planner.ros.messages import (joint_vector, marker_obstacles, stamp_seconds,
+                                       stamp_text, update_markers)
 from boom_planner.ros.parameters import core_names, default_params_file
 from boom_planner.ros.processes import node_command, stop_process
 from boom_planner.scene import Scene, load_scene
-from boom_planner.workspace import with_ground
+from boom_planner.workspace import reachable_scene, with_ground
 
 from .compare import Difference, Tolerances, compare_outputs, status_values
 from .errors import BagError, ReplayError
@@ -184,6 +189,7 @@ class PlannerSetup:
     handover_lead: float = 0.3
     jog_period: int = 50_000_000        # ns
     sim_time: bool = False
+    jog: JogSettings = field(default_factory=JogSettings)
 
 
 # ---------------------------------------------------------------------------------- setup
@@ -198,12 +204,40 @@ def planner_setup(params: dict[str, Any], where: str | Path) -> PlannerSetup:
         scene_file = params.get("obstacles_file") or ""
         scene = load_scene(scene_file, config.collision.default_clearance,
                            config.collision.power_line_rule) if scene_file else Scene()
+        jog = jog_settings_from_params({k: v for k, v in params.items() if k.startswith("jog.")})
     except ConfigError as exc:
         raise BagError(where, f"planner parameters: {exc}") from None
     return PlannerSetup(config, str(params["frame_id"]), scene, float(params["max_state_age"]),
                         float(params.get("handover_lead_s", NODE_DEFAULTS["handover_lead_s"])),
                         int(1e9 / float(params.get("jog_rate_hz", NODE_DEFAULTS["jog_rate_hz"]))),
-                        bool(params.get("use_sim_time", False)))
+                        bool(params.get("use_sim_time", False)), jog)
+
+
+def jog_predictor(setup: PlannerSetup, session: Session) -> Any:
+    """The planner's jog controller for the session's scene, as :mod:`.timeline` asks it: what
+    one tick streams from ``q``, ``qd`` with a jog message (None for a command it refuses)."""
+    config = setup.config
+    clearance = config.collision.default_clearance
+    markers: dict = {}
+    for event in session.inputs:
+        if event.topic == "/boom/obstacles":
+            markers, _, _ = update_markers(markers, event.msg, setup.frame_id, clearance)
+    scene = with_ground(setup.file_scene.merged(marker_obstacles(markers, clearance)),
+                        config.boom, clearance)
+    planner = Planner(config, reachable_scene(scene, config.boom, config.collision))
+    controller = JogController(config, planner.collision, setup.jog)
+
+    def predict(q: np.ndarray, qd: np.ndarray, msg: Any, dt: float, now: float) -> Any:
+        t, r = msg.twist.linear, msg.twist.angular
+        try:
+            command = jog_command(msg.header.frame_id, (t.x, t.y, t.z), (r.x, r.y, r.z),
+                                  stamp_seconds(msg.header.stamp) or now,
+                                  base_frame=setup.frame_id)
+            return controller.horizon(q, qd, command, dt, JOG_STEPS, now=now).trajectory.q
+        except ValueError:
+            return None
+
+    return predict
 
 
 def file_parameters(params_file: str | Path | None) -> tuple[dict[str, Any], Path]:
@@ -543,7 +577,8 @@ def replay_bag(bag: str | Path, *, params_file: str | Path | None = None,
                                       f"subscribe to the replay's clock within "
                                       f"{startup_timeout:g} s")
                 TimelineReplayer(node, session, setup.handover_lead, setup.jog_period,
-                                 plan_timeout, sync_timeout).run()
+                                 plan_timeout, sync_timeout,
+                                 jog_predictor(setup, session)).run()
             else:
                 _Replayer(node, session, setup, tolerances, plan_timeout, sync_timeout).run()
             _wait_for_trajectories(node, sync_timeout)

@@ -42,10 +42,11 @@ time (see ``planner_node``), so its decisions become a function of the bag alone
   period``); it then steps the clock to each recorded tick time (or to the timer's next due
   time when the recording has no more) and waits for that tick's trajectory or jog status.  An
   input recorded between the timer's due time and the tick is fed just before the due time, so
-  that the tick fires at its recorded time, after it, as in the recording.  Executor events
-  recorded within :data:`ORDER_WINDOW` of a tick are put on the side of it that the tick's
-  recorded first point says; a jog command that changes the twist recorded just before a tick
-  (:data:`JOG_LAG`) is fed after it (the planner hears jog commands later than the recorder).
+  that the tick fires at its recorded time, after it, as in the recording.  The executor's
+  reports about the trajectory a tick starts from are put on the side of it that the tick's
+  recorded first point says, and a jog command that changes the twist (the zero twist that
+  ends a jog) on the side whose command gives the recorded tick's trajectory (the replay runs
+  the planner's jog controller on the recorded state for both).
 
 The replayed trajectories are compared as in a one-shot replay (positions, velocities,
 ``time_from_start``), and so are their header stamps where the planner takes them from its
@@ -55,15 +56,20 @@ the recording's are its planning latency later, so their stamps are named as not
 
 Holding the clock instead of running it at the recorded rate is what makes the replay
 independent of the machine: a plan that takes 0.4 s here and took 0.1 s in the recording sees
-the same times.  What cannot match: a recorded planner that braked the boom to rest before
-planning (``braking``) resumes planning when its worker notices the brake ended, which the
-clock does not hold; the replay then shows that goal's trajectory as a difference.
+the same times.  What cannot match, and shows as differences: a recorded planner that braked
+the boom to rest before planning (``braking``) resumes planning when its worker notices the
+brake ended, which the clock does not hold; an executor report whose start time differs from
+the trajectory's stamp by nanoseconds leaves no trace in the tick's first point, so which side
+of a tick the recorded planner had it on stays open (differences of 1e-8 rad); and a loaded
+recording planner can read its jog state from something the bag does not show (seen once in
+nine recordings: 1e-4 rad from one tick on).  A twist change the bag cannot order against a
+tick is named as a finding when the replay differs after it.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
@@ -80,11 +86,9 @@ STAMP_SEARCH = 2000
 #: How long (s) the replay waits for the planner to count a joint state it fed (they go best
 #: effort, as from a sensor; one that does not arrive is counted lost).
 STATE_WAIT = 2.0
-#: Executor events recorded this close (ns) to a jog tick may have reached the recorded planner
-#: on the other side of it (:func:`_order_around_ticks`).
+#: A jog command that changes the twist recorded this close (ns) to a jog tick may have reached
+#: the recorded planner on the other side of it (:func:`_order_twist_changes`).
 ORDER_WINDOW = 20_000_000
-#: How long (ns) after the recorder a jog command can reach the planner's jog tick.
-JOG_LAG = 10_000_000
 #: How much closer (rad) another order must bring the tick's first point to the recorded one to
 #: be taken instead of the bag's (a recorded trajectory's times are rounded to the nanosecond).
 ORDER_EVIDENCE = 1e-7
@@ -155,9 +159,15 @@ def ns_of_text(text: str) -> int | None:
         return None
 
 
-def build_timeline(session: Session, lead: float, period: int) -> list[Feed]:
+#: What a jog tick would stream: (q, qd, jog message, dt, now) -> its positions, or None.
+Predict = Callable[[np.ndarray, np.ndarray, Any, float, float], "np.ndarray | None"]
+
+
+def build_timeline(session: Session, lead: float, period: int,
+                   predict: Predict | None = None) -> list[Feed]:
     """Every input and executor event with the clock value to feed it at (see the module
-    docstring), in feeding order."""
+    docstring), in feeding order; ``predict`` (the planner's jog controller) tells which side
+    of a tick a twist change recorded near it was on."""
     plans = _plans(session)
     handovers = {v.get("goal_stamp"): ns_of_text(v["trajectory_stamp"])
                  for v in plans.values() if v.get("handover") == "moving"}
@@ -188,22 +198,77 @@ def build_timeline(session: Session, lead: float, period: int) -> list[Feed]:
                 feed.at = first - (first - tick_phase(feed.ticks, period)) % period
         feeds.append(feed)
     _order_around_ticks(session, feeds, plans, period)
-    # A jog command that changes the twist reaches the planner's tick later than the recorder
-    # (best effort, in the goals' callback group): recorded just before a tick, it was not had.
-    all_ticks = sorted(t for f in feeds for t in f.ticks)
-    jogs = [f for f in feeds if f.event.topic == "/boom/jog"]
-    for a, b in zip(jogs, jogs[1:]):
-        if not b.ticks and _twist(a.event.msg) != _twist(b.event.msg):
-            late = [t for t in all_ticks if b.event.stamp < t <= b.event.stamp + JOG_LAG]
-            if late:
-                b.at = late[0]
+    if predict is not None:
+        _order_twist_changes(session, feeds, plans, period, predict)
     return sorted(feeds, key=lambda f: f.at)
+
+
+def _order_twist_changes(session: Session, feeds: list[Feed], plans: dict[str, Any],
+                         period: int, predict: Predict) -> None:
+    """Put a jog command that changes the twist, recorded within :data:`ORDER_WINDOW` of a
+    jog tick, on the side of the tick whose command gives the recorded tick's trajectory."""
+    recorded = session.outputs.get(TRAJECTORY, [])
+    jogs = [f for f in feeds if f.event.topic == "/boom/jog"]
+    scales = [(e.stamp, status_values(e.msg).get("time_scale", "")) for e in session.executions]
+    for a, b in zip(jogs, jogs[1:]):
+        if b.ticks or _twist(a.event.msg) == _twist(b.event.msg):
+            continue
+        for i in range(1, len(recorded)):
+            msg = recorded[i].msg
+            if stamp_text(msg.header.stamp) in plans:
+                continue
+            tick = clock_for(ns_of(msg.header.stamp), period * 1e-9)
+            if abs(b.event.stamp - tick) > ORDER_WINDOW:
+                continue
+            at = tick * 1e-9 + period * 1e-9
+            before = recorded[i - 1].msg
+            scale = _number(next((v for t, v in reversed(scales) if t <= tick), "1"), 1.0)
+            state = _state(before, ns_of(before.header.stamp) * 1e-9, scale, at)
+            try:
+                want = np.array([p.positions for p in msg.points], dtype=float)
+            except ValueError:
+                continue
+            if state is None:
+                continue
+            errors = []
+            for command in (a.event.msg, b.event.msg):
+                got = predict(*state, command, period * 1e-9 * scale, at)
+                errors.append(float(np.max(np.abs(got - want)))
+                              if got is not None and got.shape == want.shape else np.inf)
+            if errors[1] < errors[0]:
+                b.at = min(b.at, tick - 1)
+            elif errors[0] < errors[1]:
+                b.at = max(b.at, tick)
+
+
+def _number(text: str, default: float) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        return default
+
+
+def _state(msg: Any, starts_at: float, scale: float, at: float
+           ) -> tuple[np.ndarray, np.ndarray] | None:
+    """Position and velocity on the trajectory ``msg`` at ``at`` (as the planner samples it)."""
+    t = np.array([p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points])
+    try:
+        q = np.array([p.positions for p in msg.points], dtype=float)
+        qd = np.array([p.velocities for p in msg.points], dtype=float)
+    except ValueError:
+        return None
+    if q.ndim != 2 or qd.shape != q.shape or not t.size:
+        return None
+    tau = float(np.clip((at - starts_at) * scale, 0.0, t[-1]))
+    return (np.array([np.interp(tau, t, q[:, j]) for j in range(q.shape[1])]),
+            np.array([np.interp(tau, t, qd[:, j]) for j in range(q.shape[1])]))
 
 
 def _order_around_ticks(session: Session, feeds: list[Feed], plans: dict[str, Any],
                         period: int) -> None:
-    """Put each executor event recorded within :data:`ORDER_WINDOW` of a jog tick on the side
-    of the tick the recorded planner had it on, read off the tick's first point.
+    """Put each executor report about the trajectory a jog tick starts from on the side of the
+    tick the recorded planner had it on, read off the tick's first point (a loaded planner
+    took one 110 ms after the recorder).
 
     A tick starts where the trajectory executing before it has the boom one period later, with
     the start time the executor reported for it (``accepted``, ``started``) if the planner had
@@ -219,8 +284,7 @@ def _order_around_ticks(session: Session, feeds: list[Feed], plans: dict[str, An
         tick = clock_for(ns_of(recorded[i].msg.header.stamp), period * 1e-9)
         before = recorded[i - 1].msg
         name = stamp_text(before.header.stamp)
-        near = [f for f in reports if abs(f.event.stamp - tick) <= ORDER_WINDOW and
-                status_values(f.event.msg).get("trajectory_stamp") == name]
+        near = [f for f in reports if status_values(f.event.msg).get("trajectory_stamp") == name]
         if not near:
             continue
         starts = [ns_of(before.header.stamp)] + [
@@ -312,9 +376,8 @@ def ambiguous_ticks(session: Session, period: int) -> list[tuple[int, str]]:
     """Recorded jog ticks the bag cannot order an input against: a jog command that changes the
     twist (the zero twist that ends a jog, say) recorded within :data:`ORDER_WINDOW` of the
     tick.  Whether the recorded planner had it at that tick is not in the bag (its receipt and
-    the recorder's are milliseconds apart); the replay feeds one recorded up to
-    :data:`JOG_LAG` before a tick after it, others in the bag's order.  (index of the
-    trajectory, what to say when the replay differs from there on)."""
+    the recorder's are milliseconds apart); the replay infers it from the tick's trajectory.
+    (index of the trajectory, what to say when the replay differs from there on)."""
     plans = _plans(session)
     jogs = [e for e in session.inputs if e.topic == "/boom/jog"]
     changes = [b for a, b in zip(jogs, jogs[1:]) if _twist(a.msg) != _twist(b.msg)]
@@ -327,7 +390,8 @@ def ambiguous_ticks(session: Session, period: int) -> list[tuple[int, str]]:
             if abs(jog.stamp - tick) <= ORDER_WINDOW:
                 found.append((i, f"the jog command recorded {(jog.stamp - tick) * 1e-6:+.1f} ms "
                                  f"from this recorded tick changes the twist; whether the "
-                                 f"recorded planner had it at the tick is not in the bag"))
+                                 f"recorded planner had it at the tick is not in the bag (the "
+                                 f"replay took the side its jog controller agrees with)"))
     return found
 
 
@@ -367,13 +431,14 @@ class TimelineReplayer:
     """
 
     def __init__(self, node: Any, session: Session, lead: float, period: int,
-                 plan_timeout: float, sync_timeout: float) -> None:
+                 plan_timeout: float, sync_timeout: float, predict: Predict | None = None
+                 ) -> None:
         self.node = node
         self.session = session
         self.period = period
         self.plan_timeout = plan_timeout
         self.sync_timeout = sync_timeout
-        self.feeds = build_timeline(session, lead, period)
+        self.feeds = build_timeline(session, lead, period, predict)
         self.recorded_index = recorded_trajectory_index(session)
         self.clock = 0
         self.jogging = False
