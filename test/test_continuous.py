@@ -402,3 +402,36 @@ def test_a_plan_that_cannot_keep_up_brakes_the_boom_and_plans_from_rest(probe, s
     finally:
         set_planner_parameter(probe, "handover_lead_s", 0.3)
         set_planner_parameter(probe, "handover_max_lead_s", 2.0)
+
+
+def test_a_jog_before_a_handover_takes_over_starts_where_the_boom_is(probe, stack):
+    """A jog that starts after a re-target was published but before its handover stamp (the
+    boom still on the old trajectory) streams from the old trajectory's state, not from the
+    handover's first point still ahead; the sim accepts every tick."""
+    wait_for(lambda: at_rest(probe), 60, "the boom at rest")
+    set_planner_parameter(probe, "handover_lead_s", 2.0)
+    try:
+        first = probe.status(probe.goal((-20.0, 25.0, 10.0)))
+        assert first.level == DiagnosticStatus.OK, first.message
+        old_stamp = values(first)["trajectory_stamp"]
+        started = values(probe.execution(old_stamp, "started", timeout=10))
+        time.sleep(0.5)
+        second = probe.status(probe.goal((25.0, -20.0, 12.0)), timeout=30)
+        assert values(second)["handover"] == "moving", second.message
+        assert probe.get_clock().now().nanoseconds * 1e-9 < \
+            seconds(values(second)["trajectory_stamp"]) - 0.5      # the handover still ahead
+        jogs0, events0 = probe.count("/boom/joint_trajectory"), probe.count("/boom/execution")
+        jog_for(probe, 0.4, (0.0, 0.0, 0.2), frame="boom_cylindrical")
+    finally:
+        set_planner_parameter(probe, "handover_lead_s", 0.3)
+    ticks = [m for _, m in probe.since("/boom/joint_trajectory", jogs0)]
+    assert ticks
+    old = probe.trajectory(old_stamp)
+    tick = ticks[0]
+    tau = (seconds_of(tick) - seconds(started["starts_at"])) * float(started["time_scale"])
+    q_old, _ = reference(old, tau)
+    assert np.max(np.abs(np.array(tick.points[0].positions) - q_old)) <= math.radians(0.5)
+    wait_for(lambda: at_rest(probe), 60, "the boom at rest after the jog")
+    refused = [s for _, s in probe.since("/boom/execution", events0)
+               if values(s).get("event") == "refused"]
+    assert not refused, refused[0].message

@@ -170,6 +170,17 @@ class Published:
     #: scale); without that, where the boom will be cannot be predicted, and a goal is planned
     #: from the measured state once the boom stands still.
     confirmed: bool = False
+    #: What the boom follows until these commands' stamp (a handover stamped ahead): the
+    #: commands they replace, None when nothing was executing.
+    before: ExecutingTrajectory | None = None
+
+    def following(self, ros_time: float) -> ExecutingTrajectory:
+        """The trajectory the boom follows at ``ros_time``: these commands from their start,
+        before it the ones they replace (a jog or a re-target before a handover took over
+        starts from there, not from the handover's first point, which is still ahead)."""
+        if self.before is not None and ros_time < self.executing.starts_at:
+            return self.before
+        return self.executing
 
 
 def command_qos(base: QoSProfile) -> QoSProfile:
@@ -551,10 +562,11 @@ class PlannerNode(Node):
         with self._lock:
             published, command, jog = self._published, self._jog_command, self._jog
         q, qd = measured, np.zeros_like(measured)
-        if published is not None and not published.executing.finished(at):
-            gap = np.abs(published.executing.state(self._ros_now())[0] - measured)
+        if published is not None and not published.following(at).finished(at):
+            gap = np.abs(published.following(self._ros_now()).state(self._ros_now())[0] -
+                         measured)
             if np.max(gap) <= FOLLOWING_TOLERANCE:
-                q, qd = published.executing.state(at)
+                q, qd = published.following(at).state(at)
             else:   # not following (a stuck valve, refused commands): never stream from there
                 j = int(np.argmax(gap))
                 self.get_logger().warning(
@@ -656,7 +668,8 @@ class PlannerNode(Node):
             moving = self._executing(handover_at)
             prefix = None
             if moving is not None:
-                reference, _ = moving.executing.state(self._ros_now())
+                now = self._ros_now()
+                reference, _ = moving.following(now).state(now)
                 gap = np.abs(reference - measured)
                 if np.max(gap) > FOLLOWING_TOLERANCE:
                     j = int(np.argmax(gap))
@@ -669,8 +682,8 @@ class PlannerNode(Node):
                         return self._superseded(entry)
                     continue
                 config = self._config
-                prefix = slow_down(moving.executing.trajectory,
-                                   moving.executing.tau(handover_at),
+                following = moving.following(handover_at)
+                prefix = slow_down(following.trajectory, following.tau(handover_at),
                                    config.trajectory.max_acceleration,
                                    config.trajectory.sample_period)
                 start = prefix.q[-1]
@@ -732,7 +745,8 @@ class PlannerNode(Node):
         """Bring the boom to rest along its path, now (planning could not keep up with it)."""
         at = self._ros_now() + PUBLISH_MARGIN * 5
         config = self._config
-        stop = slow_down(moving.executing.trajectory, moving.executing.tau(at),
+        following = moving.following(at)
+        stop = slow_down(following.trajectory, following.tau(at),
                          config.trajectory.max_acceleration, config.trajectory.sample_period)
         # It replaces what the executor follows at its stamp (confirmed): the goal waits for it.
         self._publish_commands(stop, at, moving.goal_id, confirmed=True)
@@ -747,9 +761,14 @@ class PlannerNode(Node):
         text = stamp_text(stamp)
         starts_at = now.nanoseconds * 1e-9 if at is None else at
         with self._lock:        # before publishing: the executor's first event is about them
+            previous = self._published
+            before = None
+            if previous is not None and previous.confirmed and \
+                    not previous.following(starts_at).finished(now.nanoseconds * 1e-9):
+                before = previous.following(starts_at)
             self._published = Published(text, ExecutingTrajectory(traj, starts_at,
                                                                   self._time_scale), goal_id,
-                                        confirmed)
+                                        confirmed, before)
         self._traj_pub.publish(trajectory_message(self._config, traj, stamp, self.frame_id))
         self._cyl_pub.publish(cylinder_message(self._config, traj, stamp, self.frame_id))
         return text
