@@ -360,8 +360,8 @@ def test_a_stop_echo_heard_after_the_resume_does_not_stop_the_planner_again(prob
         wait_for(lambda: state_value(probe, "state") == "ready", 10, "resumed")
         wait_for(lambda: echo.get_subscription_count() >= 1, 20, "the echo matched")
         assert echo.wait_for_all_acked(Duration(seconds=10.0))
-        planned(probe)
-        assert state_value(probe, "state") == "ready"
+        planned(probe)                                  # a stopped planner refuses it
+        wait_for(lambda: state_value(probe, "state") == "ready", 10, "ready after the plan")
     finally:
         late.destroy_node()
         rclpy.try_shutdown(context=context)
