@@ -45,6 +45,11 @@ class LatticeBudget:
     greed: int = 2
     #: A search expands one node at a time at first, one more for every this many expanded.
     batch_growth: int = 8
+    #: Nodes one step beyond those a search asks about that are classified against the
+    #: scene's obstacles in the same numpy call, at most (a call costs ~150 us however few
+    #: nodes it holds, ~5 us a node more): the nodes an expansion asks about next are mostly
+    #: these.
+    lookahead: int = 64
     #: Times a chain is searched again from where a blocked leg began (as many again from the
     #: sources) before the search gives up.
     repairs: int = 12

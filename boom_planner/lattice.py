@@ -279,6 +279,10 @@ class PlanarLattice:
             finally:
                 steps[np.concatenate(touched)] = UNREACHED
 
+    def neighbours(self, nodes: np.ndarray) -> np.ndarray:
+        """The free nodes one step of one joint from ``nodes``, each once, in node order."""
+        return np.unique(self._step(np.asarray(nodes, dtype=np.int64))[0])
+
     def _step(self, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The free nodes one step of one joint from ``nodes``, and the node each came from."""
         coordinates = (nodes[:, None] // self.strides) % self.shape          # (n, joints)

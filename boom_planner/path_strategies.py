@@ -391,7 +391,9 @@ class LatticePath:
         The search starts from the free corners of ``q``'s cell that the coarse screen lets a
         straight leg reach (the leg to the corner a chain starts at is then checked, and the
         search repeated without that corner when it fails) and only enters nodes clear of the
-        scene's obstacles at that slew (numpy layer, each node checked once); the chain's legs
+        scene's obstacles at that slew (numpy layer, each node checked once, together with up
+        to :attr:`.LatticeBudget.lookahead` of the nodes one step beyond: 46 slow hard-scene
+        plans, see ``bench/TUNING.md``); the chain's legs
         are checked here, those of a chain in one batch (:meth:`.PlanarLattice.search`
         searches again round the node a blocked leg led to).
         """
@@ -403,7 +405,10 @@ class LatticePath:
 
         def clear_of_obstacles(nodes: np.ndarray) -> np.ndarray:
             unknown = nodes[clear[nodes] == 0]
-            if unknown.size:
+            if unknown.size:        # with the nodes one step beyond (see LatticeBudget)
+                ahead = lattice.neighbours(unknown)
+                ahead = ahead[clear[ahead] == 0][:self.budget.lattice.lookahead]
+                unknown = np.union1d(unknown, ahead)
                 distances = self.collision.obstacle_distances(
                     lattice.configurations(unknown, slew), horizon=0.0)
                 clear[unknown] = np.where(

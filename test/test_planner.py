@@ -14,9 +14,12 @@
 
 """The whole plan: paper cases, warm starts, obstacles and via-points, trajectories, refusals."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
+from boom_planner.budget import LatticeBudget, SearchBudget
 from boom_planner.collision import CollisionModel
 from boom_planner.config import load_config
 from boom_planner.goal_pose import arc_poses
@@ -416,3 +419,29 @@ def test_arc_poses_point_the_bent_boom_at_the_goal(goal):
     assert np.linalg.norm(outlet(CONFIG46.boom, down) - goal) < 0.05    # within the limits
     assert in_limits(CONFIG46.boom, np.vstack((down, up))).all()
     assert len(arc_poses(CONFIG46.boom, np.array([47.0, 0.0, 0.0]), 0.0)) == 0
+
+
+def test_the_lattice_classifies_the_nodes_one_step_ahead_in_the_same_call():
+    """``LatticeBudget.lookahead``: the nodes one step beyond those the lattice search asks
+    about are classified against the obstacles in the same numpy call (a call costs ~150 us
+    however few nodes it holds); the chain is the same as without, in fewer calls."""
+    scene = load_scene("config/scenes/power_line.yaml", 0.5, "industry")
+    start = np.deg2rad((268.22, 43.7, 15.42, 120.67, 80.6, 106.37))
+    chains, calls = [], []
+    for lookahead in (0, LatticeBudget().lookahead):
+        budget = replace(SearchBudget(), lattice=replace(LatticeBudget(), lookahead=lookahead))
+        planner = Planner(CONFIG46, scene, budget=budget)
+        lattice = planner.paths.lattice
+        counted = []
+        measure = planner.collision.obstacle_distances
+
+        def obstacle_distances(q, *args, **kwargs):
+            counted.append(len(q))
+            return measure(q, *args, **kwargs)
+
+        planner.collision.obstacle_distances = obstacle_distances
+        chains.append(lattice.path(start, start, lambda: False, LegCheck.SCREENED))
+        calls.append(len(counted))
+    assert chains[0] is not None and len(chains[0]) > 10
+    np.testing.assert_array_equal(chains[0], chains[1])
+    assert calls[1] < 0.7 * calls[0]             # (68 against 108 here)
