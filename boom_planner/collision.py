@@ -82,8 +82,9 @@ CROSSING_TOLERANCE = 1e-6
 #: A crossing this shallow (m) between arms with a folded joint between them, at the stack angle,
 #: stays within the stack's layer offset (pin offsets of a few decimetres).
 STACK_LAYER_DEPTH = 0.1
-#: Obstacle kinds no sphere usefully encloses (a conductor spans the site): their lower bound is
-#: their exact distance.
+#: Obstacle kinds no sphere usefully encloses (a conductor spans the site): the ground's lower
+#: bound is its exact distance, a power line's its conductor's from the arm's midpoint
+#: (:meth:`CollisionModel.lower_bounds`).
 UNBOUNDED_KINDS = ("ground", "power_line")
 #: Grid sizes of the three-level minimisation along an arm (first grid, then two zooms).
 GRID = (17, 9, 9)
@@ -288,6 +289,12 @@ class CollisionModel:
         self._ground_levels = np.array([scene.obstacles[k].z for k in self._grounds]
                                        ) + boom.link_radius
         self._lines = [k for k, kind in enumerate(kinds) if kind == "power_line"]
+        # Each conductor's start, direction and its squared length, for :meth:`_line_bounds`.
+        self._conductors = [(scene.obstacles[k].start, scene.obstacles[k].end
+                             - scene.obstacles[k].start,
+                             float(np.sum((scene.obstacles[k].end
+                                           - scene.obstacles[k].start) ** 2)))
+                            for k in self._lines]
         # Obstacles whose bound is not already their distance (a sphere's enclosing sphere is
         # itself, the unbounded kinds get theirs exactly) and are no box (boxes go in a batch).
         self._refined = [k for k, kind in enumerate(kinds)
@@ -334,9 +341,11 @@ class CollisionModel:
 
         Distance from the arm segment to a sphere enclosing the obstacle, less both radii; for a
         box the larger of that and the gap between the box and the segment's bounding box in the
-        box's frame (a building's enclosing sphere holds half the site).  The ground and power
-        lines (:data:`UNBOUNDED_KINDS`; no useful enclosing sphere: a conductor spans the site)
-        get their exact distance, and so do spheres (their enclosing sphere is themselves).
+        box's frame (a building's enclosing sphere holds half the site).  The ground
+        (:data:`UNBOUNDED_KINDS`) gets its exact distance, and so do spheres (their enclosing
+        sphere is themselves); a power line (no useful enclosing sphere: a conductor spans the
+        site) the distance from the arm's midpoint to the conductor less half the arm
+        (:meth:`_line_bounds`), its exact distance being left to the callers that need it.
 
         The segment-to-centre distances of all enclosing spheres come from one matrix product:
         ``|s + t d - c|^2 = |s - c|^2 - t (2 (c - s).d - t |d|^2)`` with ``t`` the clamped
@@ -360,9 +369,8 @@ class CollisionModel:
         if self._grounds.size:
             bounds[:, self._grounds] = (np.minimum(start[:, 2], end[:, 2])[:, None]
                                         - self._ground_levels)
-        for k in self._lines:
-            bounds[:, k] = (segment_distance(self.scene.obstacles[k], start, end)
-                            - self.boom.link_radius)
+        if self._lines:
+            bounds[:, self._lines] = self._line_bounds(start, end)
         if self._boxes.size:                     # (M, boxes, 3) in each box's frame
             count = self._boxes.size
             a = (start @ self._box_frames).reshape(m, count, 3) - self._box_origins
@@ -374,13 +382,42 @@ class CollisionModel:
                 np.sqrt(np.einsum("mbi,mbi->mb", apart, apart)) - self.boom.link_radius)
         return bounds
 
+    def _line_bounds(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+        """Lower bounds of the arms' (``start -> end``, ``(M, 3)``) surface distances to each
+        power line, ``(M, lines)``: the distance from the arm's midpoint to the conductor less
+        half the arm, the conductor's radius and the arm's (every point of the arm lies within
+        half its length of the midpoint).  A third of the exact :func:`segment_gap`'s cost; the
+        exact distance is needed only within a clearance and a horizon (the lattice's nodes
+        under a line: most arms keep metres beyond it)."""
+        middle = (start + end) / 2.0
+        half = np.sqrt(np.einsum("ij,ij->i", end - start, end - start)) / 2.0
+        bounds = np.empty((start.shape[0], len(self._lines)))
+        for column, (k, (origin, direction, length2)) in enumerate(zip(self._lines,
+                                                                       self._conductors)):
+            offset = middle - origin
+            t = np.clip(offset @ direction / length2, 0.0, 1.0)
+            gap = offset - t[:, None] * direction
+            bounds[:, column] = (np.sqrt(np.einsum("ij,ij->i", gap, gap)) - half
+                                 - self.scene.obstacles[k].radius - self.boom.link_radius)
+        return bounds
+
+    def _refine_lines(self, distance: np.ndarray, start: np.ndarray, end: np.ndarray,
+                      limit: np.ndarray) -> None:
+        """Replace, in place, the power lines' bounds in ``distance`` (``(M, n_obstacles)``,
+        :meth:`lower_bounds`) below ``limit`` (per obstacle) by their exact distance."""
+        for k in self._lines:
+            rows = np.flatnonzero(distance[:, k] < limit[k])
+            if rows.size:
+                distance[rows, k] = (segment_distance(self.scene.obstacles[k], start[rows],
+                                                      end[rows]) - self.boom.link_radius)
+
     def obstacle_distances(self, q: np.ndarray, horizon: float | None = None,
                            points: np.ndarray | None = None) -> np.ndarray:
         """Surface distance from the boom to each obstacle, ``(N, n_obstacles)`` (numpy layer).
 
         Pairs whose lower bound is beyond ``clearance + horizon`` keep the bound (it is all the
         objective needs there); the rest get :func:`segment_distance` (spheres, the ground and
-        power lines have theirs already, :meth:`lower_bounds`).  ``points``: the joint points of
+        the ground have theirs already, :meth:`lower_bounds`).  ``points``: the joint points of
         ``q`` (:func:`.joint_points`) when the caller has them already.
         """
         q = np.atleast_2d(q)
@@ -394,6 +431,7 @@ class CollisionModel:
         horizon = self.settings.influence_distance if horizon is None else horizon
         distance = self.lower_bounds(start, end)
         limit = self.clearances + horizon
+        self._refine_lines(distance, start, end, limit)
         for k in self._refined:
             rows = np.flatnonzero(distance[:, k] < limit[k])
             if rows.size:
@@ -491,8 +529,10 @@ class CollisionModel:
         if not self.has_obstacles:
             return np.zeros((n, 0))
         start, end = arm_segments(self.boom, q)
-        bounds = self.lower_bounds(start.reshape(-1, 3), end.reshape(-1, 3)).reshape(
-            n, n_arms, -1)
+        flat = self.lower_bounds(start.reshape(-1, 3), end.reshape(-1, 3))
+        self._refine_lines(flat, start.reshape(-1, 3), end.reshape(-1, 3),
+                           self.clearances + margin)
+        bounds = flat.reshape(n, n_arms, -1)
         rotations = _arm_rotations(start, end)
         centres = (start + end) / 2.0
         todo = np.argwhere(bounds < self.clearances + margin)

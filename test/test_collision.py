@@ -24,6 +24,7 @@ import pytest
 from boom_planner.collision import (COARSE_STEP_FACTOR, CollisionModel, segment_distance,
                                     segment_gap, signed_distance)
 from boom_planner.config import ConfigError, load_config
+from boom_planner.kinematics import joint_points
 from boom_planner.scene import (Obstacle, Scene, load_scene, power_line_clearance, rpy_to_matrix,
                                 scene_from_mapping)
 from boom_planner.trajectory import check_samples
@@ -60,7 +61,9 @@ def test_fcl_distances_match_hand_computed_values(entry, expected):
     collision = model(entry)
     assert collision.fcl_distances(STRAIGHT, margin=100.0)[0, 0] == pytest.approx(expected,
                                                                                   abs=1e-3)
-    assert collision.obstacle_distances(STRAIGHT)[0, 0] == pytest.approx(expected, abs=5e-3)
+    # (exact within the horizon beyond the clearance: the line lies 21 m off, beyond 3 m)
+    assert collision.obstacle_distances(STRAIGHT, horizon=100.0)[0, 0] == pytest.approx(
+        expected, abs=5e-3)
 
 
 def test_fcl_reports_penetration_as_negative_distance():
@@ -321,3 +324,29 @@ def test_pinned_legs_give_the_verdicts_of_a_full_check():
             assert got.reason == expected.reason
             if expected.min_clearance is not None:
                 assert got.min_clearance == pytest.approx(expected.min_clearance)
+
+
+def test_a_power_lines_bound_is_below_its_distance_which_is_exact_within_the_horizon(
+        rng=np.random.default_rng(11)):
+    """A conductor's lower bound is the arm midpoint's distance less half the arm (never above
+    the exact distance); the distances within a clearance and the horizon are the exact ones
+    (the objective and the screen see what they saw when every arm's distance to the line was
+    exact), those beyond stay beyond."""
+    scene = load_scene("bench/scenes/line_220kv.yaml", CONFIG.collision.default_clearance,
+                       CONFIG.collision.power_line_rule)
+    model = CollisionModel(BOOM, scene, CONFIG.collision)
+    line = next(k for k, o in enumerate(scene.obstacles) if o.kind == "power_line")
+    q = rng.uniform(BOOM.joint_min, BOOM.joint_max, (4000, BOOM.n_joints))
+    points = joint_points(BOOM, q)
+    start, end = points[:, :-1].reshape(-1, 3), points[:, 1:].reshape(-1, 3)
+    exact = segment_distance(scene.obstacles[line], start, end) - R
+    bound = model.lower_bounds(start, end)[:, line]
+    assert (bound <= exact + 1e-12).all() and (bound < exact - 1.0).any()
+    nearest = exact.reshape(len(q), -1).min(axis=1)
+    for horizon in (0.0, CONFIG.collision.influence_distance):
+        limit = model.clearances[line] + horizon
+        measured = model.obstacle_distances(q, horizon=horizon)[:, line]
+        inside = nearest < limit
+        assert 0 < inside.sum() < len(q)
+        np.testing.assert_array_equal(measured[inside], nearest[inside])
+        assert (measured[~inside] >= limit).all()
