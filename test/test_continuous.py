@@ -347,6 +347,15 @@ def test_the_sim_declares_only_the_parameters_it_uses(probe, stack):
     assert not [n for n in names if n.split(".")[0] in ("pso", "weights", "jog")], names
 
 
+def moving_on_a_first_goal(probe) -> DiagnosticStatus:
+    """A first goal's plan status, once its motion has run 0.5 s (a re-target comes next)."""
+    first = probe.status(probe.goal((-20.0, 25.0, 10.0)))
+    assert first.level == DiagnosticStatus.OK, first.message
+    probe.execution(values(first)["trajectory_stamp"], "started", timeout=10)
+    time.sleep(0.5)
+    return first
+
+
 def test_a_plan_slower_than_the_handover_lead_is_planned_again_for_a_longer_one(probe, stack):
     """With a handover lead no plan meets (0.02 s, all of it publishing margin), a re-target
     overruns once and is planned again for twice that plan's time: it takes over from the
@@ -354,10 +363,7 @@ def test_a_plan_slower_than_the_handover_lead_is_planned_again_for_a_longer_one(
     wait_for(lambda: at_rest(probe), 60, "the boom at rest")
     set_planner_parameter(probe, "handover_lead_s", 0.02)
     try:
-        first = probe.status(probe.goal((-20.0, 25.0, 10.0)))
-        assert first.level == DiagnosticStatus.OK, first.message
-        probe.execution(values(first)["trajectory_stamp"], "started", timeout=10)
-        time.sleep(0.5)
+        first = moving_on_a_first_goal(probe)
         second = probe.status(probe.goal((25.0, -20.0, 12.0)), timeout=60)
         assert second.level == DiagnosticStatus.OK, second.message
         assert values(second)["handover"] == "moving"
@@ -384,10 +390,7 @@ def test_a_plan_that_cannot_keep_up_brakes_the_boom_and_plans_from_rest(probe, s
     set_planner_parameter(probe, "handover_lead_s", 0.02)
     set_planner_parameter(probe, "handover_max_lead_s", 0.02)
     try:
-        first = probe.status(probe.goal((-20.0, 25.0, 10.0)))
-        assert first.level == DiagnosticStatus.OK, first.message
-        probe.execution(values(first)["trajectory_stamp"], "started", timeout=10)
-        time.sleep(0.5)
+        moving_on_a_first_goal(probe)
         traj0 = probe.count("/boom/joint_trajectory")
         second = probe.status(probe.goal((25.0, -20.0, 12.0)), timeout=60)
         assert second.level == DiagnosticStatus.OK, second.message
@@ -411,11 +414,9 @@ def test_a_jog_before_a_handover_takes_over_starts_where_the_boom_is(probe, stac
     wait_for(lambda: at_rest(probe), 60, "the boom at rest")
     set_planner_parameter(probe, "handover_lead_s", 2.0)
     try:
-        first = probe.status(probe.goal((-20.0, 25.0, 10.0)))
-        assert first.level == DiagnosticStatus.OK, first.message
+        first = moving_on_a_first_goal(probe)
         old_stamp = values(first)["trajectory_stamp"]
-        started = values(probe.execution(old_stamp, "started", timeout=10))
-        time.sleep(0.5)
+        started = values(probe.execution(old_stamp, "started"))
         second = probe.status(probe.goal((25.0, -20.0, 12.0)), timeout=30)
         assert values(second)["handover"] == "moving", second.message
         assert probe.get_clock().now().nanoseconds * 1e-9 < \

@@ -61,11 +61,12 @@ trajectory's state, the jog's staleness and tick, the joint states' age), so tha
 ``use_sim_time:=true`` the node follows ``/clock`` alone: ``boom-bag replay`` runs a recorded
 session on the bag's timeline that way and holds the clock still while the node plans.  On wall
 time the joint states' age is measured on the monotonic clock (a system clock step does not
-make them stale).  On simulated time the jog's tick is re-phased to the command that starts a
-jog, and the state also gives the node's clock (``clock``, published as it moves), whether it
-jogs (``jogging``: yes/no), the newest jog command taken (``jog_stamp``) and the counts of joint
-states and executor events received (``joint_states``, ``executions``), so that a replay can
-feed them one by one.
+make them stale); the e-stop's echo window (:mod:`boom_planner.stop_echo`) is about delivery
+delays and is wall time on either clock.  On simulated time the jog's tick is re-phased to the
+command that starts a jog, and the state also gives the node's clock (``clock``, published as
+it moves), whether it jogs (``jogging``: yes/no), the newest jog command taken (``jog_stamp``)
+and the counts of joint states and executor events received (``joint_states``,
+``executions``), so that a replay can feed them one by one.
 
 Planning runs in a worker thread on a :class:`~boom_planner.command_slot.CommandSlot`: a new goal
 replaces a waiting one and pre-empts the plan in progress.  Subscriptions run in a
@@ -105,11 +106,11 @@ from boom_planner.handover import ExecutingTrajectory, append, slow_down
 from boom_planner.jog import JogController
 from boom_planner.jog_command import JogCommand, jog_command
 from boom_planner.jog_settings import jog_settings_from_params
-from boom_planner.stop_echo import StopEchoes
 from boom_planner.joint_state_monitor import JointStateMonitor, MonitorSettings
 from boom_planner.kinematics import joint_points, outlet
 from boom_planner.planner import Planner
 from boom_planner.scene import Obstacle, Scene, load_scene
+from boom_planner.stop_echo import StopEchoes
 from boom_planner.trajectory import Trajectory
 from boom_planner.workspace import reachable_scene, with_ground
 from boom_planner.ros.messages import (cylinder_message, joint_vector, marker_obstacles,
