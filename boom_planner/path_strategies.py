@@ -313,20 +313,14 @@ class LatticePath:
         if lattice is None:
             raise PlanCancelled
         key = (start.tobytes(), check)
-        if key in self._prepared:
-            out = self._prepared[key]
-        else:
-            out = self._to_hub_directly(lattice, start, check)
-            if out is None:
-                out = self._to_hub(lattice, start, cancelled, check)
+        out = self._prepared[key] if key in self._prepared else \
+            self._at_its_slew(lattice, start, cancelled, check)
         if out is None:
             out = self._slewed_to_hub(lattice, start, goal_q[0], cancelled, check)
         if out is None:
             self.blocked = "start"
             return None
-        into = self._to_hub_directly(lattice, goal_q, check)
-        if into is None:
-            into = self._to_hub(lattice, goal_q, cancelled, check)
+        into = self._at_its_slew(lattice, goal_q, cancelled, check)
         if into is None:
             into = self._slewed_to_hub(lattice, goal_q, start[0], cancelled, check)
         if into is None:
@@ -336,6 +330,13 @@ class LatticePath:
             self.blocked = "turn"
             return None
         return np.vstack((out, into[::-1]))
+
+    def _at_its_slew(self, lattice: PlanarLattice, q: np.ndarray, cancelled: Cancelled,
+                     check: LegCheck) -> np.ndarray | None:
+        """A chain from ``q`` to the hub at ``q``'s own slew: a straight or staged motion, else
+        a lattice search; None when neither finds one."""
+        chain = self._to_hub_directly(lattice, q, check)
+        return chain if chain is not None else self._to_hub(lattice, q, cancelled, check)
 
     def _to_hub_directly(self, lattice: PlanarLattice, q: np.ndarray,
                          check: LegCheck) -> np.ndarray | None:

@@ -559,13 +559,13 @@ class PlannerNode(Node):
                 self._jog_status(DiagnosticStatus.ERROR, f"jog stopped: {measured}")
             return
         period = 1.0 / float(self._param("jog_rate_hz"))
-        at = self._ros_now() + period
+        now = self._ros_now()
+        at = now + period
         with self._lock:
             published, command, jog = self._published, self._jog_command, self._jog
         q, qd = measured, np.zeros_like(measured)
         if published is not None and not published.following(at).finished(at):
-            gap = np.abs(published.following(self._ros_now()).state(self._ros_now())[0] -
-                         measured)
+            gap = np.abs(published.following(now).state(now)[0] - measured)
             if np.max(gap) <= FOLLOWING_TOLERANCE:
                 q, qd = published.following(at).state(at)
             else:   # not following (a stuck valve, refused commands): never stream from there
@@ -764,9 +764,10 @@ class PlannerNode(Node):
         with self._lock:        # before publishing: the executor's first event is about them
             previous = self._published
             before = None
-            if previous is not None and previous.confirmed and \
-                    not previous.following(starts_at).finished(now.nanoseconds * 1e-9):
-                before = previous.following(starts_at)
+            if previous is not None and previous.confirmed:
+                replaced = previous.following(starts_at)
+                if not replaced.finished(now.nanoseconds * 1e-9):
+                    before = replaced
             self._published = Published(text, ExecutingTrajectory(traj, starts_at,
                                                                   self._time_scale), goal_id,
                                         confirmed, before)
