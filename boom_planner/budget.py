@@ -56,6 +56,11 @@ class LatticeBudget:
     #: Slew turns (deg) tried when no chain leaves a configuration at its own slew (after the
     #: other end's slew): the folded boom turned away from what blocks it, unfolded there.
     turns_deg: tuple[float, ...] = (90.0, -90.0, 180.0, -180.0)
+    #: Nodes a side's search at one slew may classify against the scene's obstacles in a
+    #: first pass over its own slew and the turned ones (a goal under a power line at its own
+    #: slew: 31 000 nodes, 360 ms; turned a quarter away: 1 600, 24 ms); the searches the limit
+    #: stopped run again without it when the first pass found no chain.
+    first_pass_nodes: int = 5_000
     #: Nodes classified per batch while building (``cancelled`` is polled between batches).
     build_batch: int = 10_000
 

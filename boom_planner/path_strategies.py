@@ -53,6 +53,11 @@ SAME_POSE = 1e-9
 Cancelled = Callable[[], bool]
 
 
+class NodeLimitReached(Exception):
+    """A lattice search classified its limit of nodes (:attr:`.LatticeBudget.first_pass_nodes`)
+    before it found a chain or exhausted the lattice."""
+
+
 class PathStrategy(Protocol):
     """One way to find a path from a start to a goal configuration."""
 
@@ -313,16 +318,17 @@ class LatticePath:
         if lattice is None:
             raise PlanCancelled
         key = (start.tobytes(), check)
-        out = self._prepared[key] if key in self._prepared else \
-            self._at_its_slew(lattice, start, cancelled, check)
-        if out is None:
-            out = self._slewed_to_hub(lattice, start, goal_q[0], cancelled, check)
+        if key in self._prepared:           # (its own slew searched already when None)
+            out = self._prepared[key]
+            if out is None:
+                out = self._chain_to_hub(lattice, start, goal_q[0], cancelled, check,
+                                         own_slew=False)
+        else:
+            out = self._chain_to_hub(lattice, start, goal_q[0], cancelled, check)
         if out is None:
             self.blocked = "start"
             return None
-        into = self._at_its_slew(lattice, goal_q, cancelled, check)
-        if into is None:
-            into = self._slewed_to_hub(lattice, goal_q, start[0], cancelled, check)
+        into = self._chain_to_hub(lattice, goal_q, start[0], cancelled, check)
         if into is None:
             self.blocked = "goal"
             return None
@@ -331,12 +337,44 @@ class LatticePath:
             return None
         return np.vstack((out, into[::-1]))
 
+    def _chain_to_hub(self, lattice: PlanarLattice, q: np.ndarray, other_slew: float,
+                      cancelled: Cancelled, check: LegCheck,
+                      own_slew: bool = True) -> np.ndarray | None:
+        """A chain from ``q`` to the hub: at ``q``'s own slew (:meth:`_at_its_slew`, unless
+        ``own_slew`` is False), else turned first (:meth:`_slewed_to_hub`, towards
+        ``other_slew`` first); None when there is none at any of these slews.
+
+        Each search is limited to :attr:`.LatticeBudget.first_pass_nodes` in a first pass over
+        the slews, and only when the limit stopped one do they run again without it.  Among the
+        hard scenes' slowest plans a goal side's search at its own slew classified 8 000-70 000
+        nodes (100-410 ms, one of them to find no chain) where the folded pose turned a quarter
+        or half a turn needed 100-2 600 (1-30 ms): a pose under a line or beside a building,
+        turned away from it, unfolds in the open.
+        """
+        for limit in (self.budget.lattice.first_pass_nodes, None):
+            chain, stopped = None, False
+            if own_slew:
+                try:
+                    chain = self._at_its_slew(lattice, q, cancelled, check, limit)
+                except NodeLimitReached:
+                    stopped = True
+            if chain is None:
+                try:
+                    chain = self._slewed_to_hub(lattice, q, other_slew, cancelled, check, limit)
+                except NodeLimitReached:
+                    stopped = True
+            if chain is not None or not stopped:
+                return chain
+        return None
+
     def _at_its_slew(self, lattice: PlanarLattice, q: np.ndarray, cancelled: Cancelled,
-                     check: LegCheck) -> np.ndarray | None:
+                     check: LegCheck, limit: int | None = None) -> np.ndarray | None:
         """A chain from ``q`` to the hub at ``q``'s own slew: a straight or staged motion, else
-        a lattice search; None when neither finds one."""
+        a lattice search (of at most ``limit`` nodes: :meth:`_to_hub`); None when neither finds
+        one."""
         chain = self._to_hub_directly(lattice, q, check)
-        return chain if chain is not None else self._to_hub(lattice, q, cancelled, check)
+        return chain if chain is not None else self._to_hub(lattice, q, cancelled, check,
+                                                            limit)
 
     def _to_hub_directly(self, lattice: PlanarLattice, q: np.ndarray,
                          check: LegCheck) -> np.ndarray | None:
@@ -357,14 +395,18 @@ class LatticePath:
         return None
 
     def _slewed_to_hub(self, lattice: PlanarLattice, q: np.ndarray, other_slew: float,
-                       cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:
+                       cancelled: Cancelled, check: LegCheck,
+                       limit: int | None = None) -> np.ndarray | None:
         """When no chain leaves ``q`` at its own slew: slew ``q`` first (to ``other_slew``, the
         other end's, then a quarter and half a turn either way, within the limits) and search
-        the chain there; the waypoints from ``q``, or None.
+        the chain there; the waypoints from ``q``, or None.  Each search of at most ``limit``
+        nodes (:meth:`_to_hub`); :class:`NodeLimitReached` when none found a chain and the
+        limit stopped one.
 
         What an operator does when something overhead (a line above a building's edge) leaves no
         room to unfold where the boom stands: turn the folded boom away, unfold there.
         """
+        stopped = False
         lo, hi = self.boom.joint_min[0], self.boom.joint_max[0]
         slews = [other_slew] + [q[0] + turn for turn in
                                 np.deg2rad(self.budget.lattice.turns_deg)]
@@ -380,13 +422,19 @@ class LatticePath:
             turned[0] = slew
             if not self.check.is_clear(np.vstack((q, turned)), check):
                 continue
-            chain = self._to_hub(lattice, turned, cancelled, check)
+            try:
+                chain = self._to_hub(lattice, turned, cancelled, check, limit)
+            except NodeLimitReached:
+                stopped = True
+                continue
             if chain is not None:
                 return np.vstack((q, chain))
+        if stopped:
+            raise NodeLimitReached
         return None
 
     def _to_hub(self, lattice: PlanarLattice, q: np.ndarray, cancelled: Cancelled,
-                check: LegCheck) -> np.ndarray | None:
+                check: LegCheck, limit: int | None = None) -> np.ndarray | None:
         """Clear waypoints from ``q`` over lattice nodes (at ``q``'s slew) to the hub.
 
         The search starts from the free corners of ``q``'s cell that the coarse screen lets a
@@ -396,13 +444,15 @@ class LatticePath:
         to :attr:`.LatticeBudget.lookahead` of the nodes one step beyond: 46 slow hard-scene
         plans, see ``bench/TUNING.md``); the chain's legs
         are checked here, those of a chain in one batch (:meth:`.PlanarLattice.search`
-        searches again round the node a blocked leg led to).
+        searches again round the node a blocked leg led to).  :class:`NodeLimitReached` when
+        ``limit`` nodes were classified before a chain was found or the search exhausted.
         """
         slew = float(q[0])
         corners = lattice.cell_corners(q)
         into_cell = [np.vstack((q, node)) for node in lattice.configurations(corners, slew)]
         sources = corners[~self.check.refused(into_cell)]
         clear = np.zeros(lattice.size, dtype=np.int8)    # 1 clear, -1 not, 0 not yet known
+        classified = [0]
 
         def clear_of_obstacles(nodes: np.ndarray) -> np.ndarray:
             unknown = nodes[clear[nodes] == 0]
@@ -414,7 +464,14 @@ class LatticePath:
                     lattice.configurations(unknown, slew), horizon=0.0)
                 clear[unknown] = np.where(
                     (distances >= self.collision.clearances).all(axis=1), 1, -1)
+                classified[0] += unknown.size
             return clear[nodes] > 0
+
+        def over_limit() -> bool:
+            return limit is not None and classified[0] >= limit
+
+        def stopped() -> bool:
+            return cancelled() or over_limit()
 
         def first_blocked(legs: list[tuple[int, int]]) -> int | None:
             if cancelled():
@@ -425,10 +482,12 @@ class LatticePath:
         while sources.size:     # the leg into the cell checked for the corner a chain takes
             chain = lattice.search(sources, lattice.hub, admissible=clear_of_obstacles
                                    if self.collision.has_obstacles else None,
-                                   first_blocked=first_blocked, cancelled=cancelled)
+                                   first_blocked=first_blocked, cancelled=stopped)
             if chain is None:
                 if cancelled():
                     raise PlanCancelled
+                if over_limit():
+                    raise NodeLimitReached
                 return None
             path = np.vstack((q, lattice.configurations(chain, slew)))
             if self.check.is_clear(path[:2], check):

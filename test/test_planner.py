@@ -360,6 +360,58 @@ def test_a_folded_boom_with_no_room_overhead_is_turned_before_it_unfolds():
     assert abs(waypoints[1, 0] - start[0]) > np.deg2rad(5)     # it turns as it leaves
 
 
+def _lattice_path_and_classified(scene, budget, start, goal_q):
+    """The lattice path ``start -> goal_q`` of a fresh planner with ``budget`` and how many
+    lattice nodes its searches classified against the scene's obstacles."""
+    planner = Planner(CONFIG46, scene, budget=budget)
+    classified = [0]
+    measure = planner.collision.obstacle_distances
+
+    def counting(q, horizon=None, points=None):
+        if horizon == 0.0:                      # (the searches' node classification)
+            classified[0] += len(q)
+        return measure(q, horizon, points)
+
+    planner.collision.obstacle_distances = counting
+    path = planner.paths.lattice.path(start, goal_q, lambda: False, LegCheck.SCREENED)
+    return planner, path, classified[0]
+
+
+def test_a_side_whose_search_runs_long_is_turned_away_before_it_is_searched_out():
+    """A goal pose beside a 220 kV line (bench/scenes/line_220kv.yaml, a hard goal from the
+    transport pose): the lattice chain from it to the hub at its own slew exists but costs
+    ~31 000 classified nodes (360 ms); turned a quarter away the folded pose unfolds in ~1 600.
+    The first pass limits each slew's search (``first_pass_nodes``) and finds the turned chain;
+    without the limit the own slew's long search is what the path takes."""
+    scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
+    goal_q = np.deg2rad([-39.161, 65.284, 43.176, 71.095, 149.487, 108.885])
+    start = np.deg2rad([0.0, 80.0, 180.0, 180.0, 180.0, 180.0])       # the hub at slew 0
+    unlimited = replace(SearchBudget(), lattice=replace(LatticeBudget(),
+                                                        first_pass_nodes=10 ** 9))
+    planner, path, nodes = _lattice_path_and_classified(scene, unlimited, start, goal_q)
+    assert path is not None and nodes > 20_000
+    assert path[-2, 0] == pytest.approx(goal_q[0])          # unfolded where it stands
+    planner, path, nodes = _lattice_path_and_classified(scene, SearchBudget(), start, goal_q)
+    assert path is not None and nodes < 10_000
+    assert np.array_equal(path[-1], goal_q)
+    assert abs(path[-2, 0] - goal_q[0]) > np.deg2rad(45)    # it turns into the goal folded
+    assert np.array_equal(path[-2, 1:], goal_q[1:])
+    assert planner.paths.check.is_clear(path, LegCheck.SCREENED)
+
+
+def test_searches_the_first_pass_limit_stopped_run_again_without_it():
+    """The limit only orders the work: with no turns to try and a limit far below what the
+    own slew's chain costs, the second pass still finds that chain."""
+    scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
+    goal_q = np.deg2rad([-39.161, 65.284, 43.176, 71.095, 149.487, 108.885])
+    start = np.deg2rad([-39.161, 80.0, 180.0, 180.0, 180.0, 180.0])   # the hub at its slew
+    tight = replace(SearchBudget(), lattice=replace(LatticeBudget(), first_pass_nodes=200,
+                                                    turns_deg=()))
+    _, path, nodes = _lattice_path_and_classified(scene, tight, start, goal_q)
+    assert path is not None and nodes > 20_000
+    assert np.allclose(path[:, 0], goal_q[0])               # at its own slew throughout
+
+
 def test_a_failed_path_says_what_every_strategy_was_tried_on():
     """A start from which the lattice finds no chain (a goal that has a safe pose): the message
     names each strategy, how many goal poses it was tried for and where the lattice ran out,
