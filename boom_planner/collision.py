@@ -776,15 +776,27 @@ def _batch(blocks: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _arm_rotations(start: np.ndarray, end: np.ndarray) -> np.ndarray:
-    """Rotations whose z axis runs along each arm (FCL capsules lie along local z)."""
+    """Rotations whose z axis runs along each arm (FCL capsules lie along local z): columns
+    ``side x axis``, ``side = axis x z`` (normalised; the y axis for a vertical arm) and the
+    axis, the cross products written out (``np.cross`` cost a seventh of the final path
+    checks' time)."""
     axis = end - start
     axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
-    side = np.cross(axis, np.array([0.0, 0.0, 1.0]))
-    norm = np.linalg.norm(side, axis=-1, keepdims=True)
-    fallback = np.broadcast_to(np.array([0.0, 1.0, 0.0]), side.shape)
-    side = np.where(norm > 1e-9, side / np.maximum(norm, 1e-12), fallback)
-    third = np.cross(side, axis)
-    return np.stack((third, side, axis), axis=-1)
+    ax, ay, az = axis[..., 0], axis[..., 1], axis[..., 2]
+    norm = np.hypot(ax, ay)
+    upright = norm <= 1e-9
+    scale = 1.0 / np.where(upright, 1.0, norm)
+    sx = np.where(upright, 0.0, ay * scale)               # axis x (0, 0, 1) = (ay, -ax, 0)
+    sy = np.where(upright, 1.0, -ax * scale)
+    rotation = np.empty(axis.shape + (3,))
+    rotation[..., 0, 0] = sy * az                          # side x axis, side_z = 0
+    rotation[..., 1, 0] = -sx * az
+    rotation[..., 2, 0] = sx * ay - sy * ax
+    rotation[..., 0, 1] = sx
+    rotation[..., 1, 1] = sy
+    rotation[..., 2, 1] = 0.0
+    rotation[..., :, 2] = axis
+    return rotation
 
 
 def _fcl_geometry(obstacle: Obstacle) -> tuple[fcl.CollisionGeometry, fcl.Transform]:

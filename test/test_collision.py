@@ -21,7 +21,7 @@ import sys
 import numpy as np
 import pytest
 
-from boom_planner.collision import (COARSE_STEP_FACTOR, CollisionModel, segment_distance,
+from boom_planner.collision import (COARSE_STEP_FACTOR, CollisionModel, _arm_rotations, segment_distance,
                                     segment_gap, signed_distance)
 from boom_planner.config import ConfigError, load_config
 from boom_planner.kinematics import joint_points
@@ -350,3 +350,21 @@ def test_a_power_lines_bound_is_below_its_distance_which_is_exact_within_the_hor
         assert 0 < inside.sum() < len(q)
         np.testing.assert_array_equal(measured[inside], nearest[inside])
         assert (measured[~inside] >= limit).all()
+
+
+def test_arm_rotations_are_proper_and_point_local_z_along_each_arm():
+    """The FCL capsule of an arm lies along its frame's z axis: every rotation is orthonormal
+    with determinant +1 and its third column the arm's direction, for arms in every direction,
+    straight up and straight down among them (where the side axis falls back to y)."""
+    rng = np.random.default_rng(11)
+    start = rng.normal(size=(60, 3)) * 10.0
+    end = start + rng.normal(size=(60, 3)) * 5.0
+    end[0] = start[0] + (0.0, 0.0, 8.0)
+    end[1] = start[1] - (0.0, 0.0, 2.0)
+    rotation = _arm_rotations(start, end)
+    axis = (end - start) / np.linalg.norm(end - start, axis=1, keepdims=True)
+    assert np.allclose(rotation.transpose(0, 2, 1) @ rotation, np.eye(3), atol=1e-12)
+    assert np.allclose(np.linalg.det(rotation), 1.0)
+    assert np.allclose(rotation[:, :, 2], axis)
+    assert np.allclose(rotation[:2, :, 1], (0.0, 1.0, 0.0))
+    assert np.allclose(rotation[2:, 2, 1], 0.0)              # the side axis stays horizontal
