@@ -21,8 +21,8 @@ import sys
 import numpy as np
 import pytest
 
-from boom_planner.collision import (COARSE_STEP_FACTOR, CollisionModel, _arm_rotations, segment_distance,
-                                    segment_gap, signed_distance)
+from boom_planner.collision import (COARSE_STEP_FACTOR, CollisionModel, _arm_rotations,
+                                    segment_distance, segment_gap, signed_distance)
 from boom_planner.config import ConfigError, load_config
 from boom_planner.kinematics import joint_points
 from boom_planner.scene import (Obstacle, Scene, load_scene, power_line_clearance, rpy_to_matrix,
