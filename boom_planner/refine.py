@@ -51,41 +51,52 @@ MAX_ITERATIONS = 40
 
 def refine_position(boom: BoomGeometry, q: np.ndarray, goal: np.ndarray,
                     tolerance: float = 1e-4, iterations: int = MAX_ITERATIONS,
-                    held: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+                    held: np.ndarray | None = None,
+                    stalled: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Refine configurations ``(M, n)`` towards ``goal``; return them and their errors (m).
 
     ``held`` (``(M, n)`` bool) marks joints that keep their angle, as joints at a limit do.
+    A configuration leaves the batch once it is within ``tolerance``, or once a step moved none
+    of its joints by ``stalled`` (rad) or more (its free joints at their limits: it would
+    repeat that step), so the later steps work on the few that still move.
     """
     q = np.array(np.atleast_2d(q), dtype=float)
-    held = np.zeros(q.shape, dtype=bool) if held is None else np.asarray(held, dtype=bool)
+    movable = np.ones(q.shape, dtype=bool) if held is None else ~np.asarray(held, dtype=bool)
     goal = np.asarray(goal, dtype=float)
     lower, upper = boom.joint_min, boom.joint_max
+    errors = np.empty(q.shape[0])
+    rows = np.arange(q.shape[0])                            # those still moving
+    still = np.zeros(q.shape[0], dtype=bool)
     for _ in range(iterations):
-        tip, jac = outlet_and_jacobian(boom, q)
+        x = q[rows]
+        tip, jac = outlet_and_jacobian(boom, x)
         error = goal - tip
         norm = np.linalg.norm(error, axis=-1)
-        active = norm > tolerance
-        if not active.any():
-            break
-        jac = jac[active]
-        e = error[active]
+        moving = (norm > tolerance) & ~still
+        if not moving.all():
+            errors[rows[~moving]] = norm[~moving]
+            rows, x, jac, error, norm = (rows[moving], x[moving], jac[moving], error[moving],
+                                         norm[moving])
+            if not rows.size:
+                return q, errors
         # Damping fades with the error: robust far away, Gauss-Newton speed near the goal.
-        damping = np.clip(DAMPING * norm[active], MIN_DAMPING, DAMPING)
+        damping = np.clip(DAMPING * norm, MIN_DAMPING, DAMPING)
         eye = np.eye(3) * damping[:, None, None] ** 2
-        free = ~held[active]                                # (M, n)
-        step = np.zeros_like(q[active])
+        free = movable[rows]                                # (M, n)
         for _pass in range(q.shape[1]):
             jf = jac * free[:, None, :]
-            lam = np.linalg.solve(jf @ jf.transpose(0, 2, 1) + eye, e[..., None])[..., 0]
+            lam = np.linalg.solve(jf @ jf.transpose(0, 2, 1) + eye, error[..., None])[..., 0]
             step = (jf.transpose(0, 2, 1) @ lam[..., None])[..., 0]
-            target = q[active] + step
+            target = x + step
             blocked = free & (((target < lower) & (step < 0)) | ((target > upper) & (step > 0)))
             if not blocked.any():
                 break
             free &= ~blocked
-        q[active] = np.clip(q[active] + step, lower, upper)
-    error = np.linalg.norm(goal - outlet(boom, q), axis=-1)
-    return q, error
+        moved = np.clip(target, lower, upper)
+        still = np.abs(moved - x).max(axis=1) < stalled
+        q[rows] = moved
+    errors[rows] = np.linalg.norm(goal - outlet(boom, q[rows]), axis=-1)
+    return q, errors
 
 
 #: Finite-difference step (rad) of the secondary-objective gradient.
@@ -111,39 +122,54 @@ def descend_on_goal(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarray]
     outlet Jacobian, ``dq = -(I - J^+ J) grad``, tries a few step lengths, pulls each trial back
     onto the goal with DLS and keeps the best trial that lowers the cost.  ``q`` is ``(M, n)``;
     infeasible trials (cost ``inf`` or penalised) are never taken since they cost more.
+
+    A candidate none of whose trials lowers its cost is done (from the same configuration it
+    would try the same trials again) and leaves the batch; the candidates' own cost is taken in
+    the probes' first batch.  A fitness batch costs ~0.3 ms on a hard scene however few rows
+    it holds (~5 us a row), so batches, not rows, are what the descent counts.
     """
     q = np.array(np.atleast_2d(q), dtype=float)
-    m, n = q.shape
+    n = q.shape[1]
     lower, upper = boom.joint_min, boom.joint_max
-    current = cost(q)
     offsets = np.concatenate((np.eye(n), -np.eye(n))) * GRADIENT_STEP
     eye = np.eye(3) * DAMPING ** 2
+    steps = np.array(NULL_SPACE_STEPS)
+    # The candidates still descending: one whose best trial does not lower its cost would
+    # compute the same trials again (the step depends on its configuration only), so it stops.
+    rows = np.arange(q.shape[0])
+    current = None
     for _ in range(iterations):
-        probes = np.clip(q[:, None, :] + offsets[None], lower, upper).reshape(-1, n)
-        values = cost(probes).reshape(m, 2, n)
+        x = q[rows]
+        m = rows.size
+        probes = np.clip(x[:, None, :] + offsets[None], lower, upper).reshape(-1, n)
+        if current is None:                     # the candidates' own cost in the same batch
+            values = cost(np.concatenate((x, probes)))
+            current, values = values[:m], values[m:]
+        else:
+            values = cost(probes)
+        values = values.reshape(m, 2, n)
         grad = (values[:, 0] - values[:, 1]) / (2 * GRADIENT_STEP)
         grad = np.where(np.isfinite(grad), grad, 0.0)
-        jac = outlet_jacobian(boom, q)
+        jac = outlet_jacobian(boom, x)
         pinv = jac.transpose(0, 2, 1) @ np.linalg.inv(jac @ jac.transpose(0, 2, 1) + eye)
         direction = -(grad[..., None] - pinv @ (jac @ grad[..., None]))[..., 0]
-        at_bound = ((q <= lower) & (direction < 0)) | ((q >= upper) & (direction > 0))
+        at_bound = ((x <= lower) & (direction < 0)) | ((x >= upper) & (direction > 0))
         direction[at_bound] = 0.0
         size = np.abs(direction).max(axis=1, keepdims=True)
         if not (size > 1e-9).any():
             break
         unit = direction / np.maximum(size, 1e-12)
-        trials = np.clip(q[:, None, :] + np.array(NULL_SPACE_STEPS)[None, :, None] *
-                         unit[:, None, :], lower, upper).reshape(-1, n)
+        trials = np.clip(x[:, None, :] + steps[None, :, None] * unit[:, None, :],
+                         lower, upper).reshape(-1, n)
         trials, _ = refine_position(boom, trials, goal, tolerance, iterations=8)
-        trial_cost = cost(trials).reshape(m, len(NULL_SPACE_STEPS))
+        trial_cost = cost(trials).reshape(m, steps.size)
         best = trial_cost.argmin(axis=1)
         best_cost = trial_cost[np.arange(m), best]
         better = best_cost < current - DESCENT_GAIN
         if not better.any():
             break
-        chosen = trials.reshape(m, len(NULL_SPACE_STEPS), n)[np.arange(m), best]
-        q[better] = chosen[better]
-        current[better] = best_cost[better]
+        q[rows[better]] = trials.reshape(m, steps.size, n)[np.arange(m), best][better]
+        rows, current = rows[better], best_cost[better]
     return q
 
 
@@ -151,6 +177,12 @@ def descend_on_goal(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarray]
 HOLD_THRESHOLD = math.radians(20.0)
 #: Joints :func:`hold_small_changes` leaves free: the outlet position has three coordinates.
 FREE_JOINTS = 3
+#: :func:`hold_small_changes`' DLS stops a variant whose step moves no joint by this much (rad):
+#: with joints held, half of its calls ran all 40 steps on variants whose free joints sat at
+#: their limits short of the goal.  On the 858 DLS batches of 88 plans it saved 56 % of the
+#: variant steps, every variant ending as without it (to 1e-9 rad); 1e-10 and more let three
+#: stop that crept, then moved on.
+HOLD_STALLED = 1e-12
 
 
 def hold_small_changes(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarray],
@@ -182,9 +214,11 @@ def hold_small_changes(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarr
         return q
     owner, held = np.array(owners), np.array(masks)
     trials = np.where(held, q_start, q[owner])
-    trials, errors = refine_position(boom, trials, goal, tolerance, held=held)
-    trial_cost = np.where(errors <= tolerance * 10.0, cost(trials), np.inf)
-    current = cost(q)
+    trials, errors = refine_position(boom, trials, goal, tolerance, held=held,
+                                     stalled=HOLD_STALLED)
+    values = cost(np.concatenate((trials, q)))              # one batch: the trials and q
+    trial_cost = np.where(errors <= tolerance * 10.0, values[:len(trials)], np.inf)
+    current = values[len(trials):]
     for i in range(m):
         mine = np.flatnonzero(owner == i)
         if mine.size:
