@@ -146,7 +146,7 @@ def segment_distance(obstacle: Obstacle, start: np.ndarray, end: np.ndarray) -> 
         best = d[np.arange(d.shape[0]), k]
         if level + 1 < len(GRID):
             step = width / (n - 1)
-            lo = np.clip(t[np.arange(t.shape[0]), k] - step, 0.0, 1.0)
+            lo = (t[np.arange(t.shape[0]), k] - step).clip(0.0, 1.0)
             width = np.minimum(2.0 * step, 1.0 - lo)
     return best
 
@@ -155,8 +155,9 @@ def point_segment_gap(point: np.ndarray, start: np.ndarray, end: np.ndarray) -> 
     """Exact distance from one ``point`` to the segments ``start -> end`` (``(M, 3)``)."""
     direction = end - start
     length2 = np.maximum((direction * direction).sum(axis=-1), 1e-12)
-    t = np.clip(((point - start) * direction).sum(axis=-1) / length2, 0.0, 1.0)
-    return np.linalg.norm(start + t[:, None] * direction - point, axis=-1)
+    t = (((point - start) * direction).sum(axis=-1) / length2).clip(0.0, 1.0)
+    gap = start + t[:, None] * direction - point
+    return np.sqrt((gap * gap).sum(axis=-1))
 
 
 def box_segment_distance(start: np.ndarray, direction: np.ndarray,
@@ -183,7 +184,7 @@ def box_segment_distance(start: np.ndarray, direction: np.ndarray,
     h = np.broadcast_to(half, start.shape).T
     with np.errstate(divide="ignore", invalid="ignore"):
         planes = np.concatenate(((h - s) / d, (-h - s) / d))          # (6, M)
-    planes = np.where(np.isfinite(planes), np.clip(planes, 0.0, 1.0), 0.0)
+    planes = np.where(np.isfinite(planes), planes.clip(0.0, 1.0), 0.0)
     m = start.shape[0]
     breaks = np.sort(np.vstack((np.zeros((1, m)), planes, np.ones((1, m)))), axis=0)   # (8, M)
     x = s[:, None, :] + breaks[None] * d[:, None, :]
@@ -196,8 +197,7 @@ def box_segment_distance(start: np.ndarray, direction: np.ndarray,
     slope = np.where(np.abs(middle) > h, d, 0.0)
     numerator = -_coordinate_sum((s - np.copysign(h, middle)) * slope)
     denominator = _coordinate_sum(slope * slope)
-    t = np.clip(np.divide(numerator, denominator, out=lo.copy(), where=denominator > 0.0),
-                lo, hi)
+    t = np.divide(numerator, denominator, out=lo.copy(), where=denominator > 0.0).clip(lo, hi)
     distance = _box_signed(s[..., None], d[..., None], h[..., None], t[:, None])[:, 0]
     reach = np.flatnonzero(distance < 1e-9)          # on the surface, give or take rounding
     if reach.size:
@@ -206,7 +206,7 @@ def box_segment_distance(start: np.ndarray, direction: np.ndarray,
         j, k = np.triu_indices(6, 1)
         gap = rate[k] - rate[j]
         meet = np.divide(offset[j] - offset[k], gap, out=np.zeros_like(gap), where=gap != 0.0)
-        candidates = np.vstack((np.clip(meet, 0.0, 1.0), np.zeros((1, reach.size)),
+        candidates = np.vstack((meet.clip(0.0, 1.0), np.zeros((1, reach.size)),
                                 np.ones((1, reach.size)))).T
         inside = _box_signed(s[:, reach, None], d[:, reach, None], h[:, reach, None],
                              candidates)
@@ -246,14 +246,14 @@ def segment_gap(start: np.ndarray, end: np.ndarray, other_start: np.ndarray,
     b = d1 @ d2
     denominator = a * e - b * b
     parallel = denominator <= 1e-12 * a * e
-    s = np.where(parallel, 0.0, np.clip((b * f - c * e) / np.where(parallel, 1.0, denominator),
-                                        0.0, 1.0))
+    s = np.where(parallel, 0.0, ((b * f - c * e) / np.where(parallel, 1.0, denominator)
+                                 ).clip(0.0, 1.0))
     t = (b * s + f) / e
-    s = np.where(t < 0.0, np.clip(-c / a, 0.0, 1.0),
-                 np.where(t > 1.0, np.clip((b - c) / a, 0.0, 1.0), s))
-    t = np.clip(t, 0.0, 1.0)
+    s = np.where(t < 0.0, (-c / a).clip(0.0, 1.0),
+                 np.where(t > 1.0, ((b - c) / a).clip(0.0, 1.0), s))
+    t = t.clip(0.0, 1.0)
     gap = start + s[:, None] * d1 - (other_start + t[:, None] * d2)
-    return np.linalg.norm(gap, axis=-1)
+    return np.sqrt((gap * gap).sum(axis=-1))
 
 
 @dataclass(frozen=True)
@@ -361,7 +361,7 @@ class CollisionModel:
             to_centre = direction @ self._centres_t - np.einsum("ij,ij->i", start,
                                                                 direction)[:, None]
             length2 = np.maximum(np.einsum("ij,ij->i", direction, direction), 1e-12)[:, None]
-            t = np.clip(to_centre / length2, 0.0, 1.0)
+            t = (to_centre / length2).clip(0.0, 1.0)
             square = (np.einsum("ij,ij->i", start, start)[:, None]
                       - 2.0 * (start @ self._centres_t) + self._centres_sq
                       - t * (2.0 * to_centre - t * length2))
@@ -395,7 +395,7 @@ class CollisionModel:
         for column, (k, (origin, direction, length2)) in enumerate(zip(self._lines,
                                                                        self._conductors)):
             offset = middle - origin
-            t = np.clip(offset @ direction / length2, 0.0, 1.0)
+            t = (offset @ direction / length2).clip(0.0, 1.0)
             gap = offset - t[:, None] * direction
             bounds[:, column] = (np.sqrt(np.einsum("ij,ij->i", gap, gap)) - half
                                  - self.scene.obstacles[k].radius - self.boom.link_radius)
@@ -505,7 +505,7 @@ class CollisionModel:
             parallel = sine < self._stack_sine
             # Beyond the stack angle the tolerated depth fades from STACK_LAYER_DEPTH to zero at
             # twice the angle, so the rule has no sliver at the threshold.
-            fade = np.clip(2.0 - np.arcsin(np.minimum(sine, 1.0)) / self._stack_angle, 0.0, 1.0)
+            fade = (2.0 - np.arcsin(np.minimum(sine, 1.0)) / self._stack_angle).clip(0.0, 1.0)
             layered = parallel | (depth < STACK_LAYER_DEPTH * fade)
             depth = np.where(layered & fold_between, 0.0, depth)
         return np.maximum(depth, 0.0).sum(axis=1)
@@ -781,7 +781,7 @@ def _arm_rotations(start: np.ndarray, end: np.ndarray) -> np.ndarray:
     axis, the cross products written out (``np.cross`` cost a seventh of the final path
     checks' time)."""
     axis = end - start
-    axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+    axis = axis / np.sqrt((axis * axis).sum(axis=-1, keepdims=True))
     ax, ay, az = axis[..., 0], axis[..., 1], axis[..., 2]
     norm = np.hypot(ax, ay)
     upright = norm <= 1e-9

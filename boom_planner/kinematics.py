@@ -65,7 +65,9 @@ def planar_points(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:
     Point 0 is the arm-1 pivot, point k the end of arm k, the last one the material outlet.
     """
     phi = arm_elevations(q)
-    steps = np.stack((boom.arm_lengths * np.cos(phi), boom.arm_lengths * np.sin(phi)), axis=-1)
+    steps = np.empty(phi.shape + (2,))          # (np.stack cost a tenth of this function)
+    np.multiply(boom.arm_lengths, np.cos(phi), out=steps[..., 0])
+    np.multiply(boom.arm_lengths, np.sin(phi), out=steps[..., 1])
     points = np.zeros(phi.shape[:-1] + (boom.n_arms + 1, 2))
     np.cumsum(steps, axis=-2, out=points[..., 1:, :])
     points[..., 1] += boom.base_height
@@ -76,7 +78,11 @@ def to_base_frame(q: np.ndarray, planar: np.ndarray) -> np.ndarray:
     """Rotate planar (R, z) points by the slew angle into ``boom_base``: ``(..., m, 3)``."""
     slew = np.asarray(q, dtype=float)[..., 0, None]
     radius = planar[..., 0]
-    return np.stack((radius * np.cos(slew), radius * np.sin(slew), planar[..., 1]), axis=-1)
+    points = np.empty(planar.shape[:-1] + (3,))
+    np.multiply(radius, np.cos(slew), out=points[..., 0])
+    np.multiply(radius, np.sin(slew), out=points[..., 1])
+    points[..., 2] = planar[..., 1]
+    return points
 
 
 def joint_points(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:
@@ -111,7 +117,10 @@ def outlet_and_jacobian(boom: BoomGeometry, q: np.ndarray) -> tuple[np.ndarray, 
     slew = q[..., 0]
     c, s = np.cos(slew), np.sin(slew)
     radius = lever_r[..., 0]
-    tip = np.stack((radius * c, radius * s, boom.base_height + lever_z[..., 0]), axis=-1)
+    tip = np.empty(radius.shape + (3,))
+    np.multiply(radius, c, out=tip[..., 0])
+    np.multiply(radius, s, out=tip[..., 1])
+    np.add(boom.base_height, lever_z[..., 0], out=tip[..., 2])
     jac = np.zeros(q.shape[:-1] + (3, q.shape[-1]))
     jac[..., 0, 0] = -radius * s
     jac[..., 1, 0] = radius * c

@@ -79,7 +79,7 @@ def obstacle_cost(distances: np.ndarray, clearances: np.ndarray, influence: floa
     """f4: zero beyond ``clearance + influence``, rising quadratically to 1 at the clearance."""
     if distances.shape[-1] == 0:
         return np.zeros(distances.shape[:-1])
-    closeness = np.clip(1.0 - (distances - clearances) / influence, 0.0, 1.0)
+    closeness = (1.0 - (distances - clearances) / influence).clip(0.0, 1.0)
     return (closeness * closeness).sum(axis=-1)
 
 
@@ -124,7 +124,8 @@ class Fitness:
         self.evaluations += q.shape[0]
         planar = planar_points(self.boom, q)        # one forward kinematics for every term
         points = to_base_frame(q, planar)
-        error = np.linalg.norm(points[:, -1, :] - self.goal, axis=-1)
+        offset = points[:, -1, :] - self.goal
+        error = np.sqrt((offset * offset).sum(axis=-1))
         f1 = self.energy_measure(self.q_start, q)
         f2 = flexibility(self.q_start, q, self.weights.discord_factor)
         f3 = centre_of_gravity_radius(self.boom, q, planar)

@@ -156,7 +156,7 @@ def minimise(fun: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: 
     if initial is None:
         x = lower + rng.random((n, dim)) * span
     else:
-        x = np.clip(np.asarray(initial, dtype=float), lower, upper)
+        x = np.asarray(initial, dtype=float).clip(lower, upper)
         if x.shape != (n, dim):
             raise ValueError(f"initial swarm has shape {x.shape}, expected {(n, dim)}")
     v_max = span / 2.0                                     # Eq. 6
@@ -177,10 +177,10 @@ def minimise(fun: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: 
         a1, a2 = pulls(settings, p, g, x, span)
         v = inertia(settings, t) * v + a1 * r1 * (p - x) + a2 * r2 * (g - x)
         if improved:
-            np.clip(v, -v_max, v_max, out=v)               # Eq. 6
+            v.clip(-v_max, v_max, out=v)                   # Eq. 6
         x = x + v
         out = (x < lower) | (x > upper)
-        x = np.clip(x, lower, upper)
+        x = x.clip(lower, upper)
         v[out] = 0.0
         fx = _checked(fun(x), n)
         better = fx < fp

@@ -71,7 +71,7 @@ def refine_position(boom: BoomGeometry, q: np.ndarray, goal: np.ndarray,
         x = q[rows]
         tip, jac = outlet_and_jacobian(boom, x)
         error = goal - tip
-        norm = np.linalg.norm(error, axis=-1)
+        norm = np.sqrt((error * error).sum(axis=-1))
         moving = (norm > tolerance) & ~still
         if not moving.all():
             errors[rows[~moving]] = norm[~moving]
@@ -80,7 +80,7 @@ def refine_position(boom: BoomGeometry, q: np.ndarray, goal: np.ndarray,
             if not rows.size:
                 return q, errors
         # Damping fades with the error: robust far away, Gauss-Newton speed near the goal.
-        damping = np.clip(DAMPING * norm, MIN_DAMPING, DAMPING)
+        damping = (DAMPING * norm).clip(MIN_DAMPING, DAMPING)
         eye = np.eye(3) * damping[:, None, None] ** 2
         free = movable[rows]                                # (M, n)
         for _pass in range(q.shape[1]):
@@ -92,7 +92,7 @@ def refine_position(boom: BoomGeometry, q: np.ndarray, goal: np.ndarray,
             if not blocked.any():
                 break
             free &= ~blocked
-        moved = np.clip(target, lower, upper)
+        moved = target.clip(lower, upper)
         still = np.abs(moved - x).max(axis=1) < stalled
         q[rows] = moved
     errors[rows] = np.linalg.norm(goal - outlet(boom, q[rows]), axis=-1)
@@ -141,7 +141,7 @@ def descend_on_goal(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarray]
     for _ in range(iterations):
         x = q[rows]
         m = rows.size
-        probes = np.clip(x[:, None, :] + offsets[None], lower, upper).reshape(-1, n)
+        probes = (x[:, None, :] + offsets[None]).clip(lower, upper).reshape(-1, n)
         if current is None:                     # the candidates' own cost in the same batch
             values = cost(np.concatenate((x, probes)))
             current, values = values[:m], values[m:]
@@ -159,8 +159,8 @@ def descend_on_goal(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarray]
         if not (size > 1e-9).any():
             break
         unit = direction / np.maximum(size, 1e-12)
-        trials = np.clip(x[:, None, :] + steps[None, :, None] * unit[:, None, :],
-                         lower, upper).reshape(-1, n)
+        trials = (x[:, None, :] + steps[None, :, None] * unit[:, None, :]).clip(
+            lower, upper).reshape(-1, n)
         trials, _ = refine_position(boom, trials, goal, tolerance, iterations=8)
         trial_cost = cost(trials).reshape(m, steps.size)
         best = trial_cost.argmin(axis=1)
