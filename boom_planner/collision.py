@@ -66,7 +66,7 @@ import numpy as np
 from .config import BoomGeometry, CollisionSettings
 from .kinematics import joint_points, planar_points
 from .scene import Obstacle, Scene
-from .trajectory import check_samples, joint_levers
+from .trajectory import check_samples, joint_levers, unit_fractions
 
 #: Half extent of the FCL box that stands in for the ground half-space (m).
 GROUND_HALF_EXTENT = 1000.0
@@ -181,7 +181,7 @@ def box_segment_distance(start: np.ndarray, direction: np.ndarray,
     are plain adds (:func:`_coordinate_sum`).
     """
     s, d = start.T, direction.T
-    h = np.broadcast_to(half, start.shape).T
+    h = (half if np.shape(half) == start.shape else np.broadcast_to(half, start.shape)).T
     with np.errstate(divide="ignore", invalid="ignore"):
         planes = np.concatenate(((h - s) / d, (-h - s) / d))          # (6, M)
     planes = np.where(np.isfinite(planes), planes.clip(0.0, 1.0), 0.0)
@@ -702,15 +702,15 @@ class CollisionModel:
         """Configurations along ``a -> b`` no more than ``step`` of the arms' motion in the boom
         plane apart (the boom-motion metric without the slew's lever): enough for crossings."""
         travel = float(np.abs(b - a) @ self._plane_levers)
-        s = np.linspace(0.0, 1.0, max(2, int(np.ceil(travel / step)) + 1))[:, None]
+        s = unit_fractions(max(2, int(np.ceil(travel / step)) + 1))[:, None]
         return a + s * (b - a)
 
     def _advance(self, a: np.ndarray, b: np.ndarray, travel: float,
                  check_step: float) -> tuple[np.ndarray, np.ndarray]:
         """Fractions along ``a -> b`` and FCL distances there, refined until every stretch is
         covered by its ends' slacks or short (see :meth:`verify_legs`); stops at a violation."""
-        fractions = np.linspace(0.0, 1.0, max(2, min(ADVANCE_START_SAMPLES,
-                                                     int(np.ceil(travel / check_step)) + 1)))
+        fractions = unit_fractions(max(2, min(ADVANCE_START_SAMPLES,
+                                              int(np.ceil(travel / check_step)) + 1)))
         distances = self.fcl_distances(a + fractions[:, None] * (b - a))
         while True:
             slack = (distances - self.clearances).min(axis=1)

@@ -55,7 +55,7 @@ def arm_elevations(q: np.ndarray) -> np.ndarray:
     bends = q[..., 2:] - np.pi
     phi = np.empty(q.shape[:-1] + (q.shape[-1] - 1,))
     phi[..., 0] = q[..., 1]
-    phi[..., 1:] = q[..., 1:2] + np.cumsum(bends, axis=-1)
+    phi[..., 1:] = q[..., 1:2] + bends.cumsum(axis=-1)
     return phi
 
 
@@ -69,7 +69,7 @@ def planar_points(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:
     np.multiply(boom.arm_lengths, np.cos(phi), out=steps[..., 0])
     np.multiply(boom.arm_lengths, np.sin(phi), out=steps[..., 1])
     points = np.zeros(phi.shape[:-1] + (boom.n_arms + 1, 2))
-    np.cumsum(steps, axis=-2, out=points[..., 1:, :])
+    steps.cumsum(axis=-2, out=points[..., 1:, :])
     points[..., 1] += boom.base_height
     return points
 
@@ -112,8 +112,8 @@ def outlet_and_jacobian(boom: BoomGeometry, q: np.ndarray) -> tuple[np.ndarray, 
     dr = boom.arm_lengths * np.cos(phi)
     dz = boom.arm_lengths * np.sin(phi)
     # Outlet offset from the joint that starts arm k: sums over arms k..n.
-    lever_r = np.cumsum(dr[..., ::-1], axis=-1)[..., ::-1]
-    lever_z = np.cumsum(dz[..., ::-1], axis=-1)[..., ::-1]
+    lever_r = dr[..., ::-1].cumsum(axis=-1)[..., ::-1]
+    lever_z = dz[..., ::-1].cumsum(axis=-1)[..., ::-1]
     slew = q[..., 0]
     c, s = np.cos(slew), np.sin(slew)
     radius = lever_r[..., 0]

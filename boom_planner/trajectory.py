@@ -174,5 +174,12 @@ def check_samples(boom: BoomGeometry, q_a: np.ndarray, q_b: np.ndarray,
     """Configurations along ``q_a -> q_b`` no more than ``check_step`` of boom motion apart."""
     travel = float(np.abs(q_b - q_a) @ joint_levers(boom))
     count = max(2, int(np.ceil(travel / check_step)) + 1)
-    s = np.linspace(0.0, 1.0, count)[:, None]
-    return q_a + s * (q_b - q_a)
+    return q_a + unit_fractions(count)[:, None] * (q_b - q_a)
+
+
+def unit_fractions(count: int) -> np.ndarray:
+    """``np.linspace(0, 1, count)`` (``count >= 2``), bit for bit, without its Python
+    overhead (~3 us of ~5 us; the path checks ask for it ~100 times a plan)."""
+    fractions = np.arange(count) * (1.0 / (count - 1))
+    fractions[-1] = 1.0
+    return fractions

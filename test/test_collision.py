@@ -27,7 +27,7 @@ from boom_planner.config import ConfigError, load_config
 from boom_planner.kinematics import joint_points
 from boom_planner.scene import (Obstacle, Scene, load_scene, power_line_clearance, rpy_to_matrix,
                                 scene_from_mapping)
-from boom_planner.trajectory import check_samples
+from boom_planner.trajectory import check_samples, unit_fractions
 
 CONFIG = load_config("config/boom_46m.yaml")
 BOOM = CONFIG.boom
@@ -368,3 +368,10 @@ def test_arm_rotations_are_proper_and_point_local_z_along_each_arm():
     assert np.allclose(rotation[:, :, 2], axis)
     assert np.allclose(rotation[:2, :, 1], (0.0, 1.0, 0.0))
     assert np.allclose(rotation[2:, 2, 1], 0.0)              # the side axis stays horizontal
+
+
+def test_unit_fractions_are_linspace_bit_for_bit():
+    """The path checks' sample fractions replace ``np.linspace(0, 1, n)`` for speed; a leg's
+    verdict must not change, so they must be the same numbers exactly."""
+    for count in range(2, 3000):
+        assert np.array_equal(unit_fractions(count), np.linspace(0.0, 1.0, count))
