@@ -182,11 +182,17 @@ def box_segment_distance(start: np.ndarray, direction: np.ndarray,
     """
     s, d = start.T, direction.T
     h = (half if np.shape(half) == start.shape else np.broadcast_to(half, start.shape)).T
-    with np.errstate(divide="ignore", invalid="ignore"):
-        planes = np.concatenate(((h - s) / d, (-h - s) / d))          # (6, M)
-    planes = np.where(np.isfinite(planes), planes.clip(0.0, 1.0), 0.0)
     m = start.shape[0]
-    breaks = np.sort(np.vstack((np.zeros((1, m)), planes, np.ones((1, m)))), axis=0)   # (8, M)
+    breaks = np.zeros((8, m))                  # 0, the six face-plane crossings, 1; sorted
+    breaks[7] = 1.0
+    moving = d != 0.0                          # (a segment parallel to a face never crosses it)
+    with np.errstate(over="ignore"):
+        np.divide(h - s, d, out=breaks[1:4], where=moving)
+        np.divide(-h - s, d, out=breaks[4:7], where=moving)
+    planes = breaks[1:7]
+    planes[~np.isfinite(planes)] = 0.0
+    planes.clip(0.0, 1.0, out=planes)
+    breaks.sort(axis=0)
     x = s[:, None, :] + breaks[None] * d[:, None, :]
     beyond = np.maximum(np.abs(x) - h[:, None, :], 0.0)
     rising = _coordinate_sum(np.copysign(beyond, x) * d[:, None, :]) >= 0.0   # (8, M)
