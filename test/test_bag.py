@@ -603,11 +603,13 @@ def test_compare_reports_each_kind_of_difference():
                                 message=message,
                                 values=[KeyValue(key=k, value=v) for k, v in values.items()])
 
-    old = {"/boom/plan_status": [status_msg(1, 100, "reached"), status_msg(
+    old = {"/boom/plan_status": [status_msg(1, 100, "reached", evaluations="856"), status_msg(
                2, 101, "joint states are stale: last one 0.72 s old", DiagnosticStatus.ERROR)],
            "/boom/joint_trajectory": [trajectory()], "/boom/cylinder_commands": [trajectory()]}
-    # Same plans from a planner that had seen 4 goals before, with other timings: no difference.
-    same = {"/boom/plan_status": [status_msg(5, 100, "reached", plan_time_s="9.9"),
+    # Same plans from a planner that had seen 4 goals before, with other timings and fewer
+    # fitness evaluations (work, not a decision): no difference.
+    same = {"/boom/plan_status": [status_msg(5, 100, "reached", plan_time_s="9.9",
+                                             evaluations="766"),
                                   status_msg(6, 101, "joint states are stale: last one 3.10 s old",
                                              DiagnosticStatus.ERROR)],
             "/boom/joint_trajectory": [trajectory()], "/boom/cylinder_commands": [trajectory()]}

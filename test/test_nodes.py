@@ -210,6 +210,24 @@ def probe():
         thread.join(timeout=2)
 
 
+def test_the_remote_is_not_ready_while_the_boom_is_stopped(probe):
+    """After a resume the planner's latched state can say ready before ``boom/stopped`` says
+    false; a goal sent then found the stop still latched in the remote and was given up as
+    "stopped" at once.  Ready now waits for the stop to clear too."""
+    from boom_planner.nodes.remote_controller import RemoteController
+    remote = RemoteController("remote_ready_test")
+    try:
+        remote._goal_listeners_matched = lambda: True
+        remote.planner_state = DiagnosticStatus(level=DiagnosticStatus.OK, message="ready")
+        remote.outlets.append((time.monotonic(), np.zeros(3)))
+        remote.stopped = True
+        assert "the boom is stopped" in remote.wait_ready(timeout=0.2)
+        remote.stopped = False
+        assert remote.wait_ready(timeout=0.2) == ""
+    finally:
+        remote.destroy_node()
+
+
 @pytest.fixture(scope="module")
 def stack(probe):
     procs = [start("planner_node", log=True),

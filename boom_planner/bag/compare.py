@@ -17,7 +17,9 @@
 Messages are compared per topic in order (index ``i`` is the i-th message on that topic).  What
 depends on timing, not on the plan, is left out: header stamps, the status values
 ``plan_time_s``, ``latency_s`` and ``trajectory_stamp``, and the age in a "joint states are stale"
-message.  Goal ids
+message; so is the work a plan took (the status value ``evaluations``, the fitness evaluations
+counted: skipping the configurations a refinement has finished changed it by 10-20 % with every
+pose and trajectory bit for bit the same).  Goal ids
 (the planner's goal counter) are compared relative to the first goal of each run, so that a
 planner that had goals before the replay still agrees.  Numbers in trajectories must agree to
 ``Tolerances.value`` (relative above 1, absolute below), ``time_from_start`` to
@@ -38,6 +40,8 @@ from .session import OUTPUTS
 
 #: Status values that measure time, not the plan.
 TIMING_VALUES = ("plan_time_s", "latency_s", "trajectory_stamp")
+#: Status values that count the work a plan took, not what it decided.
+WORK_VALUES = ("evaluations",)
 #: Parts of status messages that measure time: "last one 0.73 s old".
 TIMING_TEXT = re.compile(r"\b\d+(\.\d+)? s old\b")
 #: Fields of a trajectory point compared as numbers.
@@ -108,7 +112,8 @@ def _first_goal_id(statuses: Sequence[Any]) -> int:
 
 
 def _relative(status: Any, first_id: int) -> tuple[str, dict[str, str]]:
-    """Status name and values with the goal id counted from 1 and timing values dropped."""
+    """Status name and values with the goal id counted from 1 and timing and work values
+    dropped."""
     values = status_values(status)
     name = status.name
     goal_id = values.get("goal_id", "")
@@ -116,7 +121,7 @@ def _relative(status: Any, first_id: int) -> tuple[str, dict[str, str]]:
         relative = str(int(goal_id) - first_id + 1)
         values["goal_id"] = relative
         name = re.sub(rf"\bgoal {goal_id}$", f"goal {relative}", name)
-    for key in TIMING_VALUES:
+    for key in TIMING_VALUES + WORK_VALUES:
         values.pop(key, None)
     return name, values
 

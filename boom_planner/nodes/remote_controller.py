@@ -168,10 +168,16 @@ class RemoteController(Node):
         return True
 
     def wait_ready(self, timeout: float = 30.0, need_outlet: bool = True) -> str:
-        """'' when the planner says it is ready (its latched ``boom/planner_state``) and the sim
-        is heard, else what is not."""
+        """'' when the planner says it is ready (its latched ``boom/planner_state``), the boom
+        is not stopped (the latched ``boom/stopped``) and the sim is heard, else what is not.
+
+        Stopped is asked of its own topic: after a resume the planner's state can say ready
+        before ``boom/stopped`` says false, and a goal sent then found the stop still latched
+        here and was given up as stopped (the shipped bad_inputs session, re-recorded after a
+        resume)."""
         ok = self.spin_until(lambda: self._goal_listeners_matched() and self.planner_ready
-                             and (self.outlets or not need_outlet), timeout)
+                             and not self.stopped and (self.outlets or not need_outlet),
+                             timeout)
         if ok:
             return ""
         missing = []
@@ -181,6 +187,8 @@ class RemoteController(Node):
             missing.append("no boom/planner_state from the planner")
         elif not self.planner_ready:
             missing.append(f"the planner is not ready: {self.planner_state.message}")
+        if self.stopped:
+            missing.append("the boom is stopped (boom/stopped): send boom/resume")
         if need_outlet and not self.outlets:
             missing.append("no boom/outlet heard (is boom_sim_node running?)")
         return "; ".join(missing)
