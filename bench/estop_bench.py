@@ -31,21 +31,18 @@ Then ``boom/resume`` and the next trial from where the boom stopped.
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
 from std_msgs.msg import Empty
 
-from retarget_bench import HERE, random_goals
+from retarget_bench import HERE, arguments, random_goals, start_boom
 from boom_planner.kinematics import outlet
-from ros_probe import CONFIG, Spinner, positions, start, terminate, values, wait_for
+from ros_probe import CONFIG, Spinner, positions, terminate, values, wait_for
 
-POSE_DEG = [0.0, 60.0, 150.0, 170.0, 180.0, 180.0]
 AT_REST = math.radians(0.01)
 
 
@@ -108,22 +105,14 @@ def state_since(probe, index: int) -> str:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--count", type=int, default=20, help="stops (default 20)")
-    parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--out", type=Path, default=HERE / "estop.md")
-    args = parser.parse_args()
+    args = arguments(__doc__.splitlines()[0], "stops", HERE / "estop.md")
     rng = np.random.default_rng(args.seed)
     goals = random_goals(args.count, rng)
     spinner = Spinner()
     probe = spinner.probe
-    procs = [start("planner_node", name="bench_estop_planner"),
-             start("boom_sim_node", "--ros-args", "-p", f"initial_pose_deg:={POSE_DEG}",
-                   name="bench_estop_sim")]
+    procs = start_boom("estop", probe)
     rows, unplanned = [], 0
     try:
-        probe.ready(60)
-        wait_for(lambda: probe.count("/boom/outlet"), 20, "the sim")
         for goal in goals:
             row = trial(probe, goal, float(rng.uniform(1.5, 4.0)))
             if row is None:

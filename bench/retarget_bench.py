@@ -79,23 +79,40 @@ def random_goals(count: int, rng: np.random.Generator) -> list[np.ndarray]:
     return goals
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--count", type=int, default=20, help="re-targets (default 20)")
+def arguments(description: str, trials: str, out: Path) -> argparse.Namespace:
+    """The live benches' command line: ``--count`` trials (default 20), ``--seed``, ``--out``."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--count", type=int, default=20, help=f"{trials} (default 20)")
     parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--out", type=Path, default=HERE / "retarget.md")
-    args = parser.parse_args()
+    parser.add_argument("--out", type=Path, default=out)
+    return parser.parse_args()
+
+
+def start_boom(name: str, probe, *sim_parameters: str) -> list:
+    """``planner_node`` and ``boom_sim_node`` (from :data:`POSE_DEG`, with ``sim_parameters``),
+    named ``bench_<name>_planner`` / ``_sim``, once ``probe`` hears the planner ready and the
+    sim's outlet; the processes, for :func:`ros_probe.terminate`."""
+    procs = [start("planner_node", name=f"bench_{name}_planner"),
+             start("boom_sim_node", "--ros-args", *sim_parameters,
+                   "-p", f"initial_pose_deg:={POSE_DEG}", name=f"bench_{name}_sim")]
+    try:
+        probe.ready(60)
+        wait_for(lambda: probe.count("/boom/outlet"), 20, "the sim")
+    except BaseException:
+        terminate(*procs)
+        raise
+    return procs
+
+
+def main() -> int:
+    args = arguments(__doc__.splitlines()[0], "re-targets", HERE / "retarget.md")
     rng = np.random.default_rng(args.seed)
     goals = random_goals(args.count + 1, rng)
     spinner = Spinner()
     probe = spinner.probe
-    procs = [start("planner_node", name="bench_retarget_planner"),
-             start("boom_sim_node", "--ros-args", "-p", f"time_scale:={TIME_SCALE}",
-                   "-p", f"initial_pose_deg:={POSE_DEG}", name="bench_retarget_sim")]
+    procs = start_boom("retarget", probe, "-p", f"time_scale:={TIME_SCALE}")
     rows = []
     try:
-        probe.ready(60)
-        wait_for(lambda: probe.count("/boom/outlet"), 20, "the sim")
         plans = []
         for k, goal in enumerate(goals):
             status = probe.status(probe.goal(goal), timeout=60)
