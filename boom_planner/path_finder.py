@@ -30,7 +30,8 @@ cheap before costly:
    of them with staged paths (same rule);
 4. the best :attr:`.SearchBudget.via_candidates` candidates with the lattice;
 5. staged paths for the candidates and alternatives left out in 2 and 3;
-6. the best :attr:`.SearchBudget.via_candidates` candidates with the sampling search.
+6. the best :attr:`.SearchBudget.via_candidates` candidates with the sampling search (the best
+   one alone when the lattice found the start walled in: :meth:`PathFinder.to_goal`).
 
 The first path found wins.
 """
@@ -140,14 +141,26 @@ class PathFinder:
                 alternatives: Callable[[], tuple[GoalPoses, list[int]]],
                 rng: np.random.Generator, cancelled: Callable[[], bool] | None = None
                 ) -> PathOutcome:
-        """The first path :meth:`attempts` finds, or what was tried when every attempt failed."""
+        """The first path :meth:`attempts` finds, or what was tried when every attempt failed.
+
+        Once the lattice found the start walled in (its search exhausted every chain out of the
+        start, at its slew and turned: ``"start"`` in :attr:`PathOutcome.lattice_blocked`), the
+        sampling search is tried towards one goal pose, not each: the start's side is the same
+        whatever the goal pose, and RRT-Connect is the check at a finer resolution than the
+        lattice's, which one search makes.  Measured: no path of the 550 hard and shipped scene
+        plans came from RRT-Connect; on the two walled-in starts among them the second search
+        cost 110-190 ms of a plan that failed either way (490 -> 380 ms, 840 -> 660 ms).
+        """
         outcome = PathOutcome()
         for attempt in self.attempts(start, candidates, goals, alternatives):
             configurations = attempt.poses.configurations
             name = attempt.strategy.name
-            if attempt.indices:
-                outcome.tried[name] = outcome.tried.get(name, 0) + len(attempt.indices)
-            for index in attempt.strategy.shortlist(start, configurations, attempt.indices):
+            indices = attempt.indices
+            if attempt.strategy is self.sampling and "start" in outcome.lattice_blocked:
+                indices = indices[:1]
+            if indices:
+                outcome.tried[name] = outcome.tried.get(name, 0) + len(indices)
+            for index in attempt.strategy.shortlist(start, configurations, indices):
                 found = self.find(start, configurations[index], rng, (attempt.strategy,),
                                   cancelled)
                 if found is not None:

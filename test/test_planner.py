@@ -427,6 +427,32 @@ def test_a_failed_path_says_what_every_strategy_was_tried_on():
         assert words in result.message
 
 
+def test_a_walled_in_start_is_searched_by_rrt_connect_once_not_per_goal_pose():
+    """The start beside the tank (bench/scenes/tank_right.yaml, hard case 6) is walled in: the
+    lattice exhausts every chain out of it, whatever the goal pose.  RRT-Connect then runs once,
+    towards the best goal pose, not once for each of the lattice's poses; the plan still fails
+    and says so."""
+    scene = load_scene("bench/scenes/tank_right.yaml", 0.5, "industry")
+    planner = Planner(CONFIG46, scene)
+    rrt = planner.paths.sampling.search
+    searched = []
+    search = rrt.search
+
+    def counting(start, goal, *args, **kwargs):
+        searched.append(goal.copy())
+        return search(start, goal, *args, **kwargs)
+
+    rrt.search = counting
+    start = np.deg2rad([62.327, 47.077, 83.065, 60.96, 155.896, 199.864])
+    result = planner.plan(start, np.array([31.8163, -9.1088, 22.5616]), seed=6)
+    if result.success:
+        pytest.skip("planned now: the rule needs another walled-in start")
+    assert "out of the start" in result.message
+    assert "arm-joint lattice to 2 pose(s)" in result.message
+    assert len(searched) == 1
+    assert "RRT-Connect (600 extensions each) to 1 pose(s) blocked" in result.message
+
+
 def test_a_goal_only_crossed_arms_reach_is_refused_with_what_was_measured():
     """A benchmark goal at the arm-1 pivot: random poses reach it, but only with arms crossing
     or within the goal-pose rule's 0.3 m of crossing; the message says so instead of quoting
