@@ -149,7 +149,8 @@ class PathFinder:
         whatever the goal pose, and RRT-Connect is the check at a finer resolution than the
         lattice's, which one search makes.  Measured: no path of the 550 hard and shipped scene
         plans came from RRT-Connect; on the two walled-in starts among them the second search
-        cost 110-190 ms of a plan that failed either way (490 -> 380 ms, 840 -> 660 ms).
+        cost 110-190 ms of a plan that failed either way (timed alone: 490 -> 380 ms and
+        840 -> 660 ms).
         """
         outcome = PathOutcome()
         for attempt in self.attempts(start, candidates, goals, alternatives):
