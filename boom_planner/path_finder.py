@@ -100,7 +100,8 @@ class PathOutcome:
 
 
 #: What a lattice failure side means, for :meth:`PathOutcome.explanation`.
-LATTICE_SIDES = {"start": "out of the start to the raised stretched boom at the start's slew",
+LATTICE_SIDES = {"start": "out of the start to the raised stretched boom, at the start's slew "
+                          "and at each slew it could turn to",
                  "goal": "from the goal pose to the raised stretched boom",
                  "turn": "whose slew at the raised stretched boom is clear",
                  "verification": "whose legs pass the verification"}
