@@ -144,11 +144,11 @@ class PathFinder:
                 ) -> PathOutcome:
         """The first path :meth:`attempts` finds, or what was tried when every attempt failed.
 
-        Once the lattice found the start walled in (its search exhausted every chain out of the
-        start, at its slew and turned: ``"start"`` in :attr:`PathOutcome.lattice_blocked`), the
-        sampling search is tried towards one goal pose, not each: the start's side is the same
-        whatever the goal pose, and RRT-Connect is the check at a finer resolution than the
-        lattice's, which one search makes.  Measured: no path of the 550 hard and shipped scene
+        Once the lattice found the start walled in for every goal pose it tried (its search
+        exhausted every chain out of the start, at the start's slew, at the pose's and at the
+        turns: ``"start"`` for each in :attr:`PathOutcome.lattice_blocked`), the sampling search
+        is tried towards one goal pose, not each: from a walled-in start it is the check at a
+        finer resolution than the lattice's, which one search makes.  Measured: no path of the 550 hard and shipped scene
         plans came from RRT-Connect; on the two walled-in starts among them the second search
         cost 110-190 ms of a plan that failed either way (timed alone: 490 -> 380 ms and
         840 -> 660 ms).
@@ -158,7 +158,9 @@ class PathFinder:
             configurations = attempt.poses.configurations
             name = attempt.strategy.name
             indices = attempt.indices
-            if attempt.strategy is self.sampling and "start" in outcome.lattice_blocked:
+            walled_in = bool(outcome.lattice_blocked) and all(
+                side == "start" for side in outcome.lattice_blocked)
+            if attempt.strategy is self.sampling and walled_in:
                 indices = indices[:1]
             if indices:
                 outcome.tried[name] = outcome.tried.get(name, 0) + len(indices)

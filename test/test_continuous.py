@@ -139,6 +139,7 @@ def test_retarget_while_moving_is_planned_from_the_handover_and_continuous(probe
     rng = np.random.default_rng(7)
     goals = [(-20.0, 25.0, 10.0), (25.0, -20.0, 12.0), (10.0, 30.0, 6.0), (30.0, 8.0, 15.0)]
     wait_for(lambda: at_rest(probe), 30, "the boom at rest")
+    first_state = len(probe.since("/joint_states"))
     stamps = []
     for k, goal in enumerate(goals):
         stamps.append(probe.goal(goal))
@@ -165,12 +166,18 @@ def test_retarget_while_moving_is_planned_from_the_handover_and_continuous(probe
     assert float(done["outlet_error_m"]) <= 0.05
     final = np.array([float(v) for v in done["outlet"].split()])
     assert np.linalg.norm(final - np.array(goals[-1])) <= 0.05
-    # The measured joints never jumped: no step between joint states beyond the speed limits.
-    states = probe.since("/joint_states")
+    # The measured joints never jumped: no step between this motion's joint states beyond the
+    # speed limits.
+    states = probe.since("/joint_states", first_state)
     q = np.array([positions(m) for _, m in states])
     t = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for _, m in states])
     speed = np.abs(np.diff(q, axis=0)) / np.maximum(np.diff(t), 1e-3)[:, None] / TIME_SCALE
-    assert np.all(speed <= CONFIG.trajectory.max_velocity * 1.5 + 1e-3)
+    limit = CONFIG.trajectory.max_velocity * 1.5 + 1e-3
+    k, joint = np.unravel_index(np.argmax(speed / limit), speed.shape)
+    assert np.all(speed <= limit), (
+        f"joint {joint} at {speed[k, joint]:.4f} rad/s (limit {limit[joint]:.4f}) between "
+        f"joint states {k} and {k + 1} of {len(t)}, stamps {t[k]:.3f} and {t[k + 1]:.3f}; "
+        f"sim: {log_lines(stack[1], 'WARN', 'ERROR')}")
 
 
 def capsule_distance(q: np.ndarray, obstacle: fcl.CollisionObject) -> float:

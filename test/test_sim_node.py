@@ -27,6 +27,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -53,7 +54,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E
 
 from boom_planner.config import default_config_path, load_config  # noqa: E402
 from boom_planner.kinematics import outlet  # noqa: E402
-from boom_planner.nodes.boom_sim_node import peek_trajectory  # noqa: E402
+from boom_planner.nodes.boom_sim_node import MAX_TICK, peek_trajectory  # noqa: E402
 from boom_planner.ros.messages import cylinder_names, stamp_text, to_duration  # noqa: E402
 from boom_planner.ros.topics import TOPICS  # noqa: E402
 from ros_probe import interrupted  # noqa: E402
@@ -272,7 +273,9 @@ def start_sim(*params: str, log: Path | None = None) -> subprocess.Popen:
     for p in params:
         args += ["-p", p]
     out = open(log, "w+") if log is not None else subprocess.PIPE
-    return subprocess.Popen(args, stdout=out, stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.Popen(args, stdout=out, stderr=subprocess.STDOUT, text=True)
+    proc.log_path = log
+    return proc
 
 
 def terminate(proc: subprocess.Popen) -> int:
@@ -408,6 +411,32 @@ def test_empty_trajectory_holds_and_the_sim_lives_on(probe, sim):
     assert sim.poll() is None
 
 
+def test_a_stalled_sim_says_how_much_simulated_motion_it_lost(probe, sim):
+    """A sim process held longer than one tick may integrate (``MAX_TICK``) while a trajectory
+    runs, as a loaded machine's scheduler can hold it (here SIGSTOP), loses the excess of
+    simulated time, and its boom is then behind the time-aligned reference and catches up; it
+    says so, with how long it stalled and how much motion was lost (time_scale x the excess)."""
+    key, _, _ = moving_start(probe, [10.0, 0.0, 0.0, 0.0, 0.0, 0.0], duration=20.0)
+    held = MAX_TICK + 1.0
+    sim.send_signal(signal.SIGSTOP)
+    try:
+        time.sleep(held)
+    finally:
+        sim.send_signal(signal.SIGCONT)
+    wait_for(lambda: "control loop stalled" in sim.log_path.read_text(errors="replace"), 10,
+             "the stall warning")
+    line = next(line for line in sim.log_path.read_text(errors="replace").splitlines()
+                if "control loop stalled" in line)
+    stalled = float(re.search(r"stalled ([0-9.]+) s", line).group(1))
+    lost = float(re.search(r"([0-9.]+) s of simulated motion lost", line).group(1))
+    assert held - 0.05 <= stalled <= held + 2.0, line
+    assert lost == pytest.approx((stalled - MAX_TICK) * TIME_SCALE, abs=0.11), line
+    wait_for(lambda: {values(e)["event"] for e in probe.events_of(key)} &
+             {"finished", "aborted"}, 60, "the move's end")
+    n0 = len(probe.states)
+    wait_for(lambda: at_rest(probe, n0), 20, "the boom at rest")
+
+
 def test_huge_trajectory_refused_without_stalling_joint_states(probe, sim):
     here = probe.q()
     n = 100_000
@@ -505,10 +534,12 @@ def test_stop_aborts_then_stopped_is_refused_until_resume(probe, sim):
 
 
 def test_a_stop_echo_heard_after_the_resume_does_not_stop_the_sim_again(probe, sim):
-    """Another node's latched boom/stopped true, the echo of the stop, heard after the
-    operator's resume (here: from a participant discovered only after the resume), leaves the
-    resumed sim running: the command decides.  (It stopped the sim again, which then refused
-    the planner's plans while the planner said ready.)"""
+    """Another node's boom/stopped true, the echo of the stop, heard after the operator's
+    resume (a busy node's late echo, written after the resume) leaves the resumed sim running:
+    the command decides.  (It stopped the sim again, which then refused the planner's plans
+    while the planner said ready.)  The echo's node is matched before the resume: discovering
+    a new participant took over 3 s (the echo window) in a loaded CI run, and an echo heard
+    that long after the last command is a state report the sim rightly stops on."""
     stopped0 = len(probe.stopped)
     probe.stop.publish(Empty())
     wait_for(lambda: True in probe.stopped[stopped0:], 10, "boom/stopped true")
@@ -517,12 +548,11 @@ def test_a_stop_echo_heard_after_the_resume_does_not_stop_the_sim_again(probe, s
     late = rclpy.create_node("late_stop_echo", context=context)
     try:
         echo = late.create_publisher(Bool, "boom/stopped", TOPICS["/boom/stopped"].qos)
-        echo.publish(Bool(data=True))                   # written now, delivered once matched
-        probe.resume.publish(Empty())                   # written after it
+        wait_for(lambda: echo.get_subscription_count() >= 2, 20, "the echo's publisher matched")
+        probe.resume.publish(Empty())
         wait_for(lambda: False in probe.stopped[stopped0:], 10, "the sim's boom/stopped false")
-        # The sim and the probe match the echo and acknowledge its latched true.
-        wait_for(lambda: echo.get_subscription_count() >= 2, 20, "the echo matched")
-        assert echo.wait_for_all_acked(Duration(seconds=10.0))
+        echo.publish(Bool(data=True))                   # the late echo of the stop
+        assert echo.wait_for_all_acked(Duration(seconds=10.0))   # the sim has heard it
         here = probe.q()
         t, q = ramp(here, here, 5.0, n=11)
         key = probe.send(t, q)
@@ -533,6 +563,7 @@ def test_a_stop_echo_heard_after_the_resume_does_not_stop_the_sim_again(probe, s
     finally:
         late.destroy_node()
         rclpy.try_shutdown(context=context)
+        probe.resume.publish(Empty())       # (a failure here leaves no stopped sim behind)
 
 
 # ---- dead-man ---------------------------------------------------------------------------------

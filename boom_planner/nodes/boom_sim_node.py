@@ -520,8 +520,14 @@ class BoomSimNode(Node):
                 # Wall time and ROS time of the step read together, inside the lock: the state is
                 # the state of ``stamp``, however long the lock took.
                 now = time.monotonic()
+                lost = now - last - MAX_TICK
                 wall, last = min(now - last, MAX_TICK), now
                 busy = self.sim.busy
+                if busy and lost > 0.0:
+                    self.get_logger().warning(
+                        f"control loop stalled {lost + MAX_TICK:.2f} s (a loaded machine): "
+                        f"{lost * self.sim.time_scale:.2f} s of simulated motion lost, the "
+                        "boom now behind its time-aligned reference and catching up")
                 if busy:
                     stamp = self.get_clock().now()
                     self.sim.step(wall * self.sim.time_scale, stamp.nanoseconds * 1e-9)
