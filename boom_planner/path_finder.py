@@ -148,10 +148,10 @@ class PathFinder:
         exhausted every chain out of the start, at the start's slew, at the pose's and at the
         turns: ``"start"`` for each in :attr:`PathOutcome.lattice_blocked`), the sampling search
         is tried towards one goal pose, not each: from a walled-in start it is the check at a
-        finer resolution than the lattice's, which one search makes.  Measured: no path of the 550 hard and shipped scene
-        plans came from RRT-Connect; on the two walled-in starts among them the second search
-        cost 110-190 ms of a plan that failed either way (timed alone: 490 -> 380 ms and
-        840 -> 660 ms).
+        finer resolution than the lattice's, which one search makes.  Measured: no path of the
+        550 hard and shipped scene plans came from RRT-Connect; on the two walled-in starts
+        among them the second search cost 110-190 ms of a plan that failed either way (timed
+        alone: 490 -> 380 ms and 840 -> 660 ms).
         """
         outcome = PathOutcome()
         for attempt in self.attempts(start, candidates, goals, alternatives):
