@@ -172,9 +172,10 @@ def test_continuous_session_without_executor_events_gets_a_finding(tmp_path):
     r = run("replay", str(bag))
     assert r.returncode == 1, r.stdout + r.stderr
     assert "Traceback" not in r.stdout + r.stderr
-    assert r.stdout.splitlines()[0].startswith(
-        "/boom/execution: not recorded, but this session re-targets or jogs"), r.stdout
-    assert "difference(s) from the recording" in r.stdout.splitlines()[-1]
+    lines = r.stdout.splitlines()       # (none: the replay failed, its reason on stderr)
+    assert lines and lines[0].startswith(
+        "/boom/execution: not recorded, but this session re-targets or jogs"), r.stdout + r.stderr
+    assert "difference(s) from the recording" in lines[-1], r.stdout + r.stderr
 
 
 def _rewrite(src: Path, dst: Path, keep=lambda topic: True, edit=None) -> None:
