@@ -416,17 +416,20 @@ def test_a_stalled_sim_says_how_much_simulated_motion_it_lost(probe, sim):
     runs, as a loaded machine's scheduler can hold it (here SIGSTOP), loses the excess of
     simulated time, and its boom is then behind the time-aligned reference and catches up; it
     says so, with how long it stalled and how much motion was lost (time_scale x the excess)."""
+    def stalls() -> list[str]:
+        return [line for line in sim.log_path.read_text(errors="replace").splitlines()
+                if "control loop stalled" in line]
+
     key, _, _ = moving_start(probe, [10.0, 0.0, 0.0, 0.0, 0.0, 0.0], duration=20.0)
+    before = len(stalls())                  # (a loaded machine may have stalled it already)
     held = MAX_TICK + 1.0
     sim.send_signal(signal.SIGSTOP)
     try:
         time.sleep(held)
     finally:
         sim.send_signal(signal.SIGCONT)
-    wait_for(lambda: "control loop stalled" in sim.log_path.read_text(errors="replace"), 10,
-             "the stall warning")
-    line = next(line for line in sim.log_path.read_text(errors="replace").splitlines()
-                if "control loop stalled" in line)
+    wait_for(lambda: len(stalls()) > before, 10, "the stall warning")
+    line = stalls()[before]
     stalled = float(re.search(r"stalled ([0-9.]+) s", line).group(1))
     lost = float(re.search(r"([0-9.]+) s of simulated motion lost", line).group(1))
     assert held - 0.05 <= stalled <= held + 2.0, line
