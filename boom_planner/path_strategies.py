@@ -266,8 +266,8 @@ class LatticePath:
 
         def out(check: LegCheck) -> np.ndarray | None:     # at its slew, else turned first
             chain = self._to_hub(lattice, q, stop, check)
-            return chain if chain is not None else self._slewed_to_hub(lattice, q, float(q[0]),
-                                                                       stop, check)
+            return chain if chain is not None else self._slewed_to_hub(
+                lattice, q, self._turn_slews(q, float(q[0])), stop, check)
         try:
             chain = out(LegCheck.SCREENED)
             if chain is not None:
@@ -345,27 +345,27 @@ class LatticePath:
         ``other_slew`` first); None when there is none at any of these slews.
 
         Each search is limited to :attr:`.LatticeBudget.first_pass_nodes` in a first pass over
-        the slews, and only when the limit stopped one do they run again without it.  Among the
-        hard scenes' slowest plans a goal side's search at its own slew classified 8 000-70 000
-        nodes (100-410 ms, one of them to find no chain) where the folded pose turned a quarter
-        or half a turn needed 100-2 600 (1-30 ms): a pose under a line or beside a building,
-        turned away from it, unfolds in the open.
+        the slews; when that finds no chain, the searches the limit stopped (and only those: the
+        others were exhausted) run again without it, in the same order.  Among the hard scenes'
+        slowest plans a goal side's search at its own slew classified 8 000-70 000 nodes
+        (100-410 ms, one of them to find no chain) where the folded pose turned a quarter or half
+        a turn needed 100-2 600 (1-30 ms): a pose under a line or beside a building, turned away
+        from it, unfolds in the open.
         """
-        for limit in (self.budget.lattice.first_pass_nodes, None):
-            chain, stopped = None, False
+        limit: int | None = self.budget.lattice.first_pass_nodes
+        slews = self._turn_slews(q, other_slew)
+        while True:
+            chain, own_stopped, stopped = None, False, []
             if own_slew:
                 try:
                     chain = self._at_its_slew(lattice, q, cancelled, check, limit)
                 except NodeLimitReached:
-                    stopped = True
+                    own_stopped = True
             if chain is None:
-                try:
-                    chain = self._slewed_to_hub(lattice, q, other_slew, cancelled, check, limit)
-                except NodeLimitReached:
-                    stopped = True
-            if chain is not None or not stopped:
+                chain = self._slewed_to_hub(lattice, q, slews, cancelled, check, limit, stopped)
+            if chain is not None or limit is None or not (own_stopped or stopped):
                 return chain
-        return None
+            own_slew, slews, limit = own_stopped, stopped, None
 
     def _at_its_slew(self, lattice: PlanarLattice, q: np.ndarray, cancelled: Cancelled,
                      check: LegCheck, limit: int | None = None) -> np.ndarray | None:
@@ -394,30 +394,34 @@ class LatticePath:
                     return path
         return None
 
-    def _slewed_to_hub(self, lattice: PlanarLattice, q: np.ndarray, other_slew: float,
-                       cancelled: Cancelled, check: LegCheck,
-                       limit: int | None = None) -> np.ndarray | None:
-        """When no chain leaves ``q`` at its own slew: slew ``q`` first (to ``other_slew``, the
-        other end's, then a quarter and half a turn either way, within the limits) and search
-        the chain there; the waypoints from ``q``, or None.  Each search of at most ``limit``
-        nodes (:meth:`_to_hub`); :class:`NodeLimitReached` when none found a chain and the
-        limit stopped one.
+    def _turn_slews(self, q: np.ndarray, other_slew: float) -> list[float]:
+        """The slews :meth:`_slewed_to_hub` turns ``q`` to, in order: ``other_slew`` (the other
+        end's), then :attr:`.LatticeBudget.turns_deg` from ``q``'s, within the limits, each at
+        least a lattice step from ``q``'s slew and from those before it."""
+        lo, hi = self.boom.joint_min[0], self.boom.joint_max[0]
+        tried, slews = [float(q[0])], []
+        for slew in [other_slew] + [q[0] + turn for turn in
+                                    np.deg2rad(self.budget.lattice.turns_deg)]:
+            slew = float(np.clip(slew, lo, hi))
+            if min(abs(slew - t) for t in tried) >= math.radians(self.budget.lattice.step_deg):
+                tried.append(slew)
+                slews.append(slew)
+        return slews
+
+    def _slewed_to_hub(self, lattice: PlanarLattice, q: np.ndarray, slews: list[float],
+                       cancelled: Cancelled, check: LegCheck, limit: int | None = None,
+                       stopped: list[float] | None = None) -> np.ndarray | None:
+        """When no chain leaves ``q`` at its own slew: slew ``q`` first, to each of ``slews``
+        in turn (:meth:`_turn_slews`), and search the chain there; the waypoints from ``q``, or
+        None.  Each search of at most ``limit`` nodes (:meth:`_to_hub`); the slews whose search
+        the limit stopped are appended to ``stopped``.
 
         What an operator does when something overhead (a line above a building's edge) leaves no
         room to unfold where the boom stands: turn the folded boom away, unfold there.
         """
-        stopped = False
-        lo, hi = self.boom.joint_min[0], self.boom.joint_max[0]
-        slews = [other_slew] + [q[0] + turn for turn in
-                                np.deg2rad(self.budget.lattice.turns_deg)]
-        tried: list[float] = [float(q[0])]
         for slew in slews:
             if cancelled():
                 raise PlanCancelled
-            slew = float(np.clip(slew, lo, hi))
-            if min(abs(slew - t) for t in tried) < math.radians(self.budget.lattice.step_deg):
-                continue
-            tried.append(slew)
             turned = q.copy()
             turned[0] = slew
             if not self.check.is_clear(np.vstack((q, turned)), check):
@@ -425,12 +429,11 @@ class LatticePath:
             try:
                 chain = self._to_hub(lattice, turned, cancelled, check, limit)
             except NodeLimitReached:
-                stopped = True
+                if stopped is not None:
+                    stopped.append(slew)
                 continue
             if chain is not None:
                 return np.vstack((q, chain))
-        if stopped:
-            raise NodeLimitReached
         return None
 
     def _to_hub(self, lattice: PlanarLattice, q: np.ndarray, cancelled: Cancelled,
