@@ -81,6 +81,15 @@ def jog_for(probe, seconds_: float, linear, angular=(0.0, 0.0, 0.0), frame="boom
     return began, time.monotonic()
 
 
+#: Jog streams a velocity test streams at most, for one the planner did not interrupt.
+JOG_ATTEMPTS = 3
+
+
+def jog_interruptions(planner) -> int:
+    """How many jogs the planner's log says it stopped or ended so far."""
+    return len(log_lines(planner, "jog stopped", "jog ended", last=10 ** 6).splitlines())
+
+
 def seconds_of(msg) -> float:
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
@@ -105,11 +114,17 @@ def outlet_velocity(probe, t0: float, t1: float) -> np.ndarray:
 ])
 def test_jog_moves_the_outlet_as_commanded_and_stops_when_the_stream_ends(
         probe, stack, frame, linear, angular, expected):
-    wait_for(lambda: at_rest(probe), 60, "the boom at rest")
     # At speed: the last 3 s of a 6 s stream.  A stall of the command stream longer than the
     # jog timeout (a loaded 2-core machine) rightly brakes the boom and ramps it up again; the
-    # median of 0.1 s steps looks past such a dip.
-    began, ended = jog_for(probe, 6.0, linear, angular, frame)
+    # median of 0.1 s steps looks past such a dip.  A stream the planner interrupted (it logs
+    # "jog stopped" or "jog ended" while it ran: joint states or commands late by a second, as
+    # a loaded CI run saw twice in one stream) is streamed again, up to JOG_ATTEMPTS times.
+    for _ in range(JOG_ATTEMPTS):
+        wait_for(lambda: at_rest(probe), 60, "the boom at rest")
+        before = jog_interruptions(stack[0])
+        began, ended = jog_for(probe, 6.0, linear, angular, frame)
+        if jog_interruptions(stack[0]) == before:
+            break
     velocity = outlet_velocity(probe, ended - 3.1, ended - 0.1)
     want = np.array(expected if expected is not None else linear)
     assert abs(np.linalg.norm(velocity) - np.linalg.norm(want)) <= 0.05 * np.linalg.norm(want), \
