@@ -53,7 +53,7 @@ def test_a_node_refusing_to_start_is_destroyed_before_rclpy_shuts_down(monkeypat
     monkeypatch.setattr(rclpy, "try_shutdown", watched_shutdown)
     handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        assert spin.run_node("refusing_node", Refusing, 1, []) == 2
+        assert spin.run_node("refusing_node", Refusing, []) == 2
     finally:       # run_node installs a node process's signal handling: pytest's back
         for number, handler in handlers.items():
             signal.signal(number, handler)

@@ -84,7 +84,6 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, \
     SetParametersResult
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.duration import Duration
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
@@ -298,26 +297,23 @@ class BoomSimNode(Node):
         self._routine_log = LogGate(ROUTINE_LOG_BURST, ROUTINE_LOG_WINDOW, "trajectory events")
         self._stop_echoes = StopEchoes()
 
-        commands = MutuallyExclusiveCallbackGroup()
-        control = MutuallyExclusiveCallbackGroup()
         halves = {"/boom/joint_trajectory": "joints"}
         if source == "cylinders":
             halves["/boom/cylinder_commands"] = "cylinders"
         for topic, half in halves.items():
-            subscription(self, JointTrajectory, topic, partial(self._on_command, half),
-                         callback_group=commands, raw=True)
+            subscription(self, JointTrajectory, topic, partial(self._on_command, half), raw=True)
             spec = TOPICS[topic].subscribe
             watch = QoSProfile(history=spec.history, depth=1, reliability=spec.reliability,
                                durability=spec.durability,
                                liveliness_lease_duration=Duration(seconds=self.dead_man_lease))
             self.create_subscription(
                 JointTrajectory, relative(topic), self._ignore, watch, raw=True,
-                callback_group=control, event_callbacks=SubscriptionEventCallbacks(
+                event_callbacks=SubscriptionEventCallbacks(
                     liveliness=partial(self._on_liveliness, topic),
                     incompatible_qos=partial(self._on_no_lease, topic)))
-        subscription(self, Empty, "/boom/stop", self._on_stop, callback_group=control)
-        subscription(self, Empty, "/boom/resume", self._on_resume, callback_group=control)
-        subscription(self, Bool, "/boom/stopped", self._on_stopped, callback_group=control)
+        subscription(self, Empty, "/boom/stop", self._on_stop)
+        subscription(self, Empty, "/boom/resume", self._on_resume)
+        subscription(self, Bool, "/boom/stopped", self._on_stopped)
         self._stopped_pub = publisher(self, Bool, "/boom/stopped")
         self._execution_pub = publisher(self, DiagnosticStatus, "/boom/execution")
         self._js_pub = publisher(self, JointState, "/joint_states")
@@ -571,7 +567,7 @@ class BoomSimNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """``ros2 run boom_planner boom_sim_node``: exit 0 on SIGINT, 2 on bad parameters."""
-    return run_node(NODE_NAME, BoomSimNode, threads=2, args=args)
+    return run_node(NODE_NAME, BoomSimNode, args=args)
 
 
 if __name__ == "__main__":

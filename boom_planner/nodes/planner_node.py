@@ -69,12 +69,11 @@ and the counts of joint states and executor events received (``joint_states``,
 ``executions``), so that a replay can feed them one by one.
 
 Planning runs in a worker thread on a :class:`~boom_planner.command_slot.CommandSlot`: a new goal
-replaces a waiting one and pre-empts the plan in progress.  Subscriptions run in a
-``MultiThreadedExecutor`` with separate callback groups (joint states alone in one, so drawing
-markers or rebuilding a scene never delays them; stops in another), so a stop is heard while the
-swarm runs.  The command publishers offer DDS liveliness with a lease of
-:data:`COMMAND_LEASE` s: when this process dies, the executor hears of it within the lease and
-stops the boom (its dead-man).
+replaces a waiting one and pre-empts the plan in progress.  Callbacks run one at a time in a
+``SingleThreadedExecutor`` (:func:`boom_planner.ros.spin.run_node` says why) and are short, so a
+stop or a joint state is heard while the swarm runs.  The command publishers offer DDS
+liveliness with a lease of :data:`COMMAND_LEASE` s: when this process dies, the executor hears
+of it within the lease and stops the boom (its dead-man).
 """
 
 from __future__ import annotations
@@ -90,7 +89,6 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, PointStamped, TwistStamped
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import JumpThreshold
 from rclpy.duration import Duration
 from rclpy.node import Node
@@ -269,10 +267,6 @@ class PlannerNode(Node):
         self._jog = self._build_jog()
         self._shutdown = False
 
-        goal_group = MutuallyExclusiveCallbackGroup()
-        state_group = MutuallyExclusiveCallbackGroup()
-        scene_group = MutuallyExclusiveCallbackGroup()
-        stop_group = MutuallyExclusiveCallbackGroup()
         self._traj_pub = self.create_publisher(
             JointTrajectory, relative("/boom/joint_trajectory"),
             command_qos(TOPICS["/boom/joint_trajectory"].qos))
@@ -283,27 +277,23 @@ class PlannerNode(Node):
         self._state_pub = publisher(self, DiagnosticStatus, "/boom/planner_state")
         self._stopped_pub = publisher(self, Bool, "/boom/stopped")
         self._marker_pub = publisher(self, MarkerArray, "/boom/markers")
-        subscription(self, PointStamped, "/boom/goal", self._on_goal, callback_group=goal_group)
-        subscription(self, TwistStamped, "/boom/jog", self._on_jog, callback_group=goal_group)
-        subscription(self, JointState, "/joint_states", self._on_joint_state,
-                     callback_group=state_group)
-        subscription(self, DiagnosticStatus, "/boom/execution", self._on_execution,
-                     callback_group=state_group)
+        subscription(self, PointStamped, "/boom/goal", self._on_goal)
+        subscription(self, TwistStamped, "/boom/jog", self._on_jog)
+        subscription(self, JointState, "/joint_states", self._on_joint_state)
+        subscription(self, DiagnosticStatus, "/boom/execution", self._on_execution)
         # Latched site models (transient local) and `ros2 topic pub` (volatile) both connect: a
-        # latched publisher is heard on both subscriptions (one callback group, so in order),
-        # its second copy is dropped (ros/topics.py, OBSTACLES_LATCHED).
-        subscription(self, MarkerArray, "/boom/obstacles", self._on_obstacles,
-                     callback_group=scene_group)
+        # latched publisher is heard on both subscriptions (one after the other), its second
+        # copy is dropped (ros/topics.py, OBSTACLES_LATCHED).
+        subscription(self, MarkerArray, "/boom/obstacles", self._on_obstacles)
         self.create_subscription(MarkerArray, relative("/boom/obstacles"), self._on_obstacles,
-                                 OBSTACLES_VOLATILE, callback_group=scene_group)
-        subscription(self, Empty, "/boom/stop", self._on_stop, callback_group=stop_group)
-        subscription(self, Empty, "/boom/resume", self._on_resume, callback_group=stop_group)
-        subscription(self, Bool, "/boom/stopped", self._on_stopped, callback_group=stop_group)
-        self.create_timer(1.0 / MARKER_RATE, self._publish_markers, callback_group=scene_group)
+                                 OBSTACLES_VOLATILE)
+        subscription(self, Empty, "/boom/stop", self._on_stop)
+        subscription(self, Empty, "/boom/resume", self._on_resume)
+        subscription(self, Bool, "/boom/stopped", self._on_stopped)
+        self.create_timer(1.0 / MARKER_RATE, self._publish_markers)
         self._jog_timer = self.create_timer(1.0 / float(self._param("jog_rate_hz")),
-                                            self._jog_tick,
-                                            callback_group=MutuallyExclusiveCallbackGroup())
-        self.create_timer(0.2, self._publish_state, callback_group=stop_group)
+                                            self._jog_tick)
+        self.create_timer(0.2, self._publish_state)
         if self._sim_time:      # the state says when the clock moved (a replay waits for it)
             self._clock_jump = self.get_clock().create_jump_callback(
                 JumpThreshold(min_forward=Duration(nanoseconds=1), min_backward=None),
@@ -951,7 +941,7 @@ def _obstacle_markers(marker: Any, k: int, obstacle: Obstacle) -> None:
 
 def main(args: list[str] | None = None) -> int:
     """``ros2 run boom_planner planner_node``: exit 0 on SIGINT, 2 on bad parameters."""
-    return run_node(NODE_NAME, PlannerNode, threads=4, args=args)
+    return run_node(NODE_NAME, PlannerNode, args=args)
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ import threading
 from typing import Any, Callable
 
 import rclpy
-from rclpy.executors import Executor, ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
@@ -45,10 +45,9 @@ def _request_stop(signum: int, frame: Any) -> None:
 def init_for_spinning(args: list[str] | None) -> None:
     """``rclpy.init`` for a node's main() with this module's signal handling.
 
-    With rclpy's own handlers the context is shut down from the signal while executor threads
-    may be inside a callback; a timer publishing then fails ("publisher's context is invalid")
-    and rclpy prints the lost task's exception at exit.  Here the main thread leaves the spin
-    first, :func:`stop_spinning` lets the running callbacks finish, then the context goes.
+    With rclpy's own handlers the context is shut down from the signal, in the middle of
+    whatever callback runs; a timer publishing then fails ("publisher's context is invalid").
+    Here the spin loop ends between callbacks, then :func:`stop_spinning` lets the context go.
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, _request_stop)
@@ -56,20 +55,13 @@ def init_for_spinning(args: list[str] | None) -> None:
 
 
 def stop_spinning(executor: Executor | None, node: Node | None) -> None:
-    """Wait for the callbacks the executor already started, shut it down, destroy the node,
-    shut rclpy down.
+    """Shut the executor down, destroy the node, shut rclpy down.
 
-    rclpy 7.1's ``Executor.shutdown`` does not wait for running callbacks, and its
-    ``MultiThreadedExecutor`` never shuts its thread pool down: a callback still in the pool
-    then fails on the destroyed guard condition ("The following exception was never retrieved:
-    cannot use Destroyable ...").  So the pool is drained first.  rclpy's shutdown puts
-    back the signal handlers it found at ``init`` (the default ones): SIGINT stays ignored
-    while the process leaves, SIGTERM kills it (what ``ros2 launch`` escalates to).
+    Called from the thread that spun, after its loop ended: no callback is running.  rclpy's
+    shutdown puts back the signal handlers it found at ``init`` (the default ones): SIGINT
+    stays ignored while the process leaves, SIGTERM kills it (what ``ros2 launch`` escalates to).
     """
     if executor is not None:
-        pool = getattr(executor, "_executor", None)
-        if pool is not None:
-            pool.shutdown(wait=True)
         executor.shutdown()
     if node is not None:
         node.destroy_node()
@@ -82,11 +74,19 @@ def stop_spinning(executor: Executor | None, node: Node | None) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def run_node(name: str, make_node: Callable[[], Node], threads: int,
-             args: list[str] | None = None) -> int:
-    """The Jazzy ``main()`` of every node: init, spin a ``MultiThreadedExecutor`` (``threads``
-    threads, so that callbacks in separate groups run side by side) until SIGINT/SIGTERM or an
-    external shutdown, clean shutdown.
+def run_node(name: str, make_node: Callable[[], Node], args: list[str] | None = None) -> int:
+    """The Jazzy ``main()`` of every node: init, spin a ``SingleThreadedExecutor`` until
+    SIGINT/SIGTERM or an external shutdown, clean shutdown.
+
+    Single-threaded on purpose: every callback of these nodes is short (planning and the sim's
+    integration run in threads of their own), and rclpy 7.1's ``MultiThreadedExecutor`` spins
+    its wait loop on tasks queued in its pool but not yet started (ros2/rclpy#1452, fixed after
+    Jazzy's 7.1 by ros2/rclpy#1547), starving its own workers of the GIL.  Measured on this
+    2-core machine while jogging: the planner's 20 Hz jog timer went up to 1.35 s without a
+    tick and the node used 64-72 % of a core; single-threaded the longest gap was 57 ms at
+    30 %.  A jog stream or joint states late by that much rightly stop the boom (stale input).
+    Over the whole ROS test tier 10 node callbacks took longer than 20 ms, the longest a scene
+    rebuild of 102 ms: what one callback can delay a stop or a joint state by.
 
     Exit 0 after SIGINT/SIGTERM or an external shutdown; 2 with one line on stderr when the node
     cannot start (bad parameters: :class:`StartupError`, or rcl refusing the arguments).
@@ -99,7 +99,7 @@ def run_node(name: str, make_node: Callable[[], Node], threads: int,
     node, executor = None, None
     try:
         node = make_node()
-        executor = MultiThreadedExecutor(num_threads=threads)
+        executor = SingleThreadedExecutor()
         executor.add_node(node)
         while not _stop_requested.is_set() and rclpy.ok():
             executor.spin_once(timeout_sec=SPIN_PERIOD)
