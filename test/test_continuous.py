@@ -53,17 +53,39 @@ def probe():
     spinner.close()
 
 
+def start_sim(name: str = "continuous_sim"):
+    return start("boom_sim_node", "--ros-args", "-p", f"time_scale:={TIME_SCALE}",
+                 "-p", f"initial_pose_deg:={POSE_DEG}", name=name)
+
+
 @pytest.fixture(scope="module")
 def stack(probe):
-    procs = [start("planner_node", name="continuous_planner"),
-             start("boom_sim_node", "--ros-args", "-p", f"time_scale:={TIME_SCALE}",
-                   "-p", f"initial_pose_deg:={POSE_DEG}", name="continuous_sim")]
+    procs = [start("planner_node", name="continuous_planner"), start_sim()]
     try:
         probe.ready()
         wait_for(lambda: probe.count("/boom/outlet"), 10, "the sim's outlet")
         yield procs
     finally:
         assert terminate(*procs) == [0, 0]
+
+
+def restart_sim_at_pose(probe, stack, name: str) -> None:
+    """A new sim (``stack[1]``) with the boom at rest at POSE, heard by the planner: the new
+    sim's joint states have reached the probe for longer than the planner's state age limit
+    (0.5 s) and its timer period, and the planner's state still says OK (not hearing them, it
+    would say it waits for fresh joint states).  The old sim is stopped at rest, so the
+    planner's last commands have ended."""
+    wait_for(lambda: at_rest(probe), 60, "the boom at rest")
+    assert terminate(stack[1]) == [0]
+    states = probe.count("/joint_states")
+    stack[1] = start_sim(name)
+
+    def heard() -> bool:
+        new = probe.since("/joint_states", states)
+        return len(new) > 1 and new[-1][0] - new[0][0] >= 0.8 and \
+            probe.last("/boom/planner_state").level == DiagnosticStatus.OK
+    wait_for(heard, 30, "the planner hearing the restarted sim")
+    wait_for(lambda: at_rest(probe), 10, "the restarted sim at rest")
 
 
 def at_rest(probe, window: int = 10) -> bool:
@@ -105,22 +127,23 @@ def outlet_velocity(probe, t0: float, t1: float) -> np.ndarray:
 
 
 # Speeds the pump delivers at these poses (a faster command is scaled down by the pump's flow,
-# which the jog reports; the unconstrained case is what is asserted here).  First in the module,
-# from the deployed POSE_DEG with every arm joint off its limits: elsewhere a joint limit or the
-# pump can rightly take part of the command.
+# which the jog reports; the unconstrained case is what is asserted here).  From the deployed
+# POSE_DEG with every arm joint off its limits: elsewhere a joint limit or the pump can rightly
+# take part of the command.
 @pytest.mark.parametrize("frame, linear, angular, expected", [
     ("boom_base", (0.1, 0.1, 0.0), (0.0, 0.0, 0.0), None),
     ("boom_cylindrical", (0.0, 0.0, 0.15), (0.0, 0.0, 0.0), (0.0, 0.0, 0.15)),
 ])
 def test_jog_moves_the_outlet_as_commanded_and_stops_when_the_stream_ends(
         probe, stack, frame, linear, angular, expected):
-    # At speed: the last 3 s of a 6 s stream.  A stall of the command stream longer than the
-    # jog timeout (a loaded 2-core machine) rightly brakes the boom and ramps it up again; the
-    # median of 0.1 s steps looks past such a dip.  A stream the planner interrupted (it logs
-    # "jog stopped" or "jog ended" while it ran: joint states or commands late by a second, as
-    # a loaded CI run saw twice in one stream) is streamed again, up to JOG_ATTEMPTS times.
-    for _ in range(JOG_ATTEMPTS):
-        wait_for(lambda: at_rest(probe), 60, "the boom at rest")
+    # At speed: the last 3 s of a 6 s stream, from POSE at rest.  A stall of the command stream
+    # longer than the jog timeout (a loaded 2-core machine) rightly brakes the boom and ramps it
+    # up again; the median of 0.1 s steps looks past such a dip.  A stream the planner
+    # interrupted (it logs "jog stopped" or "jog ended" while it ran: joint states or commands
+    # late, as CI runs saw while rclpy's MultiThreadedExecutor starved the nodes) is streamed
+    # again from POSE, with a new sim, up to JOG_ATTEMPTS times.
+    for attempt in range(JOG_ATTEMPTS):
+        restart_sim_at_pose(probe, stack, f"continuous_sim_{frame}_{attempt}")
         before = jog_interruptions(stack[0])
         began, ended = jog_for(probe, 6.0, linear, angular, frame)
         if jog_interruptions(stack[0]) == before:
@@ -133,18 +156,23 @@ def test_jog_moves_the_outlet_as_commanded_and_stops_when_the_stream_ends(
     cosine = velocity @ want / np.linalg.norm(velocity) / np.linalg.norm(want)
     assert math.degrees(math.acos(min(1.0, cosine))) <= 3.0, velocity
     # Stream cut: at rest within the braking the acceleration limits give, after the command
-    # goes stale (jog.timeout, ROS time) and the steps already streamed (JOG_STEPS periods).
-    recent = [m for _, m in probe.since("/joint_states")[-6:]]
+    # goes stale (jog.timeout, ROS time) and the steps already streamed (JOG_STEPS periods), at
+    # the fastest joint speeds of the stream's last second (a command still fresh at the cut
+    # may speed up a boom a late tick had slowed).
+    recent = [m for t, m in probe.since("/joint_states") if t >= ended - 1.0]
     cut = recent[-1]
-    span = (seconds_of(cut) - seconds_of(recent[0])) * TIME_SCALE
-    qd = np.abs(positions(cut) - positions(recent[0])) / span
+    t = np.array([seconds_of(m) for m in recent]) * TIME_SCALE
+    q = np.array([positions(m) for m in recent])
+    qd = np.max(np.abs(q[5:] - q[:-5]) / (t[5:] - t[:-5])[:, None], axis=0)
     braking = float(np.max(qd / MAX_ACC))
     coast = (0.3 + (JOG_STEPS + 1) / 20.0) * TIME_SCALE
     reach = float(joint_levers(CONFIG.boom) @ (qd * (coast + braking / 2.0) * 1.2))
     at_cut = outlet(CONFIG.boom, positions(cut))
     wait_for(lambda: at_rest(probe), 10, "the boom at rest after the stream ended")
     rest = outlet(CONFIG.boom, probe.joint_state())
-    assert np.linalg.norm(rest - at_cut) <= reach + 0.01
+    assert np.linalg.norm(rest - at_cut) <= reach + 0.01, \
+        f"outlet at the cut {at_cut}, at rest {rest}, reach {reach:.3f} m; planner: " \
+        f"{log_lines(stack[0], 'jog')}"
 
 
 def test_retarget_while_moving_is_planned_from_the_handover_and_continuous(probe, stack):
