@@ -22,6 +22,7 @@ pose) run as processes on the session's ROS domain; :class:`ros_probe.Probe` is 
 from __future__ import annotations
 
 import math
+import subprocess
 import time
 
 import fcl
@@ -53,7 +54,8 @@ def probe():
     spinner.close()
 
 
-def start_sim(name: str = "continuous_sim"):
+def start_sim(name: str = "continuous_sim") -> subprocess.Popen:
+    """The module's sim: cylinder mode, TIME_SCALE, from POSE at rest."""
     return start("boom_sim_node", "--ros-args", "-p", f"time_scale:={TIME_SCALE}",
                  "-p", f"initial_pose_deg:={POSE_DEG}", name=name)
 
@@ -67,6 +69,11 @@ def stack(probe):
         yield procs
     finally:
         assert terminate(*procs) == [0, 0]
+
+
+def at_rest(probe, window: int = 10) -> bool:
+    states = probe.since("/joint_states")[-window:]
+    return len(states) == window and all(np.max(np.abs(m.velocity)) < 1e-4 for _, m in states)
 
 
 def restart_sim_at_pose(probe, stack, name: str) -> None:
@@ -86,11 +93,6 @@ def restart_sim_at_pose(probe, stack, name: str) -> None:
             probe.last("/boom/planner_state").level == DiagnosticStatus.OK
     wait_for(heard, 30, "the planner hearing the restarted sim")
     wait_for(lambda: at_rest(probe), 10, "the restarted sim at rest")
-
-
-def at_rest(probe, window: int = 10) -> bool:
-    states = probe.since("/joint_states")[-window:]
-    return len(states) == window and all(np.max(np.abs(m.velocity)) < 1e-4 for _, m in states)
 
 
 def jog_for(probe, seconds_: float, linear, angular=(0.0, 0.0, 0.0), frame="boom_base",
