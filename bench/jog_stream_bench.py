@@ -16,11 +16,11 @@
 
 ``planner_node`` and ``boom_sim_node`` (cylinders, time_scale 4, from a deployed pose) run as
 processes; this process is the remote and streams a 20 Hz jog (boom_cylindrical, 0.15 m/s up,
-then down, so the outlet stays where it was) for ``--seconds`` per stream, ``--count`` streams.
+then down, so the outlet stays where it was) for 6 s per stream, ``--count`` streams.
 What an operator holding the lever feels is whether the boom keeps moving: measured are the
 interruptions (the planner's log says "jog stopped" or "jog ended" while the stream runs: a
 command or the joint states reached it late, and it braked), the gaps between the jog commands
-the planner published (its 20 Hz tick as the sim's side of DDS receives it: median, p99, max),
+the planner published (its 20 Hz tick as this process receives them over DDS: median, p99, max),
 the remote's own gaps between its commands, and the planner's CPU share while streaming.  A tick
 gap beyond ``jog.timeout`` (0.3 s) means a stream the operator held was dropped as stale.
 Writes ``bench/jog_stream.md``.
