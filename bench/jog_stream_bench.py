@@ -39,35 +39,17 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from retarget_bench import arguments, start_boom  # noqa: E402  (sets the ROS environment)
-from ros_probe import Spinner, log_lines, terminate, wait_for  # noqa: E402
+from ros_probe import (Spinner, at_rest, jog_for, jog_interruptions, terminate,  # noqa: E402
+                       wait_for)
 
 JOG_RATE = 20.0
 SPEED = 0.15
-INTERRUPTIONS = ("jog stopped", "jog ended")
 
 
 def cpu_seconds(pid: int) -> float:
     """User + system CPU time of a process so far (s), from /proc."""
     fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def at_rest(probe) -> bool:
-    states = probe.since("/joint_states")[-10:]
-    return len(states) == 10 and all(np.max(np.abs(m.velocity)) < 1e-4 for _, m in states)
-
-
-def stream(probe, seconds: float, z: float) -> tuple[float, float, list[float]]:
-    """One jog stream; (wall time of its first command, of its last, gaps between them)."""
-    began = last = time.monotonic()
-    gaps = []
-    while time.monotonic() - began < seconds:
-        probe.jog((0.0, 0.0, z), frame="boom_cylindrical")
-        time.sleep(1.0 / JOG_RATE)
-        now = time.monotonic()
-        gaps.append(now - last)
-        last = now
-    return began, last, gaps
 
 
 def percentiles(values: list[float]) -> str:
@@ -85,18 +67,19 @@ def main() -> int:
     try:
         for k in range(args.count):
             wait_for(lambda: at_rest(probe), 60, "the boom at rest")
-            before = len(log_lines(procs[0], *INTERRUPTIONS, last=10 ** 6).splitlines())
+            before = jog_interruptions(procs[0])
             commands = probe.count("/boom/joint_trajectory")
             cpu0 = cpu_seconds(procs[0].pid)
-            began, ended, gaps = stream(probe, seconds, SPEED if k % 2 == 0 else -SPEED)
+            velocity = (0.0, 0.0, SPEED if k % 2 == 0 else -SPEED)     # up, then down
+            began, ended, gaps = jog_for(probe, seconds, velocity, frame="boom_cylindrical",
+                                         rate=JOG_RATE)
             cpu += cpu_seconds(procs[0].pid) - cpu0
             wall += ended - began
             remote_gaps += gaps
             arrivals = [t for t, _ in probe.since("/boom/joint_trajectory", commands)
                         if began + 0.5 <= t <= ended]
             ticks += list(np.diff(arrivals))
-            after = len(log_lines(procs[0], *INTERRUPTIONS, last=10 ** 6).splitlines())
-            interrupted += after > before
+            interrupted += jog_interruptions(procs[0]) > before
     finally:
         codes = terminate(*procs)
         spinner.close()

@@ -233,6 +233,32 @@ def log_lines(proc: subprocess.Popen, *containing: str, last: int = 20) -> str:
     return "\n".join(lines[-last:])
 
 
+def at_rest(probe: Probe, window: int = 10) -> bool:
+    """The last ``window`` joint states the probe received all have every joint still."""
+    states = probe.since("/joint_states")[-window:]
+    return len(states) == window and all(np.max(np.abs(m.velocity)) < 1e-4 for _, m in states)
+
+
+def jog_for(probe: Probe, seconds_: float, linear: Any, angular: Any = (0.0, 0.0, 0.0),
+            frame: str = "boom_base", rate: float = 20.0) -> tuple[float, float, list[float]]:
+    """Stream one jog command for ``seconds_`` at ``rate``, as a held lever does; (monotonic
+    time of the first command, of the last, the gaps between consecutive commands)."""
+    began = last = time.monotonic()
+    gaps = []
+    while time.monotonic() - began < seconds_:
+        probe.jog(linear, angular, frame)
+        time.sleep(1.0 / rate)
+        now = time.monotonic()
+        gaps.append(now - last)
+        last = now
+    return began, last, gaps
+
+
+def jog_interruptions(planner: subprocess.Popen) -> int:
+    """How many jogs a :func:`start` ed planner's log says it stopped or ended so far."""
+    return len(log_lines(planner, "jog stopped", "jog ended", last=10 ** 6).splitlines())
+
+
 def interrupted(proc: subprocess.Popen, signals: int) -> str:
     """Send ``signals`` SIGINTs 50 ms apart (two Ctrl-C, ``timeout -s INT`` and launch both
     sending) and return the node's output once it exited (killed after 15 s)."""

@@ -35,8 +35,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 from boom_planner.kinematics import joint_points, outlet
 from boom_planner.nodes.planner_node import JOG_STEPS
 from boom_planner.trajectory import joint_levers
-from ros_probe import (CONFIG, Spinner, log_lines, positions, reference, seconds, start,
-                       terminate, values, wait_for)
+from ros_probe import (CONFIG, Spinner, at_rest, jog_for, jog_interruptions, log_lines, positions,
+                       reference, seconds, start, terminate, values, wait_for)
 
 pytestmark = pytest.mark.ros
 
@@ -71,11 +71,6 @@ def stack(probe):
         assert terminate(*procs) == [0, 0]
 
 
-def at_rest(probe, window: int = 10) -> bool:
-    states = probe.since("/joint_states")[-window:]
-    return len(states) == window and all(np.max(np.abs(m.velocity)) < 1e-4 for _, m in states)
-
-
 def restart_sim_at_pose(probe, stack, name: str) -> None:
     """A new sim (``stack[1]``) with the boom at rest at POSE, heard by the planner: the new
     sim's joint states have reached the probe for longer than the planner's state age limit
@@ -95,23 +90,8 @@ def restart_sim_at_pose(probe, stack, name: str) -> None:
     wait_for(lambda: at_rest(probe), 10, "the restarted sim at rest")
 
 
-def jog_for(probe, seconds_: float, linear, angular=(0.0, 0.0, 0.0), frame="boom_base",
-            rate: float = 20.0) -> tuple[float, float]:
-    """Stream one jog command for ``seconds_``; (wall time of the first, of the last)."""
-    began = time.monotonic()
-    while time.monotonic() - began < seconds_:
-        probe.jog(linear, angular, frame)
-        time.sleep(1.0 / rate)
-    return began, time.monotonic()
-
-
 #: Jog streams a velocity test streams at most, for one the planner did not interrupt.
 JOG_ATTEMPTS = 3
-
-
-def jog_interruptions(planner) -> int:
-    """How many jogs the planner's log says it stopped or ended so far."""
-    return len(log_lines(planner, "jog stopped", "jog ended", last=10 ** 6).splitlines())
 
 
 def seconds_of(msg) -> float:
@@ -147,7 +127,7 @@ def test_jog_moves_the_outlet_as_commanded_and_stops_when_the_stream_ends(
     for attempt in range(JOG_ATTEMPTS):
         restart_sim_at_pose(probe, stack, f"continuous_sim_{frame}_{attempt}")
         before = jog_interruptions(stack[0])
-        began, ended = jog_for(probe, 6.0, linear, angular, frame)
+        began, ended, _ = jog_for(probe, 6.0, linear, angular, frame)
         if jog_interruptions(stack[0]) == before:
             break
     velocity = outlet_velocity(probe, ended - 3.1, ended - 0.1)
