@@ -54,8 +54,10 @@ class LatticeBudget:
     #: sources) before the search gives up.
     repairs: int = 12
     #: Slew turns (deg) tried when no chain leaves a configuration at its own slew (after the
-    #: other end's slew): the folded boom turned away from what blocks it, unfolded there.
-    turns_deg: tuple[float, ...] = (90.0, -90.0, 180.0, -180.0)
+    #: other end's slew): the folded boom turned away from what blocks it, unfolded there.  The
+    #: small ones last: a boom curled low beside a tank sweeps into it or the truck on a
+    #: quarter turn, not on 30 deg (``bench/TUNING.md``).
+    turns_deg: tuple[float, ...] = (90.0, -90.0, 180.0, -180.0, 30.0, -30.0)
     #: Nodes a side's search at one slew may classify against the scene's obstacles in a
     #: first pass over its own slew and the turned ones (a goal under a power line at its own
     #: slew: 31 000 nodes, 360 ms; turned a quarter away: 1 600, 24 ms); the searches the limit

@@ -360,6 +360,25 @@ def test_a_folded_boom_with_no_room_overhead_is_turned_before_it_unfolds():
     assert abs(waypoints[1, 0] - start[0]) > np.deg2rad(5)     # it turns as it leaves
 
 
+def test_a_boom_curled_low_beside_a_tank_is_turned_a_little_away_before_it_unfolds():
+    """A start curled low beside the tank (bench/scenes/tank_right.yaml, hard case 6): no
+    lattice chain leaves it at its own slew, and turning it a quarter or half a turn (or to the
+    goal's slew) sweeps the curled arms into the tank or the truck; a 30 deg turn away is clear,
+    and from there the lattice unfolds it.  With only the quarter and half turns the plan failed
+    (the lattice exhausted every chain, RRT-Connect found none)."""
+    scene = load_scene("bench/scenes/tank_right.yaml", 0.5, "industry")
+    start = np.deg2rad([62.327, 47.077, 83.065, 60.96, 155.896, 199.864])
+    goal = np.array([31.8163, -9.1088, 22.5616])
+    planner = Planner(CONFIG46, scene)
+    result = planner.plan(start, goal, seed=6)
+    assert_valid_plan(planner, result, goal)
+    first_turn = result.trajectory.waypoints[1, 0] - start[0]
+    assert np.deg2rad(10) < -first_turn < np.deg2rad(45)
+    wide = replace(SearchBudget(), lattice=replace(LatticeBudget(),
+                                                   turns_deg=(90.0, -90.0, 180.0, -180.0)))
+    assert not Planner(CONFIG46, scene, budget=wide).plan(start, goal, seed=6).success
+
+
 def _lattice_path_and_classified(scene, budget, start, goal_q):
     """The lattice path ``start -> goal_q`` of a fresh planner with ``budget`` and how many
     lattice nodes its searches classified against the scene's obstacles."""
@@ -412,14 +431,21 @@ def test_searches_the_first_pass_limit_stopped_run_again_without_it():
     assert np.allclose(path[:, 0], goal_q[0])               # at its own slew throughout
 
 
+#: A start walled in by the planar model's arm crossings (bench/scenes/line_220kv.yaml, hard case
+#: 7): arm 4 folded 8 deg onto arm 3, arm 5 lying over arm 2 as a layer of that fold, so that
+#: opening the fold past the stack angle crosses them; every exit deepens a crossing.
+WALLED_IN_START_DEG = [201.035, 84.932, 122.572, 147.203, 8.025, 29.984]
+WALLED_IN_GOAL = [-17.4014, 25.0386, 21.5673]
+
+
 def test_a_failed_path_says_what_every_strategy_was_tried_on():
     """A start from which the lattice finds no chain (a goal that has a safe pose): the message
     names each strategy, how many goal poses it was tried for and where the lattice ran out,
     not just the direct motion's collision."""
-    scene = load_scene("bench/scenes/tank_right.yaml", 0.5, "industry")
+    scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
     planner = Planner(CONFIG46, scene)
-    start = np.deg2rad([62.327, 47.077, 83.065, 60.96, 155.896, 199.864])
-    result = planner.plan(start, np.array([31.8163, -9.1088, 22.5616]), seed=6)
+    start = np.deg2rad(WALLED_IN_START_DEG)
+    result = planner.plan(start, np.array(WALLED_IN_GOAL), seed=7)
     if result.success:
         pytest.skip("planned now: the explanation needs another unreachable case")
     for words in ("direct legs to", "staged, hub and lift paths to", "arm-joint lattice to",
@@ -428,11 +454,10 @@ def test_a_failed_path_says_what_every_strategy_was_tried_on():
 
 
 def test_a_walled_in_start_is_searched_by_rrt_connect_once_not_per_goal_pose():
-    """The start beside the tank (bench/scenes/tank_right.yaml, hard case 6) is walled in: the
-    lattice exhausts every chain out of it, whatever the goal pose.  RRT-Connect then runs once,
-    towards the best goal pose, not once for each of the lattice's poses; the plan still fails
-    and says so."""
-    scene = load_scene("bench/scenes/tank_right.yaml", 0.5, "industry")
+    """The start of :data:`WALLED_IN_START_DEG` is walled in: the lattice exhausts every chain
+    out of it, whatever the goal pose.  RRT-Connect then runs once, towards the best goal pose,
+    not once for each of the lattice's poses; the plan still fails and says so."""
+    scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
     planner = Planner(CONFIG46, scene)
     rrt = planner.paths.sampling.search
     searched = []
@@ -443,8 +468,7 @@ def test_a_walled_in_start_is_searched_by_rrt_connect_once_not_per_goal_pose():
         return search(start, goal, *args, **kwargs)
 
     rrt.search = counting
-    start = np.deg2rad([62.327, 47.077, 83.065, 60.96, 155.896, 199.864])
-    result = planner.plan(start, np.array([31.8163, -9.1088, 22.5616]), seed=6)
+    result = planner.plan(np.deg2rad(WALLED_IN_START_DEG), np.array(WALLED_IN_GOAL), seed=7)
     if result.success:
         pytest.skip("planned now: the rule needs another walled-in start")
     assert "out of the start" in result.message
