@@ -505,15 +505,22 @@ class CollisionModel:
         margin = self.settings.self_clearance if strict else -CROSSING_TOLERANCE
         depth = np.minimum(straddle_a, straddle_b) + margin
         if not strict:
-            folded = (q < self._stack_angle).astype(float)                # (N, n_joints)
-            fold_between = folded @ between.T > 0.0                      # (N, pairs)
-            sine = np.abs(ux * vz - uz * vx) / (len_u * len_v)
-            parallel = sine < self._stack_sine
-            # Beyond the stack angle the tolerated depth fades from STACK_LAYER_DEPTH to zero at
-            # twice the angle, so the rule has no sliver at the threshold.
-            fade = (2.0 - np.arcsin(np.minimum(sine, 1.0)) / self._stack_angle).clip(0.0, 1.0)
-            layered = parallel | (depth < STACK_LAYER_DEPTH * fade)
-            depth = np.where(layered & fold_between, 0.0, depth)
+            # The stack's exemption, for the pairs that cross only: most samples of a path
+            # cross nowhere (a third of this function's time on a path's samples).
+            rows, k = np.nonzero(depth > 0.0)
+            if rows.size:
+                folded = q[rows] < self._stack_angle                     # (crossings, joints)
+                fold_between = (folded * between[k]).sum(axis=1) > 0.0
+                sine = (np.abs(ux[rows, k] * vz[rows, k] - uz[rows, k] * vx[rows, k])
+                        / (len_u[k] * len_v[k]))
+                parallel = sine < self._stack_sine
+                # Beyond the stack angle the tolerated depth fades from STACK_LAYER_DEPTH to
+                # zero at twice the angle, so the rule has no sliver at the threshold.
+                fade = (2.0 - np.arcsin(np.minimum(sine, 1.0)) / self._stack_angle
+                        ).clip(0.0, 1.0)
+                crossing = depth[rows, k]
+                layered = parallel | (crossing < STACK_LAYER_DEPTH * fade)
+                depth[rows, k] = np.where(layered & fold_between, 0.0, crossing)
         return np.maximum(depth, 0.0).sum(axis=1)
 
     def point_distances(self, point: np.ndarray) -> np.ndarray:
