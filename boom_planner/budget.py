@@ -62,7 +62,7 @@ class LatticeBudget:
     #: first pass over its own slew and the turned ones (a goal under a power line at its own
     #: slew: 31 000 nodes, 360 ms; turned a quarter away: 1 600, 24 ms); the searches the limit
     #: stopped run again without it when the first pass found no chain.
-    first_pass_nodes: int = 5_000
+    first_pass_nodes: int = 3_000
     #: Nodes classified per batch while building (``cancelled`` is polled between batches).
     build_batch: int = 10_000
 
