@@ -121,11 +121,12 @@ def _draw(planner: Planner, rng: np.random.Generator, count: int,
 
 
 def random_set(name: str, config_path: Path, scene_path: Path | None, count: int,
-               offset: int) -> GoalSet:
-    """``count`` random reachable goals with random collision-free starts on one boom/scene."""
+               offset: int, goal_seed: int = GOAL_SEED) -> GoalSet:
+    """``count`` random reachable goals with random collision-free starts on one boom/scene
+    (drawn from ``goal_seed + offset``)."""
     config, scene = load(config_path, scene_path)
     planner = Planner(config, scene)
-    rng = np.random.default_rng(GOAL_SEED + offset)
+    rng = np.random.default_rng(goal_seed + offset)
     with_scene = scene_path is not None
     targets = _draw(planner, rng, count, with_scene)
     starts = _draw(planner, rng, count, with_scene)
@@ -138,16 +139,21 @@ def random_set(name: str, config_path: Path, scene_path: Path | None, count: int
     return GoalSet(name, text, config_path, scene_path, cases)
 
 
-def goal_sets(paper_seeds: int, random_goals: int, scene_goals: int) -> list[GoalSet]:
-    """All sets of a run: both paper cases, random goals per boom, three obstacle scenes."""
+def goal_sets(paper_seeds: int, random_goals: int, scene_goals: int,
+              goal_seed: int = GOAL_SEED) -> list[GoalSet]:
+    """All sets of a run: both paper cases, random goals per boom, three obstacle scenes (the
+    random ones drawn from ``goal_seed``)."""
     return [
         paper_case("paper_s5", paper_seeds),
         paper_case("paper_s6", paper_seeds),
-        random_set("random_paper_sim", PAPER_SIM, None, random_goals, 1),
-        random_set("random_46m", BOOM_46M, None, random_goals, 2),
-        random_set("scene_two_boxes", PAPER_SIM, SCENES / "two_boxes.yaml", scene_goals, 3),
-        random_set("scene_power_line", BOOM_46M, SCENES / "power_line.yaml", scene_goals, 4),
-        random_set("scene_building", BOOM_46M, SCENES / "building.yaml", scene_goals, 5),
+        random_set("random_paper_sim", PAPER_SIM, None, random_goals, 1, goal_seed),
+        random_set("random_46m", BOOM_46M, None, random_goals, 2, goal_seed),
+        random_set("scene_two_boxes", PAPER_SIM, SCENES / "two_boxes.yaml", scene_goals, 3,
+                   goal_seed),
+        random_set("scene_power_line", BOOM_46M, SCENES / "power_line.yaml", scene_goals, 4,
+                   goal_seed),
+        random_set("scene_building", BOOM_46M, SCENES / "building.yaml", scene_goals, 5,
+                   goal_seed),
     ]
 
 
@@ -190,17 +196,18 @@ def ik_collides(planner: Planner, start: np.ndarray, goal: np.ndarray) -> bool:
 
 
 def hard_set(name: str, description: str, scene_names: tuple[str, ...], count: int,
-             offset: int) -> list[GoalSet]:
+             offset: int, goal_seed: int = GOAL_SEED) -> list[GoalSet]:
     """``count`` cases per scene of one kind: each goal the outlet of a configuration that is
     safe by :data:`GOAL_POSE_MARGIN` (so a safe pose exists), :data:`TRANSPORT_SHARE` of the
     starts the transport pose and the rest random collision-free opened booms,
-    :data:`HARD_SHARE` of the goals such that position-only IK from the start collides."""
+    :data:`HARD_SHARE` of the goals such that position-only IK from the start collides (drawn
+    from ``goal_seed``)."""
     out = []
     for k, scene_name in enumerate(scene_names):
         scene_path = HARD_SCENES / f"{scene_name}.yaml"
         config, scene = load(BOOM_46M, scene_path)
         planner = Planner(config, scene)
-        rng = np.random.default_rng(GOAL_SEED + offset + 17 * k)
+        rng = np.random.default_rng(goal_seed + offset + 17 * k)
         transport = config.boom.transport_pose
         if not planner.collision.verify(transport[None, :]).collision_free:
             raise ValueError(f"{scene_path}: the transport pose is not clear")
@@ -230,7 +237,7 @@ def hard_set(name: str, description: str, scene_names: tuple[str, ...], count: i
     return out
 
 
-def hard_sets(count: int) -> list[GoalSet]:
+def hard_sets(count: int, goal_seed: int = GOAL_SEED) -> list[GoalSet]:
     """Every hard-scene kind, ``count`` cases per scene (see :func:`hard_set`)."""
     return [s for offset, (name, (text, scenes)) in enumerate(HARD_KINDS.items(), start=10)
-            for s in hard_set(name, text, scenes, count, 100 * offset)]
+            for s in hard_set(name, text, scenes, count, 100 * offset, goal_seed)]

@@ -65,13 +65,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cold-runs", type=int, default=run.COLD_RUNS)
     parser.add_argument("--free", action="store_true",
                         help="also the goal sets without obstacles (paper cases, random goals)")
+    parser.add_argument("--goal-seed", type=int, default=goals.GOAL_SEED,
+                        help="draw every random goal and start from this seed instead of the "
+                             f"bench's {goals.GOAL_SEED} (a fresh draw of the same kinds)")
     args = parser.parse_args(argv)
     began = time.perf_counter()
     every_set = goals.goal_sets(run.FULL[0] if args.free else 1, run.FULL[1] if args.free else 1,
-                                args.shipped)
+                                args.shipped, args.goal_seed)
     shipped = [s for s in every_set if s.name in run.SCENE_SETS]
     free = [s for s in every_set if s.name in run.NO_OBSTACLE_SETS] if args.free else []
-    sets = goals.hard_sets(args.goals) + shipped
+    sets = goals.hard_sets(args.goals, args.goal_seed) + shipped
     solve = solvers.ours("improved")
     records: dict[str, list[solvers.Record]] = {}
     for goal_set in sets:
