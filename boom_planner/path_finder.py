@@ -154,6 +154,7 @@ class PathFinder:
         alone: 490 -> 380 ms and 840 -> 660 ms).
         """
         outcome = PathOutcome()
+        self.lattice.new_plan()
         for attempt in self.attempts(start, candidates, goals, alternatives):
             configurations = attempt.poses.configurations
             name = attempt.strategy.name

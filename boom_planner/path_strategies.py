@@ -241,6 +241,10 @@ class LatticePath:
         self.staged = staged
         # Screened chains to the hub prepared ahead (:meth:`prepare`), by configuration.
         self._prepared: dict[tuple[bytes, LegCheck], np.ndarray | None] = {}
+        # This plan's searches by (configuration, leg check, node limit): what each found, or
+        # NodeLimitReached (:meth:`_to_hub`; emptied by :meth:`new_plan`).
+        self._searched: dict[tuple[bytes, LegCheck, int | None],
+                             np.ndarray | None | type[NodeLimitReached]] = {}
         #: Where the last :meth:`find` that found nothing was stopped: "start" or "goal" (no
         #: chain from that side to the hub), "turn" (the slew at the hub), "verification".
         self.blocked = ""
@@ -283,6 +287,10 @@ class LatticePath:
             self._prepared[(q.tobytes(), check)] = chain
         self.collision.pin_screened()
         return True
+
+    def new_plan(self) -> None:
+        """Forget the last plan's searches (:meth:`_to_hub`)."""
+        self._searched.clear()
 
     def prepared(self, q: np.ndarray) -> bool:
         """Whether :meth:`prepare` found the chain out of ``q``."""
@@ -449,7 +457,28 @@ class LatticePath:
         are checked here, those of a chain in one batch (:meth:`.PlanarLattice.search`
         searches again round the node a blocked leg led to).  :class:`NodeLimitReached` when
         ``limit`` nodes were classified before a chain was found or the search exhausted.
+
+        A plan asks again for what it searched already when the lattice is tried for a second
+        goal pose: the start's side is the same (a walled-in start's searches at every slew, a
+        second time: 1.5 of a failed plan's 3 s); those answers are kept for the plan.
         """
+        key = (q.tobytes(), check, limit)
+        if key in self._searched:
+            known = self._searched[key]
+            if known is NodeLimitReached:
+                raise NodeLimitReached
+            return None if known is None else known.copy()
+        try:
+            chain = self._search_to_hub(lattice, q, cancelled, check, limit)
+        except NodeLimitReached:
+            self._searched[key] = NodeLimitReached
+            raise
+        self._searched[key] = None if chain is None else chain.copy()
+        return chain
+
+    def _search_to_hub(self, lattice: PlanarLattice, q: np.ndarray, cancelled: Cancelled,
+                       check: LegCheck, limit: int | None) -> np.ndarray | None:
+        """:meth:`_to_hub`'s search itself."""
         slew = float(q[0])
         corners = lattice.cell_corners(q)
         into_cell = [np.vstack((q, node)) for node in lattice.configurations(corners, slew)]

@@ -477,6 +477,28 @@ def test_a_walled_in_start_is_searched_by_rrt_connect_once_not_per_goal_pose():
     assert "RRT-Connect (600 extensions each) to 1 pose(s) blocked" in result.message
 
 
+def test_a_plan_searches_the_lattice_from_one_configuration_at_one_limit_once():
+    """The lattice is tried for two goal poses from the walled-in start of
+    :data:`WALLED_IN_START_DEG`; the start's side (every slew it turns to) is searched for the
+    first and its answers kept for the second, not searched again."""
+    scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
+    planner = Planner(CONFIG46, scene)
+    lattice = planner.paths.lattice.lattice()
+    searched = []                # every search starts from the corners of its start's cell
+    corners = lattice.cell_corners
+
+    def counting(q):
+        searched.append(q.tobytes())
+        return corners(q)
+
+    lattice.cell_corners = counting
+    result = planner.plan(np.deg2rad(WALLED_IN_START_DEG), np.array(WALLED_IN_GOAL), seed=7)
+    assert not result.success
+    assert "arm-joint lattice to 2 pose(s)" in result.message
+    assert len(searched) >= 4                       # its own slew and the turns, at least
+    assert len(set(searched)) == len(searched)
+
+
 def test_a_goal_only_crossed_arms_reach_is_refused_with_what_was_measured():
     """A benchmark goal at the arm-1 pivot: random poses reach it, but only with arms crossing
     or within the goal-pose rule's 0.3 m of crossing; the message says so instead of quoting
