@@ -102,7 +102,10 @@ class PathOutcome:
 #: What a lattice failure side means, for :meth:`PathOutcome.explanation`.
 LATTICE_SIDES = {"start": "out of the start to the raised stretched boom, at the start's slew "
                           "and at each slew it could turn to",
+                 "start_arms": "out of the start, whose own arms wall it in (none leaves it "
+                               "for the raised stretched boom even with every obstacle ignored)",
                  "goal": "from the goal pose to the raised stretched boom",
+                 "goal_arms": "from the goal pose, whose own arms wall it in",
                  "turn": "whose slew at the raised stretched boom is clear",
                  "verification": "whose legs pass the verification"}
 
@@ -160,7 +163,7 @@ class PathFinder:
             name = attempt.strategy.name
             indices = attempt.indices
             walled_in = bool(outcome.lattice_blocked) and all(
-                side == "start" for side in outcome.lattice_blocked)
+                side.startswith("start") for side in outcome.lattice_blocked)
             if attempt.strategy is self.sampling and walled_in:
                 indices = indices[:1]
             if indices:

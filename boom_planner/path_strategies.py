@@ -245,6 +245,8 @@ class LatticePath:
         # NodeLimitReached (:meth:`_to_hub`; emptied by :meth:`new_plan`).
         self._searched: dict[tuple[bytes, LegCheck, int | None],
                              np.ndarray | None | type[NodeLimitReached]] = {}
+        # This plan's verdicts of :meth:`walled_in_by_its_arms`, by configuration.
+        self._arms_walled: dict[bytes, bool] = {}
         #: Where the last :meth:`find` that found nothing was stopped: "start" or "goal" (no
         #: chain from that side to the hub), "turn" (the slew at the hub), "verification".
         self.blocked = ""
@@ -289,8 +291,9 @@ class LatticePath:
         return True
 
     def new_plan(self) -> None:
-        """Forget the last plan's searches (:meth:`_to_hub`)."""
+        """Forget the last plan's searches (:meth:`_to_hub`, :meth:`walled_in_by_its_arms`)."""
         self._searched.clear()
+        self._arms_walled.clear()
 
     def prepared(self, q: np.ndarray) -> bool:
         """Whether :meth:`prepare` found the chain out of ``q``."""
@@ -334,11 +337,11 @@ class LatticePath:
         else:
             out = self._chain_to_hub(lattice, start, goal_q[0], cancelled, check)
         if out is None:
-            self.blocked = "start"
+            self.blocked = "start_arms" if self._arms_walled.get(start.tobytes()) else "start"
             return None
         into = self._chain_to_hub(lattice, goal_q, start[0], cancelled, check)
         if into is None:
-            self.blocked = "goal"
+            self.blocked = "goal_arms" if self._arms_walled.get(goal_q.tobytes()) else "goal"
             return None
         if not self.check.is_clear(np.vstack((out[-1], into[-1])), check):
             self.blocked = "turn"
@@ -369,11 +372,46 @@ class LatticePath:
                     chain = self._at_its_slew(lattice, q, cancelled, check, limit)
                 except NodeLimitReached:
                     own_stopped = True
+                if chain is None and not own_stopped and self.walled_in_by_its_arms(lattice, q):
+                    return None             # (no turn changes what the arms allow)
             if chain is None:
                 chain = self._slewed_to_hub(lattice, q, slews, cancelled, check, limit, stopped)
             if chain is not None or limit is None or not (own_stopped or stopped):
                 return chain
+            if self.walled_in_by_its_arms(lattice, q):     # before searching on without limit
+                return None
             own_slew, slews, limit = own_stopped, stopped, None
+
+    def walled_in_by_its_arms(self, lattice: PlanarLattice, q: np.ndarray) -> bool:
+        """Whether no lattice chain leaves ``q`` for the hub even with every obstacle ignored:
+        its own arms wall it in (the path rule's crossings, at the screen's crossing samples).
+
+        A slew moves nothing a crossing depends on, so turning such a configuration cannot
+        help: :meth:`_chain_to_hub` asks when the search at its own slew found nothing (and was
+        not stopped by the node limit: then the turns come first, as before), and again before
+        its second pass, without the limit, and stops there.  A start with an arm folded flat
+        onto its neighbour, whose every way out crosses arms, searched at 5-8 slews took
+        1.8-2.5 s to fail (``bench/results.md``, fresh draws); one search without obstacles,
+        ~5 ms when a chain leaves (the first chain it finds), ~120 ms when none does, its
+        repairs used up.  Kept for the plan.
+        """
+        key = q.tobytes()
+        if key not in self._arms_walled:
+            step = self.budget.screen_crossing_steps * self.check.check_step
+            slew = float(q[0])
+            corners = lattice.cell_corners(q)
+            into_cell = [np.vstack((q, node)) for node in lattice.configurations(corners, slew)]
+            sources = corners[~self.collision.crossing_paths(into_cell, step)] if len(
+                into_cell) else corners
+
+            def first_blocked(legs: list[tuple[int, int]]) -> int | None:
+                crossing = self.collision.crossing_paths(
+                    [lattice.configurations(leg, slew) for leg in legs], step)
+                return int(np.argmax(crossing)) if crossing.any() else None
+
+            self._arms_walled[key] = not sources.size or lattice.search(
+                sources, lattice.hub, first_blocked=first_blocked) is None
+        return self._arms_walled[key]
 
     def _at_its_slew(self, lattice: PlanarLattice, q: np.ndarray, cancelled: Cancelled,
                      check: LegCheck, limit: int | None = None) -> np.ndarray | None:

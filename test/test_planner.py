@@ -479,10 +479,12 @@ def test_a_walled_in_start_is_searched_by_rrt_connect_once_not_per_goal_pose():
 
 def test_a_plan_searches_the_lattice_from_one_configuration_at_one_limit_once():
     """The lattice is tried for two goal poses from the walled-in start of
-    :data:`WALLED_IN_START_DEG`; the start's side (every slew it turns to) is searched for the
-    first and its answers kept for the second, not searched again."""
+    :data:`WALLED_IN_START_DEG`; the start's side (every slew it turns to, with the check that
+    its arms wall it in left out so that it is turned) is searched for the first and its
+    answers kept for the second, not searched again."""
     scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
     planner = Planner(CONFIG46, scene)
+    planner.paths.lattice.walled_in_by_its_arms = lambda lattice, q: False
     lattice = planner.paths.lattice.lattice()
     searched = []                # every search starts from the corners of its start's cell
     corners = lattice.cell_corners
@@ -497,6 +499,31 @@ def test_a_plan_searches_the_lattice_from_one_configuration_at_one_limit_once():
     assert "arm-joint lattice to 2 pose(s)" in result.message
     assert len(searched) >= 4                       # its own slew and the turns, at least
     assert len(set(searched)) == len(searched)
+
+
+def test_a_start_its_own_arms_wall_in_is_not_turned_to_every_slew_first():
+    """The start of :data:`WALLED_IN_START_DEG` is walled in by arm crossings, which no slew
+    changes: once no chain leaves it at its own slew even with every obstacle ignored, the
+    lattice does not search it again at each slew it could turn to, and the message says the
+    arms wall it in.  The start beside the tank, walled in by the tank at its own slew, is
+    still turned (``test_a_boom_curled_low_beside_a_tank_...``)."""
+    scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
+    planner = Planner(CONFIG46, scene)
+    lattice = planner.paths.lattice.lattice()
+    slews = []                     # every search starts from the corners of its start's cell
+    corners = lattice.cell_corners
+
+    def counting(q):
+        slews.append(round(float(q[0]), 9))
+        return corners(q)
+
+    lattice.cell_corners = counting
+    start = np.deg2rad(WALLED_IN_START_DEG)
+    result = planner.plan(start, np.array(WALLED_IN_GOAL), seed=7)
+    assert not result.success
+    assert "out of the start, whose own arms wall it in" in result.message
+    assert set(slews) == {round(float(start[0]), 9)}
+    assert planner.paths.lattice.walled_in_by_its_arms(lattice, start)
 
 
 def test_a_goal_only_crossed_arms_reach_is_refused_with_what_was_measured():
