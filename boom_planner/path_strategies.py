@@ -248,7 +248,9 @@ class LatticePath:
         # This plan's verdicts of :meth:`walled_in_by_its_arms`, by configuration.
         self._arms_walled: dict[bytes, bool] = {}
         #: Where the last :meth:`find` that found nothing was stopped: "start" or "goal" (no
-        #: chain from that side to the hub), "turn" (the slew at the hub), "verification".
+        #: chain from that side to the hub; "start_arms", "goal_arms" when that side's own arms
+        #: wall it in, :meth:`walled_in_by_its_arms`), "turn" (the slew at the hub),
+        #: "verification".
         self.blocked = ""
 
     def shortlist(self, start: np.ndarray, configurations: np.ndarray,

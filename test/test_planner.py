@@ -477,14 +477,14 @@ def test_a_walled_in_start_is_searched_by_rrt_connect_once_not_per_goal_pose():
     assert "RRT-Connect (600 extensions each) to 1 pose(s) blocked" in result.message
 
 
-def test_a_plan_searches_the_lattice_from_one_configuration_at_one_limit_once():
+def test_a_plan_searches_the_lattice_from_one_configuration_at_one_limit_once(monkeypatch):
     """The lattice is tried for two goal poses from the walled-in start of
     :data:`WALLED_IN_START_DEG`; the start's side (every slew it turns to, with the check that
     its arms wall it in left out so that it is turned) is searched for the first and its
     answers kept for the second, not searched again."""
     scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
     planner = Planner(CONFIG46, scene)
-    planner.paths.lattice.walled_in_by_its_arms = lambda lattice, q: False
+    monkeypatch.setattr(planner.paths.lattice, "walled_in_by_its_arms", lambda lattice, q: False)
     lattice = planner.paths.lattice.lattice()
     searched = []                # every search starts from the corners of its start's cell
     corners = lattice.cell_corners
@@ -493,7 +493,7 @@ def test_a_plan_searches_the_lattice_from_one_configuration_at_one_limit_once():
         searched.append(q.tobytes())
         return corners(q)
 
-    lattice.cell_corners = counting
+    monkeypatch.setattr(lattice, "cell_corners", counting)     # (the process's shared lattice)
     result = planner.plan(np.deg2rad(WALLED_IN_START_DEG), np.array(WALLED_IN_GOAL), seed=7)
     assert not result.success
     assert "arm-joint lattice to 2 pose(s)" in result.message
@@ -501,7 +501,7 @@ def test_a_plan_searches_the_lattice_from_one_configuration_at_one_limit_once():
     assert len(set(searched)) == len(searched)
 
 
-def test_a_start_its_own_arms_wall_in_is_not_turned_to_every_slew_first():
+def test_a_start_its_own_arms_wall_in_is_not_turned_to_every_slew_first(monkeypatch):
     """The start of :data:`WALLED_IN_START_DEG` is walled in by arm crossings, which no slew
     changes: once no chain leaves it at its own slew even with every obstacle ignored, the
     lattice does not search it again at each slew it could turn to, and the message says the
@@ -517,7 +517,7 @@ def test_a_start_its_own_arms_wall_in_is_not_turned_to_every_slew_first():
         slews.append(round(float(q[0]), 9))
         return corners(q)
 
-    lattice.cell_corners = counting
+    monkeypatch.setattr(lattice, "cell_corners", counting)     # (the process's shared lattice)
     start = np.deg2rad(WALLED_IN_START_DEG)
     result = planner.plan(start, np.array(WALLED_IN_GOAL), seed=7)
     assert not result.success
