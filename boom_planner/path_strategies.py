@@ -401,8 +401,7 @@ class LatticePath:
         if key not in self._arms_walled:
             step = self.budget.screen_crossing_steps * self.check.check_step
             slew = float(q[0])
-            corners = lattice.cell_corners(q)
-            into_cell = [np.vstack((q, node)) for node in lattice.configurations(corners, slew)]
+            corners, into_cell = _into_cell(lattice, q)
             sources = corners[~self.collision.crossing_paths(into_cell, step)] if len(
                 into_cell) else corners
 
@@ -520,8 +519,7 @@ class LatticePath:
                        check: LegCheck, limit: int | None) -> np.ndarray | None:
         """:meth:`_to_hub`'s search itself."""
         slew = float(q[0])
-        corners = lattice.cell_corners(q)
-        into_cell = [np.vstack((q, node)) for node in lattice.configurations(corners, slew)]
+        corners, into_cell = _into_cell(lattice, q)
         sources = corners[~self.check.refused(into_cell)]
         clear = np.zeros(lattice.size, dtype=np.int8)    # 1 clear, -1 not, 0 not yet known
         classified = [0]
@@ -592,6 +590,13 @@ class SamplingPath:
             return None
         short = self.check.shortened(found)
         return short if short.verification.collision_free else None
+
+
+def _into_cell(lattice: PlanarLattice, q: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The free corners of ``q``'s lattice cell (nearest first) and the straight leg from ``q``
+    to each, at ``q``'s slew: where a lattice search out of ``q`` may start."""
+    corners = lattice.cell_corners(q)
+    return corners, [np.vstack((q, node)) for node in lattice.configurations(corners, q[0])]
 
 
 def same_pose(a: np.ndarray, b: np.ndarray) -> bool:

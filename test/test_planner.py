@@ -477,6 +477,22 @@ def test_a_walled_in_start_is_searched_by_rrt_connect_once_not_per_goal_pose():
     assert "RRT-Connect (600 extensions each) to 1 pose(s) blocked" in result.message
 
 
+def _lattice_search_starts(monkeypatch, planner):
+    """The configurations every lattice search of ``planner`` starts from, as they come (each
+    search starts from the corners of its start's cell); the process's shared lattice is
+    restored after the test."""
+    lattice = planner.paths.lattice.lattice()
+    starts = []
+    corners = lattice.cell_corners
+
+    def recording(q):
+        starts.append(np.array(q))
+        return corners(q)
+
+    monkeypatch.setattr(lattice, "cell_corners", recording)
+    return starts
+
+
 def test_a_plan_searches_the_lattice_from_one_configuration_at_one_limit_once(monkeypatch):
     """The lattice is tried for two goal poses from the walled-in start of
     :data:`WALLED_IN_START_DEG`; the start's side (every slew it turns to, with the check that
@@ -485,18 +501,11 @@ def test_a_plan_searches_the_lattice_from_one_configuration_at_one_limit_once(mo
     scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
     planner = Planner(CONFIG46, scene)
     monkeypatch.setattr(planner.paths.lattice, "walled_in_by_its_arms", lambda lattice, q: False)
-    lattice = planner.paths.lattice.lattice()
-    searched = []                # every search starts from the corners of its start's cell
-    corners = lattice.cell_corners
-
-    def counting(q):
-        searched.append(q.tobytes())
-        return corners(q)
-
-    monkeypatch.setattr(lattice, "cell_corners", counting)     # (the process's shared lattice)
+    starts = _lattice_search_starts(monkeypatch, planner)
     result = planner.plan(np.deg2rad(WALLED_IN_START_DEG), np.array(WALLED_IN_GOAL), seed=7)
     assert not result.success
     assert "arm-joint lattice to 2 pose(s)" in result.message
+    searched = [q.tobytes() for q in starts]
     assert len(searched) >= 4                       # its own slew and the turns, at least
     assert len(set(searched)) == len(searched)
 
@@ -509,21 +518,13 @@ def test_a_start_its_own_arms_wall_in_is_not_turned_to_every_slew_first(monkeypa
     still turned (``test_a_boom_curled_low_beside_a_tank_...``)."""
     scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
     planner = Planner(CONFIG46, scene)
-    lattice = planner.paths.lattice.lattice()
-    slews = []                     # every search starts from the corners of its start's cell
-    corners = lattice.cell_corners
-
-    def counting(q):
-        slews.append(round(float(q[0]), 9))
-        return corners(q)
-
-    monkeypatch.setattr(lattice, "cell_corners", counting)     # (the process's shared lattice)
+    starts = _lattice_search_starts(monkeypatch, planner)
     start = np.deg2rad(WALLED_IN_START_DEG)
     result = planner.plan(start, np.array(WALLED_IN_GOAL), seed=7)
     assert not result.success
     assert "out of the start, whose own arms wall it in" in result.message
-    assert set(slews) == {round(float(start[0]), 9)}
-    assert planner.paths.lattice.walled_in_by_its_arms(lattice, start)
+    assert {round(float(q[0]), 9) for q in starts} == {round(float(start[0]), 9)}
+    assert planner.paths.lattice.walled_in_by_its_arms(planner.paths.lattice.lattice(), start)
 
 
 def test_a_goal_only_crossed_arms_reach_is_refused_with_what_was_measured():
