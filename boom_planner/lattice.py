@@ -279,6 +279,22 @@ class PlanarLattice:
             finally:
                 steps[np.concatenate(touched)] = UNREACHED
 
+    def descent(self, sources: np.ndarray, target: int) -> np.ndarray | None:
+        """A fewest-step chain over free nodes from the one of ``sources`` nearest ``target``
+        to it (both ends included), each step to the first neighbour one step nearer
+        (:meth:`distances_to`); None when no source is connected to ``target``.  No obstacle,
+        no leg checked: a search's likely course (~1 ms where :meth:`search` takes several)."""
+        distance = self.distances_to(target)
+        sources = np.asarray(sources, dtype=np.int64)
+        sources = sources[self.free[sources] & (distance[sources] >= 0)]
+        if not sources.size:
+            return None
+        chain = [int(sources[np.argmin(distance[sources])])]
+        while chain[-1] != target:
+            reached, _ = self._step(np.array(chain[-1:]))
+            chain.append(int(reached[np.argmax(distance[reached] == distance[chain[-1]] - 1)]))
+        return np.array(chain, dtype=np.int64)
+
     def neighbours(self, nodes: np.ndarray) -> np.ndarray:
         """The free nodes one step of one joint from ``nodes``, each once, in node order."""
         return np.unique(self._step(np.asarray(nodes, dtype=np.int64))[0])

@@ -247,6 +247,10 @@ class LatticePath:
                              np.ndarray | None | type[NodeLimitReached]] = {}
         # This plan's verdicts of :meth:`walled_in_by_its_arms`, by configuration.
         self._arms_walled: dict[bytes, bool] = {}
+        # This plan's node verdicts against the obstacles, by slew (:meth:`_verdicts_at`).
+        self._verdicts: dict[float, np.ndarray] = {}
+        # This plan's obstacle-free chains to the hub, by arm joints (:meth:`_opens_at`).
+        self._free_chains: dict[bytes, np.ndarray | None] = {}
         #: Where the last :meth:`find` that found nothing was stopped: "start" or "goal" (no
         #: chain from that side to the hub; "start_arms", "goal_arms" when that side's own arms
         #: wall it in, :meth:`walled_in_by_its_arms`), "turn" (the slew at the hub),
@@ -293,9 +297,21 @@ class LatticePath:
         return True
 
     def new_plan(self) -> None:
-        """Forget the last plan's searches (:meth:`_to_hub`, :meth:`walled_in_by_its_arms`)."""
+        """Forget the last plan's searches (:meth:`_to_hub`, :meth:`walled_in_by_its_arms`,
+        :meth:`_verdicts_at`)."""
         self._searched.clear()
         self._arms_walled.clear()
+        self._verdicts.clear()
+        self._free_chains.clear()
+
+    def _verdicts_at(self, lattice: PlanarLattice, slew: float) -> np.ndarray:
+        """This plan's verdicts of the lattice nodes against the scene's obstacles at ``slew``
+        (1 clear, -1 not, 0 not yet asked), shared by every search at that slew: a search the
+        node limit stopped runs on in the next pass (:meth:`_chain_to_hub`) without classifying
+        its nodes again, and the start turned to the goal's slew meets the goal side's nodes."""
+        if slew not in self._verdicts:
+            self._verdicts[slew] = np.zeros(lattice.size, dtype=np.int8)
+        return self._verdicts[slew]
 
     def prepared(self, q: np.ndarray) -> bool:
         """Whether :meth:`prepare` found the chain out of ``q``."""
@@ -353,36 +369,58 @@ class LatticePath:
     def _chain_to_hub(self, lattice: PlanarLattice, q: np.ndarray, other_slew: float,
                       cancelled: Cancelled, check: LegCheck,
                       own_slew: bool = True) -> np.ndarray | None:
-        """A chain from ``q`` to the hub: at ``q``'s own slew (:meth:`_at_its_slew`, unless
-        ``own_slew`` is False), else turned first (:meth:`_slewed_to_hub`, towards
-        ``other_slew`` first); None when there is none at any of these slews.
+        """A chain from ``q`` to the hub: a straight or staged motion at ``q``'s own slew
+        (:meth:`_to_hub_directly`), else a lattice search there (:meth:`_to_hub`) and at the
+        slews it could turn to first (:meth:`_slewed_to_hub`, :meth:`_turn_slews`); None when
+        there is none at any of these slews.  ``own_slew`` False: the own slew was searched
+        already (:meth:`prepare`), only the turns are.
+
+        The order: the own slew, then the turns, unless the chain ``q``'s arms would take with no
+        obstacle is blocked at the own slew (:meth:`_opens_at`): then the slews where it is clear
+        come first, those with the least slewing on the way to ``other_slew`` (the other end's)
+        first.  On the slowest plans of a fresh draw most searches the node limit stopped were at
+        slews where that chain was blocked, and the search at a slew where it was clear found a
+        chain in 5-25 ms: fresh draw 7001's p95 161 -> 132 ms, 51 of 550 paths changed, the
+        total motion time of the 547 planned +0.24 % (``bench/results.md``).
 
         Each search is limited to :attr:`.LatticeBudget.first_pass_nodes` in a first pass over
         the slews; when that finds no chain, the searches the limit stopped (and only those: the
-        others were exhausted) run again without it, in the same order.  Among the hard scenes'
-        slowest plans a goal side's search at its own slew classified 8 000-70 000 nodes
-        (100-410 ms, one of them to find no chain) where the folded pose turned a quarter or half
-        a turn needed 100-2 600 (1-30 ms): a pose under a line or beside a building, turned away
-        from it, unfolds in the open.
+        others were exhausted) run again without it, in the same order, on the node verdicts of
+        the first (:meth:`_verdicts_at`).  Among the hard scenes' slowest plans a goal side's
+        search at its own slew classified 8 000-70 000 nodes (100-410 ms, one of them to find no
+        chain) where the folded pose turned a quarter or half a turn needed 100-2 600 (1-30 ms):
+        a pose under a line or beside a building, turned away from it, unfolds in the open.
         """
-        limit: int | None = self.budget.lattice.first_pass_nodes
+        if own_slew:
+            direct = self._to_hub_directly(lattice, q, check)
+            if direct is not None:
+                return direct
         slews = self._turn_slews(q, other_slew)
+        order: list[float | None] = ([None] if own_slew else []) + slews    # None: q's own
+        if not (own_slew and self._opens_at(lattice, q, float(q[0]))):
+            opened = sorted((slew for slew in slews if self._opens_at(lattice, q, slew)),
+                            key=lambda slew: abs(slew - q[0]) + abs(other_slew - slew))
+            order = opened + [slew for slew in order if slew not in opened]
+        limit: int | None = self.budget.lattice.first_pass_nodes
         while True:
-            chain, own_stopped, stopped = None, False, []
-            if own_slew:
-                try:
-                    chain = self._at_its_slew(lattice, q, cancelled, check, limit)
-                except NodeLimitReached:
-                    own_stopped = True
-                if chain is None and not own_stopped and self.walled_in_by_its_arms(lattice, q):
-                    return None             # (no turn changes what the arms allow)
-            if chain is None:
-                chain = self._slewed_to_hub(lattice, q, slews, cancelled, check, limit, stopped)
-            if chain is not None or limit is None or not (own_stopped or stopped):
-                return chain
-            if self.walled_in_by_its_arms(lattice, q):     # before searching on without limit
-                return None
-            own_slew, slews, limit = own_stopped, stopped, None
+            stopped: list[float | None] = []
+            for slew in order:
+                if slew is not None:
+                    chain = self._slewed_to_hub(lattice, q, [slew], cancelled, check, limit,
+                                                stopped)
+                else:
+                    try:
+                        chain = self._to_hub(lattice, q, cancelled, check, limit)
+                    except NodeLimitReached:
+                        stopped.append(None)
+                        continue
+                    if chain is None and self.walled_in_by_its_arms(lattice, q):
+                        return None         # (no turn changes what the arms allow)
+                if chain is not None:
+                    return chain
+            if limit is None or not stopped or self.walled_in_by_its_arms(lattice, q):
+                return None                 # (the arms asked before searching on unlimited)
+            order, limit = stopped, None
 
     def walled_in_by_its_arms(self, lattice: PlanarLattice, q: np.ndarray) -> bool:
         """Whether no lattice chain leaves ``q`` for the hub even with every obstacle ignored:
@@ -414,14 +452,37 @@ class LatticePath:
                 sources, lattice.hub, first_blocked=first_blocked) is None
         return self._arms_walled[key]
 
-    def _at_its_slew(self, lattice: PlanarLattice, q: np.ndarray, cancelled: Cancelled,
-                     check: LegCheck, limit: int | None = None) -> np.ndarray | None:
-        """A chain from ``q`` to the hub at ``q``'s own slew: a straight or staged motion, else
-        a lattice search (of at most ``limit`` nodes: :meth:`_to_hub`); None when neither finds
-        one."""
-        chain = self._to_hub_directly(lattice, q, check)
-        return chain if chain is not None else self._to_hub(lattice, q, cancelled, check,
-                                                            limit)
+    def _opens_at(self, lattice: PlanarLattice, q: np.ndarray, slew: float) -> bool:
+        """Whether the chain ``q``'s arms would take to the hub with no obstacle in the scene
+        (:meth:`.PlanarLattice.descent`, the same at every slew) is clear of the obstacles at
+        ``slew``: where it is, the search there mostly follows it, for a few dozen nodes.
+
+        :meth:`_chain_to_hub` searches such slews first.  Measured on the slowest plans of a
+        fresh draw (``bench/results.md``): of the searches the node limit stopped, most had
+        under 90 % of that chain clear; of those that found a chain in 5-25 ms, most had all of
+        it clear.  Its nodes' verdicts are the search's own there (:meth:`_verdicts_at`).
+        """
+        key = q[1:].tobytes()
+        if key not in self._free_chains:
+            self._free_chains[key] = lattice.descent(lattice.cell_corners(q), lattice.hub)
+        chain = self._free_chains[key]
+        return chain is not None and bool(self._classify(lattice, chain, slew)[0].all())
+
+    def _classify(self, lattice: PlanarLattice, nodes: np.ndarray, slew: float,
+                  lookahead: int = 0) -> tuple[np.ndarray, int]:
+        """Whether each of ``nodes`` keeps every obstacle's clearance at ``slew`` (the verdicts
+        of :meth:`_verdicts_at`, those not yet known found now in one numpy call, with up to
+        ``lookahead`` of the unknown nodes one step beyond), and how many were found now."""
+        clear = self._verdicts_at(lattice, slew)
+        unknown = nodes[clear[nodes] == 0]
+        if unknown.size:
+            if lookahead:
+                ahead = lattice.neighbours(unknown)
+                unknown = np.union1d(unknown, ahead[clear[ahead] == 0][:lookahead])
+            distances = self.collision.obstacle_distances(lattice.configurations(unknown, slew),
+                                                          horizon=0.0)
+            clear[unknown] = np.where((distances >= self.collision.clearances).all(axis=1), 1, -1)
+        return clear[nodes] > 0, unknown.size
 
     def _to_hub_directly(self, lattice: PlanarLattice, q: np.ndarray,
                          check: LegCheck) -> np.ndarray | None:
@@ -521,21 +582,12 @@ class LatticePath:
         slew = float(q[0])
         corners, into_cell = _into_cell(lattice, q)
         sources = corners[~self.check.refused(into_cell)]
-        clear = np.zeros(lattice.size, dtype=np.int8)    # 1 clear, -1 not, 0 not yet known
         classified = [0]
 
         def clear_of_obstacles(nodes: np.ndarray) -> np.ndarray:
-            unknown = nodes[clear[nodes] == 0]
-            if unknown.size:        # with the nodes one step beyond (see LatticeBudget)
-                ahead = lattice.neighbours(unknown)
-                ahead = ahead[clear[ahead] == 0][:self.budget.lattice.lookahead]
-                unknown = np.union1d(unknown, ahead)
-                distances = self.collision.obstacle_distances(
-                    lattice.configurations(unknown, slew), horizon=0.0)
-                clear[unknown] = np.where(
-                    (distances >= self.collision.clearances).all(axis=1), 1, -1)
-                classified[0] += unknown.size
-            return clear[nodes] > 0
+            clear, found = self._classify(lattice, nodes, slew, self.budget.lattice.lookahead)
+            classified[0] += found
+            return clear
 
         def over_limit() -> bool:
             return limit is not None and classified[0] >= limit

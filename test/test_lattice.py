@@ -165,6 +165,21 @@ def test_distances_to_the_hub_are_breadth_first_steps(lattice, rng=np.random.def
         assert around.min() == distance[node] - 1 and (around >= distance[node] - 1).all()
 
 
+def test_a_descent_steps_from_the_nearest_source_to_the_target_in_fewest_steps(
+        lattice, rng=np.random.default_rng(5)):
+    distance = lattice.distances_to(lattice.hub)
+    connected = np.flatnonzero(distance > 0)
+    for _ in range(50):
+        sources = rng.choice(connected, 3, replace=False)
+        chain = lattice.descent(np.append(sources, np.flatnonzero(~lattice.free)[:1]),
+                                lattice.hub)
+        assert chain[0] == sources[np.argmin(distance[sources])] and chain[-1] == lattice.hub
+        assert len(chain) == distance[chain[0]] + 1 and lattice.free[chain].all()
+        for a, b in zip(chain[:-1], chain[1:]):
+            assert int(b) in free_neighbours(lattice, int(a))
+    assert lattice.descent(np.flatnonzero(lattice.free & (distance < 0))[:2], lattice.hub) is None
+
+
 @pytest.mark.parametrize("walled", [False, True])
 def test_chains_have_the_fewest_steps_breadth_first_waves_find(lattice, walled):
     """A* (greed 1) with the lattice distances, in batches, finds chains as short as

@@ -379,10 +379,13 @@ def test_a_boom_curled_low_beside_a_tank_is_turned_a_little_away_before_it_unfol
     assert not Planner(CONFIG46, scene, budget=wide).plan(start, goal, seed=6).success
 
 
-def _lattice_path_and_classified(scene, budget, start, goal_q):
+def _lattice_path_and_classified(scene, budget, start, goal_q, probe=True):
     """The lattice path ``start -> goal_q`` of a fresh planner with ``budget`` and how many
-    lattice nodes its searches classified against the scene's obstacles."""
+    lattice nodes its searches classified against the scene's obstacles (``probe`` False: every
+    side's own slew searched first, as if its obstacle-free chain were clear there)."""
     planner = Planner(CONFIG46, scene, budget=budget)
+    if not probe:
+        planner.paths.lattice._opens_at = lambda lattice, q, slew: True
     classified = [0]
     measure = planner.collision.obstacle_distances
 
@@ -396,26 +399,56 @@ def _lattice_path_and_classified(scene, budget, start, goal_q):
     return planner, path, classified[0]
 
 
+#: A goal pose beside a 220 kV line (bench/scenes/line_220kv.yaml, a hard goal from the transport
+#: pose) whose lattice chain to the hub at its own slew costs ~31 000 classified nodes (360 ms);
+#: turned a quarter away the folded pose unfolds in ~1 600.
+LONG_SEARCH_GOAL_Q_DEG = [-39.161, 65.284, 43.176, 71.095, 149.487, 108.885]
+
+
+def _turned_into_the_goal_folded(planner, path, goal_q):
+    assert path is not None
+    assert np.array_equal(path[-1], goal_q)
+    assert abs(path[-2, 0] - goal_q[0]) > np.deg2rad(45)
+    assert np.array_equal(path[-2, 1:], goal_q[1:])
+    assert planner.paths.check.is_clear(path, LegCheck.SCREENED)
+
+
 def test_a_side_whose_search_runs_long_is_turned_away_before_it_is_searched_out():
-    """A goal pose beside a 220 kV line (bench/scenes/line_220kv.yaml, a hard goal from the
-    transport pose): the lattice chain from it to the hub at its own slew exists but costs
-    ~31 000 classified nodes (360 ms); turned a quarter away the folded pose unfolds in ~1 600.
-    The first pass limits each slew's search (``first_pass_nodes``) and finds the turned chain;
-    without the limit the own slew's long search is what the path takes."""
+    """The first pass limits each slew's search (``first_pass_nodes``): searched at its own
+    slew first, the goal pose of :data:`LONG_SEARCH_GOAL_Q_DEG` is searched there up to the
+    limit and then turned; without the limit the own slew's long search is what the path
+    takes."""
     scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
-    goal_q = np.deg2rad([-39.161, 65.284, 43.176, 71.095, 149.487, 108.885])
+    goal_q = np.deg2rad(LONG_SEARCH_GOAL_Q_DEG)
     start = np.deg2rad([0.0, 80.0, 180.0, 180.0, 180.0, 180.0])       # the hub at slew 0
     unlimited = replace(SearchBudget(), lattice=replace(LatticeBudget(),
                                                         first_pass_nodes=10 ** 9))
-    planner, path, nodes = _lattice_path_and_classified(scene, unlimited, start, goal_q)
+    planner, path, nodes = _lattice_path_and_classified(scene, unlimited, start, goal_q,
+                                                        probe=False)
     assert path is not None and nodes > 20_000
     assert path[-2, 0] == pytest.approx(goal_q[0])          # unfolded where it stands
-    planner, path, nodes = _lattice_path_and_classified(scene, SearchBudget(), start, goal_q)
-    assert path is not None and nodes < 10_000
-    assert np.array_equal(path[-1], goal_q)
-    assert abs(path[-2, 0] - goal_q[0]) > np.deg2rad(45)    # it turns into the goal folded
-    assert np.array_equal(path[-2, 1:], goal_q[1:])
-    assert planner.paths.check.is_clear(path, LegCheck.SCREENED)
+    planner, path, nodes = _lattice_path_and_classified(scene, SearchBudget(), start, goal_q,
+                                                        probe=False)
+    assert LatticeBudget().first_pass_nodes < nodes < 10_000
+    _turned_into_the_goal_folded(planner, path, goal_q)
+
+
+def test_a_side_is_searched_first_at_a_slew_where_its_obstacle_free_chain_is_clear():
+    """The goal pose of :data:`LONG_SEARCH_GOAL_Q_DEG`: the chain its arms would take to the
+    hub with no obstacle passes within the line's clearance at its own slew and clears it
+    turned a quarter away, so the search goes there first, limit or none: no node limit
+    reached at its own slew, a few thousand nodes classified in all."""
+    scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
+    goal_q = np.deg2rad(LONG_SEARCH_GOAL_Q_DEG)
+    start = np.deg2rad([0.0, 80.0, 180.0, 180.0, 180.0, 180.0])
+    for budget in (SearchBudget(), replace(SearchBudget(), lattice=replace(
+            LatticeBudget(), first_pass_nodes=10 ** 9))):
+        planner, path, nodes = _lattice_path_and_classified(scene, budget, start, goal_q)
+        assert nodes < LatticeBudget().first_pass_nodes
+        _turned_into_the_goal_folded(planner, path, goal_q)
+    lattice = planner.paths.lattice
+    assert not lattice._opens_at(lattice.lattice(), goal_q, float(goal_q[0]))
+    assert lattice._opens_at(lattice.lattice(), goal_q, float(path[-2, 0]))
 
 
 def test_searches_the_first_pass_limit_stopped_run_again_without_it():
@@ -478,18 +511,16 @@ def test_a_walled_in_start_is_searched_by_rrt_connect_once_not_per_goal_pose():
 
 
 def _lattice_search_starts(monkeypatch, planner):
-    """The configurations every lattice search of ``planner`` starts from, as they come (each
-    search starts from the corners of its start's cell); the process's shared lattice is
-    restored after the test."""
-    lattice = planner.paths.lattice.lattice()
+    """The configurations every lattice search of ``planner`` against the scene's obstacles
+    starts from, as they come."""
     starts = []
-    corners = lattice.cell_corners
+    search = planner.paths.lattice._search_to_hub
 
-    def recording(q):
+    def recording(lattice, q, *args):
         starts.append(np.array(q))
-        return corners(q)
+        return search(lattice, q, *args)
 
-    monkeypatch.setattr(lattice, "cell_corners", recording)
+    monkeypatch.setattr(planner.paths.lattice, "_search_to_hub", recording)
     return starts
 
 
