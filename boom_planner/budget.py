@@ -63,6 +63,11 @@ class LatticeBudget:
     #: slew: 31 000 nodes, 360 ms; turned a quarter away: 1 600, 24 ms); the searches the limit
     #: stopped run again without it when the first pass found no chain.
     first_pass_nodes: int = 3_000
+    #: Lattice configurations at most that a configuration no search leaves even with every
+    #: obstacle ignored is followed to, breadth-first by steps on which no two arms cross, to
+    #: show its arms wall it in (~50 us a step checked; the walled-in starts of the fresh draws
+    #: reach 0-6, the two that are not walled in ~300 000).
+    arms_region_nodes: int = 1_000
     #: Nodes classified per batch while building (``cancelled`` is polled between batches).
     build_batch: int = 10_000
 

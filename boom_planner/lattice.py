@@ -295,6 +295,29 @@ class PlanarLattice:
             chain.append(int(reached[np.argmax(distance[reached] == distance[chain[-1]] - 1)]))
         return np.array(chain, dtype=np.int64)
 
+    def region(self, sources: np.ndarray, target: int,
+               passable: Callable[[np.ndarray, np.ndarray], np.ndarray],
+               limit: int) -> int | None:
+        """How many free nodes are reachable from ``sources`` by steps ``passable(origins,
+        nodes)`` lets through (a mask over the step pairs; each step checked, not each node),
+        breadth-first, when that region is closed: it holds neither ``target`` nor more than
+        ``limit`` nodes; None otherwise."""
+        seen = np.zeros(self.size, dtype=bool)
+        sources = np.asarray(sources, dtype=np.int64)
+        frontier = np.unique(sources[self.free[sources]])
+        seen[frontier] = True
+        count = frontier.size
+        while frontier.size:
+            if seen[target] or count > limit:
+                return None
+            reached, origin = self._step(frontier)
+            fresh = ~seen[reached]
+            reached, origin = reached[fresh], origin[fresh]
+            frontier = np.unique(reached[passable(origin, reached)]) if reached.size else reached
+            seen[frontier] = True
+            count += frontier.size
+        return None if seen[target] else count
+
     def neighbours(self, nodes: np.ndarray) -> np.ndarray:
         """The free nodes one step of one joint from ``nodes``, each once, in node order."""
         return np.unique(self._step(np.asarray(nodes, dtype=np.int64))[0])

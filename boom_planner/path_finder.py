@@ -93,7 +93,7 @@ class PathOutcome:
             part = f"{text} to {self.tried[name]} pose(s) blocked"
             if name == "lattice" and self.lattice_blocked:
                 sides = sorted(set(self.lattice_blocked))
-                part += (" (its search exhausted every chain " +
+                part += (" (its search found no chain " +
                          " and ".join(LATTICE_SIDES[side] for side in sides) + ")")
             parts.append(part)
         return "; ".join(parts) or "no goal pose had a leg the screen let through"
@@ -102,10 +102,17 @@ class PathOutcome:
 #: What a lattice failure side means, for :meth:`PathOutcome.explanation`.
 LATTICE_SIDES = {"start": "out of the start to the raised stretched boom, at the start's slew "
                           "and at each slew it could turn to",
-                 "start_arms": "out of the start, whose own arms wall it in (none leaves it "
-                               "for the raised stretched boom even with every obstacle ignored)",
+                 "start_walled": "out of the start, whose own arms wall it in (every lattice "
+                                 "configuration it reaches without two arms crossing was "
+                                 "visited, with every obstacle ignored: none is the raised "
+                                 "stretched boom)",
+                 "start_tangled": "out of the start, which even with every obstacle ignored "
+                                  "no search left for the raised stretched boom within its "
+                                  "repairs of legs where two arms cross",
                  "goal": "from the goal pose to the raised stretched boom",
-                 "goal_arms": "from the goal pose, whose own arms wall it in",
+                 "goal_walled": "from the goal pose, whose own arms wall it in",
+                 "goal_tangled": "from the goal pose, which even with every obstacle ignored "
+                                 "no search left within its repairs",
                  "turn": "whose slew at the raised stretched boom is clear",
                  "verification": "whose legs pass the verification"}
 

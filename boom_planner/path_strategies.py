@@ -245,15 +245,16 @@ class LatticePath:
         # NodeLimitReached (:meth:`_to_hub`; emptied by :meth:`new_plan`).
         self._searched: dict[tuple[bytes, LegCheck, int | None],
                              np.ndarray | None | type[NodeLimitReached]] = {}
-        # This plan's verdicts of :meth:`walled_in_by_its_arms`, by configuration.
-        self._arms_walled: dict[bytes, bool] = {}
+        # This plan's verdicts of :meth:`held_by_its_arms`, by configuration.
+        self._arms_hold: dict[bytes, str] = {}
         # This plan's node verdicts against the obstacles, by slew (:meth:`_verdicts_at`).
         self._verdicts: dict[float, np.ndarray] = {}
         # This plan's obstacle-free chains to the hub, by arm joints (:meth:`_opens_at`).
         self._free_chains: dict[bytes, np.ndarray | None] = {}
         #: Where the last :meth:`find` that found nothing was stopped: "start" or "goal" (no
-        #: chain from that side to the hub; "start_arms", "goal_arms" when that side's own arms
-        #: wall it in, :meth:`walled_in_by_its_arms`), "turn" (the slew at the hub),
+        #: chain from that side to the hub; "start_walled", "start_tangled", "goal_walled",
+        #: "goal_tangled" when that side's own arms hold it, :meth:`held_by_its_arms`), "turn"
+        #: (the slew at the hub),
         #: "verification".
         self.blocked = ""
 
@@ -297,10 +298,10 @@ class LatticePath:
         return True
 
     def new_plan(self) -> None:
-        """Forget the last plan's searches (:meth:`_to_hub`, :meth:`walled_in_by_its_arms`,
+        """Forget the last plan's searches (:meth:`_to_hub`, :meth:`held_by_its_arms`,
         :meth:`_verdicts_at`)."""
         self._searched.clear()
-        self._arms_walled.clear()
+        self._arms_hold.clear()
         self._verdicts.clear()
         self._free_chains.clear()
 
@@ -355,11 +356,11 @@ class LatticePath:
         else:
             out = self._chain_to_hub(lattice, start, goal_q[0], cancelled, check)
         if out is None:
-            self.blocked = "start_arms" if self._arms_walled.get(start.tobytes()) else "start"
+            self.blocked = "_".join(filter(None, ("start", self._arms_hold.get(start.tobytes()))))
             return None
         into = self._chain_to_hub(lattice, goal_q, start[0], cancelled, check)
         if into is None:
-            self.blocked = "goal_arms" if self._arms_walled.get(goal_q.tobytes()) else "goal"
+            self.blocked = "_".join(filter(None, ("goal", self._arms_hold.get(goal_q.tobytes()))))
             return None
         if not self.check.is_clear(np.vstack((out[-1], into[-1])), check):
             self.blocked = "turn"
@@ -412,31 +413,40 @@ class LatticePath:
                     try:
                         chain = self._to_hub(lattice, q, cancelled, check, limit)
                     except NodeLimitReached:
+                        chain = None
                         stopped.append(None)
-                        continue
-                    if chain is None and self.walled_in_by_its_arms(lattice, q):
-                        return None         # (no turn changes what the arms allow)
+                    else:
+                        if chain is None and self.held_by_its_arms(lattice, q):
+                            return None     # (no turn changes what the arms allow)
                 if chain is not None:
                     return chain
-            if limit is None or not stopped or self.walled_in_by_its_arms(lattice, q):
-                return None                 # (the arms asked before searching on unlimited)
+                if stopped and self.held_by_its_arms(lattice, q):
+                    return None             # (asked once a search runs long: kept)
+            if limit is None or not stopped:
+                return None
             order, limit = stopped, None
 
-    def walled_in_by_its_arms(self, lattice: PlanarLattice, q: np.ndarray) -> bool:
-        """Whether no lattice chain leaves ``q`` for the hub even with every obstacle ignored:
-        its own arms wall it in (the path rule's crossings, at the screen's crossing samples).
+    def held_by_its_arms(self, lattice: PlanarLattice, q: np.ndarray) -> str:
+        """What ``q``'s own arms make of its way to the hub with every obstacle ignored (the
+        path rule's crossings, at the screen's crossing samples): "" when a lattice search finds
+        a chain out; else "walled" when its arms wall it in, shown exhaustively: every lattice
+        configuration reachable from it by steps on which no two arms cross (at most
+        :attr:`.LatticeBudget.arms_region_nodes`, breadth-first, :meth:`.PlanarLattice.region`)
+        was visited and the hub is not among them; else "tangled": the search gave up within
+        its repairs of legs where arms cross, and that region is larger (not shown closed).
 
         A slew moves nothing a crossing depends on, so turning such a configuration cannot
-        help: :meth:`_chain_to_hub` asks when the search at its own slew found nothing (and was
-        not stopped by the node limit: then the turns come first, as before), and again before
-        its second pass, without the limit, and stops there.  A start with an arm folded flat
-        onto its neighbour, whose every way out crosses arms, searched at 5-8 slews took
-        1.8-2.5 s to fail (``bench/results.md``, fresh draws); one search without obstacles,
-        ~5 ms when a chain leaves (the first chain it finds), ~120 ms when none does, its
-        repairs used up.  Kept for the plan.
+        help: :meth:`_chain_to_hub` asks when the search at its own slew found nothing, or
+        when a search was stopped by the node limit, and stops there unless it is "".  A
+        start with an arm folded flat onto its neighbour, searched at 5-8 slews, took 1.8-2.5 s
+        to fail (``bench/results.md``, fresh draws); the search without obstacles takes ~5 ms
+        when a chain leaves, ~120 ms when none does.  Found on fresh draws: of five starts this
+        search could not leave, three were walled in (regions of 0-6 configurations) and two
+        were not (a breadth-first search without a bound reached the hub past ~290 000 and
+        ~350 000 configurations, in 50-70 s).  Kept for the plan.
         """
         key = q.tobytes()
-        if key not in self._arms_walled:
+        if key not in self._arms_hold:
             step = self.budget.screen_crossing_steps * self.check.check_step
             slew = float(q[0])
             corners, into_cell = _into_cell(lattice, q)
@@ -448,9 +458,20 @@ class LatticePath:
                     [lattice.configurations(leg, slew) for leg in legs], step)
                 return int(np.argmax(crossing)) if crossing.any() else None
 
-            self._arms_walled[key] = not sources.size or lattice.search(
-                sources, lattice.hub, first_blocked=first_blocked) is None
-        return self._arms_walled[key]
+            def passable(origin: np.ndarray, reached: np.ndarray) -> np.ndarray:
+                return ~self.collision.crossing_paths(
+                    [np.vstack(leg) for leg in zip(lattice.configurations(origin, slew),
+                                                   lattice.configurations(reached, slew))],
+                    step)
+
+            if sources.size and lattice.search(sources, lattice.hub,
+                                               first_blocked=first_blocked) is not None:
+                self._arms_hold[key] = ""
+            else:
+                closed = lattice.region(sources, lattice.hub, passable,
+                                        self.budget.lattice.arms_region_nodes)
+                self._arms_hold[key] = "tangled" if closed is None else "walled"
+        return self._arms_hold[key]
 
     def _opens_at(self, lattice: PlanarLattice, q: np.ndarray, slew: float) -> bool:
         """Whether the chain ``q``'s arms would take to the hub with no obstacle in the scene

@@ -180,6 +180,21 @@ def test_a_descent_steps_from_the_nearest_source_to_the_target_in_fewest_steps(
     assert lattice.descent(np.flatnonzero(lattice.free & (distance < 0))[:2], lattice.hub) is None
 
 
+def test_a_region_is_closed_only_when_every_passable_step_out_was_followed(lattice):
+    """Breadth-first through the steps a mask lets pass: a node is one region with the nodes
+    its passable steps reach, whichever way round they are reached."""
+    node = int(np.flatnonzero(lattice.distances_to(lattice.hub) > 3)[0])
+    around = np.array(free_neighbours(lattice, node))
+    only_out = lambda origins, nodes: (origins == node) & np.isin(nodes, around[:2])  # noqa: E731
+    assert lattice.region(np.array([node]), lattice.hub, only_out, 100) == 3
+    assert lattice.region(np.array([node]), lattice.hub, lambda o, n: n < 0, 100) == 1
+    assert lattice.region(np.array([], dtype=np.int64), lattice.hub, only_out, 100) == 0
+    every = lambda origins, nodes: np.ones(len(nodes), dtype=bool)  # noqa: E731
+    assert lattice.region(np.array([node]), lattice.hub, every, 50) is None    # over the limit
+    near = int(np.flatnonzero(lattice.distances_to(lattice.hub) == 1)[0])
+    assert lattice.region(np.array([near]), lattice.hub, every, 10 ** 6) is None   # the hub
+
+
 @pytest.mark.parametrize("walled", [False, True])
 def test_chains_have_the_fewest_steps_breadth_first_waves_find(lattice, walled):
     """A* (greed 1) with the lattice distances, in batches, finds chains as short as

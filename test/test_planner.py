@@ -531,7 +531,7 @@ def test_a_plan_searches_the_lattice_from_one_configuration_at_one_limit_once(mo
     answers kept for the second, not searched again."""
     scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
     planner = Planner(CONFIG46, scene)
-    monkeypatch.setattr(planner.paths.lattice, "walled_in_by_its_arms", lambda lattice, q: False)
+    monkeypatch.setattr(planner.paths.lattice, "held_by_its_arms", lambda lattice, q: "")
     starts = _lattice_search_starts(monkeypatch, planner)
     result = planner.plan(np.deg2rad(WALLED_IN_START_DEG), np.array(WALLED_IN_GOAL), seed=7)
     assert not result.success
@@ -553,9 +553,29 @@ def test_a_start_its_own_arms_wall_in_is_not_turned_to_every_slew_first(monkeypa
     start = np.deg2rad(WALLED_IN_START_DEG)
     result = planner.plan(start, np.array(WALLED_IN_GOAL), seed=7)
     assert not result.success
-    assert "out of the start, whose own arms wall it in" in result.message
+    assert ("out of the start, whose own arms wall it in (every lattice configuration it "
+            "reaches without two arms crossing was visited") in result.message
     assert {round(float(q[0]), 9) for q in starts} == {round(float(start[0]), 9)}
-    assert planner.paths.lattice.walled_in_by_its_arms(planner.paths.lattice.lattice(), start)
+    assert planner.paths.lattice.held_by_its_arms(planner.paths.lattice.lattice(),
+                                                  start) == "walled"
+
+
+def test_a_start_no_search_leaves_but_whose_arms_do_not_wall_it_in_is_not_said_walled_in():
+    """A shipped two-box start (a fresh draw's; arm 3 folded 9 deg onto arm 2) that the lattice
+    search without obstacles does not leave within its repairs, but from which more than
+    :attr:`.LatticeBudget.arms_region_nodes` configurations are reachable without two arms
+    crossing (the hub among them, ~350 000 on: not checked here): the message says the search
+    gave up, not that the arms wall it in (it did before)."""
+    scene = load_scene("config/scenes/two_boxes.yaml", 0.5, "industry")
+    planner = Planner(CONFIG5, scene)
+    start = np.deg2rad([-247.93, 46.708, 88.308, 8.993, 95.657, 112.654])
+    result = planner.plan(start, np.array([-0.4545, 33.8858, 20.4362]), seed=38)
+    assert not result.success
+    assert ("out of the start, which even with every obstacle ignored no search left for the "
+            "raised stretched boom within its repairs") in result.message
+    assert "wall it in" not in result.message
+    lattice = planner.paths.lattice
+    assert lattice.held_by_its_arms(lattice.lattice(), start) == "tangled"
 
 
 def test_a_goal_only_crossed_arms_reach_is_refused_with_what_was_measured():
