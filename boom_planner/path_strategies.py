@@ -437,7 +437,9 @@ class LatticePath:
 
         A slew moves nothing a crossing depends on, so turning such a configuration cannot
         help: :meth:`_chain_to_hub` asks when the search at its own slew found nothing, or
-        when a search was stopped by the node limit, and stops there unless it is "".  A
+        when a search was stopped by the node limit, and stops there unless it is "".  The
+        descent to the hub on the lattice distances (:meth:`.PlanarLattice.descent`) is tried
+        first: when no arms cross on its legs (most often) it answers in ~1 ms.  A
         start with an arm folded flat onto its neighbour, searched at 5-8 slews, took 1.8-2.5 s
         to fail (``bench/results.md``, fresh draws); the search without obstacles takes ~5 ms
         when a chain leaves, ~120 ms when none does.  Found on fresh draws: of five starts this
@@ -464,8 +466,12 @@ class LatticePath:
                                                    lattice.configurations(reached, slew))],
                     step)
 
-            if sources.size and lattice.search(sources, lattice.hub,
-                                               first_blocked=first_blocked) is not None:
+            descent = lattice.descent(sources, lattice.hub)     # (most often clear: ~1 ms)
+            if descent is not None and (len(descent) == 1 or first_blocked(
+                    list(zip(descent[:-1].tolist(), descent[1:].tolist()))) is None):
+                self._arms_hold[key] = ""
+            elif sources.size and lattice.search(sources, lattice.hub,
+                                                 first_blocked=first_blocked) is not None:
                 self._arms_hold[key] = ""
             else:
                 closed = lattice.region(sources, lattice.hub, passable,
@@ -490,20 +496,28 @@ class LatticePath:
         return chain is not None and bool(self._classify(lattice, chain, slew)[0].all())
 
     def _classify(self, lattice: PlanarLattice, nodes: np.ndarray, slew: float,
-                  lookahead: int = 0) -> tuple[np.ndarray, int]:
+                  asked: np.ndarray | None = None, lookahead: int = 0) -> tuple[np.ndarray, int]:
         """Whether each of ``nodes`` keeps every obstacle's clearance at ``slew`` (the verdicts
-        of :meth:`_verdicts_at`, those not yet known found now in one numpy call, with up to
-        ``lookahead`` of the unknown nodes one step beyond), and how many were found now."""
+        of :meth:`_verdicts_at`, those not yet known found now in one numpy call), and how many
+        nodes a search that had ``asked`` about some (a mask, updated) asks about now: those
+        of ``nodes`` not asked before, with up to ``lookahead`` of the nodes one step beyond
+        them not asked before either.  The count is the search's own (its node limit), whether
+        the verdicts were known or not: a search runs the same course with a probe's or an
+        earlier search's verdicts at hand, only sooner."""
         clear = self._verdicts_at(lattice, slew)
-        unknown = nodes[clear[nodes] == 0]
+        new = nodes if asked is None else nodes[~asked[nodes]]
+        if new.size and lookahead:
+            ahead = lattice.neighbours(new)
+            new = np.union1d(new, ahead[~asked[ahead]][:lookahead] if asked is not None
+                             else ahead[:lookahead])
+        if asked is not None:
+            asked[new] = True
+        unknown = new[clear[new] == 0]
         if unknown.size:
-            if lookahead:
-                ahead = lattice.neighbours(unknown)
-                unknown = np.union1d(unknown, ahead[clear[ahead] == 0][:lookahead])
             distances = self.collision.obstacle_distances(lattice.configurations(unknown, slew),
                                                           horizon=0.0)
             clear[unknown] = np.where((distances >= self.collision.clearances).all(axis=1), 1, -1)
-        return clear[nodes] > 0, unknown.size
+        return clear[nodes] > 0, new.size
 
     def _to_hub_directly(self, lattice: PlanarLattice, q: np.ndarray,
                          check: LegCheck) -> np.ndarray | None:
@@ -604,10 +618,12 @@ class LatticePath:
         corners, into_cell = _into_cell(lattice, q)
         sources = corners[~self.check.refused(into_cell)]
         classified = [0]
+        asked = np.zeros(lattice.size, dtype=bool)
 
         def clear_of_obstacles(nodes: np.ndarray) -> np.ndarray:
-            clear, found = self._classify(lattice, nodes, slew, self.budget.lattice.lookahead)
-            classified[0] += found
+            clear, count = self._classify(lattice, nodes, slew, asked,
+                                          self.budget.lattice.lookahead)
+            classified[0] += count
             return clear
 
         def over_limit() -> bool:

@@ -25,6 +25,7 @@ from boom_planner.config import load_config
 from boom_planner.goal_pose import arc_poses
 from boom_planner.kinematics import in_limits, joint_points, outlet
 from boom_planner.path_check import LegCheck
+from boom_planner.path_strategies import NodeLimitReached
 from boom_planner.planner import Planner
 from boom_planner.scene import load_scene, scene_from_mapping
 from boom_planner.trajectory import check_samples, joint_levers
@@ -449,6 +450,27 @@ def test_a_side_is_searched_first_at_a_slew_where_its_obstacle_free_chain_is_cle
     lattice = planner.paths.lattice
     assert not lattice._opens_at(lattice.lattice(), goal_q, float(goal_q[0]))
     assert lattice._opens_at(lattice.lattice(), goal_q, float(path[-2, 0]))
+
+
+def test_a_limited_search_runs_the_same_course_with_the_verdicts_known_beforehand():
+    """The node verdicts at a slew are kept for the plan (the probes' and the searches'), but
+    a search's node limit counts every node it asks about, known or not: with every verdict a
+    long search needs already known, the search limited far below it still stops."""
+    scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
+    planner = Planner(CONFIG46, scene)
+    lattice_path = planner.paths.lattice
+    lattice = lattice_path.lattice()
+    goal_q = np.deg2rad(LONG_SEARCH_GOAL_Q_DEG)
+    never = lambda: False  # noqa: E731
+    lattice_path.new_plan()
+    with pytest.raises(NodeLimitReached):
+        lattice_path._to_hub(lattice, goal_q, never, LegCheck.SCREENED, 2_000)
+    lattice_path.new_plan()
+    assert lattice_path._to_hub(lattice, goal_q, never, LegCheck.SCREENED) is not None
+    known = int((lattice_path._verdicts_at(lattice, float(goal_q[0])) != 0).sum())
+    assert known > 20_000
+    with pytest.raises(NodeLimitReached):
+        lattice_path._to_hub(lattice, goal_q, never, LegCheck.SCREENED, 2_000)
 
 
 def test_searches_the_first_pass_limit_stopped_run_again_without_it():
