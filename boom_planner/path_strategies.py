@@ -381,8 +381,10 @@ class LatticePath:
         come first, those with the least slewing on the way to ``other_slew`` (the other end's)
         first.  On the slowest plans of a fresh draw most searches the node limit stopped were at
         slews where that chain was blocked, and the search at a slew where it was clear found a
-        chain in 5-25 ms: fresh draw 7001's p95 161 -> 132 ms, 51 of 550 paths changed, the
-        total motion time of the 547 planned +0.24 % (``bench/results.md``).
+        chain in 5-25 ms.  Against the order before (550 hard and shipped plans, interleaved,
+        ``bench/results.md``): fresh draw 7001 p95 174 -> 146 ms, slowest 1.26 -> 0.69 s; 7002
+        161 -> 162 ms; the bench's draw 149 -> 152 ms; 35-50 paths changed per draw, the total
+        motion time +0.1 to +0.7 %.
 
         Each search is limited to :attr:`.LatticeBudget.first_pass_nodes` in a first pass over
         the slews; when that finds no chain, the searches the limit stopped (and only those: the
