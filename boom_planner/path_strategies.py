@@ -418,17 +418,18 @@ class LatticePath:
                         chain = None
                         stopped.append(None)
                     else:
-                        if chain is None and self.held_by_its_arms(lattice, q):
+                        if chain is None and self.held_by_its_arms(lattice, q, cancelled):
                             return None     # (no turn changes what the arms allow)
                 if chain is not None:
                     return chain
-                if stopped and self.held_by_its_arms(lattice, q):
+                if stopped and self.held_by_its_arms(lattice, q, cancelled):
                     return None             # (asked once a search runs long: kept)
             if limit is None or not stopped:
                 return None
             order, limit = stopped, None
 
-    def held_by_its_arms(self, lattice: PlanarLattice, q: np.ndarray) -> str:
+    def held_by_its_arms(self, lattice: PlanarLattice, q: np.ndarray,
+                         cancelled: Cancelled | None = None) -> str:
         """What ``q``'s own arms make of its way to the hub with every obstacle ignored (the
         path rule's crossings, at the screen's crossing samples): "" when a lattice search finds
         a chain out; else "walled" when its arms wall it in, shown exhaustively: every lattice
@@ -447,8 +448,11 @@ class LatticePath:
         when a chain leaves, ~120 ms when none does.  Found on fresh draws: of five starts this
         search could not leave, three were walled in (regions of 0-6 configurations) and two
         were not (a breadth-first search without a bound reached the hub past ~290 000 and
-        ~350 000 configurations, in 50-70 s).  Kept for the plan.
+        ~350 000 configurations, in 50-70 s).  Kept for the plan.  Raises
+        :class:`.PlanCancelled` as soon as ``cancelled()`` is true (polled between the search's
+        leg checks and the breadth-first waves: the two take up to ~120 ms each).
         """
+        stop = cancelled or (lambda: False)
         key = q.tobytes()
         if key not in self._arms_hold:
             step = self.budget.screen_crossing_steps * self.check.check_step
@@ -458,11 +462,15 @@ class LatticePath:
                 into_cell) else corners
 
             def first_blocked(legs: list[tuple[int, int]]) -> int | None:
+                if stop():
+                    raise PlanCancelled
                 crossing = self.collision.crossing_paths(
                     [lattice.configurations(leg, slew) for leg in legs], step)
                 return int(np.argmax(crossing)) if crossing.any() else None
 
             def passable(origin: np.ndarray, reached: np.ndarray) -> np.ndarray:
+                if stop():
+                    raise PlanCancelled
                 return ~self.collision.crossing_paths(
                     [np.vstack(leg) for leg in zip(lattice.configurations(origin, slew),
                                                    lattice.configurations(reached, slew))],

@@ -22,6 +22,7 @@ import pytest
 from boom_planner.budget import LatticeBudget, SearchBudget
 from boom_planner.collision import CollisionModel
 from boom_planner.config import load_config
+from boom_planner.errors import PlanCancelled
 from boom_planner.goal_pose import arc_poses
 from boom_planner.kinematics import in_limits, joint_points, outlet
 from boom_planner.path_check import LegCheck
@@ -553,7 +554,7 @@ def test_a_plan_searches_the_lattice_from_one_configuration_at_one_limit_once(mo
     answers kept for the second, not searched again."""
     scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
     planner = Planner(CONFIG46, scene)
-    monkeypatch.setattr(planner.paths.lattice, "held_by_its_arms", lambda lattice, q: "")
+    monkeypatch.setattr(planner.paths.lattice, "held_by_its_arms", lambda lattice, q, stop: "")
     starts = _lattice_search_starts(monkeypatch, planner)
     result = planner.plan(np.deg2rad(WALLED_IN_START_DEG), np.array(WALLED_IN_GOAL), seed=7)
     assert not result.success
@@ -598,6 +599,25 @@ def test_a_start_no_search_leaves_but_whose_arms_do_not_wall_it_in_is_not_said_w
     assert "wall it in" not in result.message
     lattice = planner.paths.lattice
     assert lattice.held_by_its_arms(lattice.lattice(), start) == "tangled"
+
+
+def test_a_cancelled_arms_check_stops_and_keeps_no_verdict():
+    """The arms check of a tangled start takes ~0.25 s (its search, then the breadth-first
+    region); a goal that replaces the plan meanwhile stops it at its next leg check, and the
+    verdict is not kept, so the next plan asks again."""
+    scene = load_scene("config/scenes/two_boxes.yaml", 0.5, "industry")
+    lattice_path = Planner(CONFIG5, scene).paths.lattice
+    start = np.deg2rad([-247.93, 46.708, 88.308, 8.993, 95.657, 112.654])
+    polls = [0]
+
+    def cancelled_after_a_few_polls():
+        polls[0] += 1
+        return polls[0] > 5
+
+    with pytest.raises(PlanCancelled):
+        lattice_path.held_by_its_arms(lattice_path.lattice(), start, cancelled_after_a_few_polls)
+    assert polls[0] == 6
+    assert lattice_path.held_by_its_arms(lattice_path.lattice(), start) == "tangled"
 
 
 def test_a_goal_only_crossed_arms_reach_is_refused_with_what_was_measured():
