@@ -155,9 +155,10 @@ class PathFinder:
                 ) -> PathOutcome:
         """The first path :meth:`attempts` finds, or what was tried when every attempt failed.
 
-        Once the lattice found the start walled in for every goal pose it tried (its search
-        exhausted every chain out of the start, at the start's slew, at the pose's and at the
-        turns: ``"start"`` for each in :attr:`PathOutcome.lattice_blocked`), the sampling search
+        Once the lattice found no way out of the start for every goal pose it tried (its search
+        found no chain out of the start, at the start's slew, at the pose's and at the turns, or
+        the start's own arms hold it: a ``"start..."`` side for each in
+        :attr:`PathOutcome.lattice_blocked`), the sampling search
         is tried towards one goal pose, not each: from a walled-in start it is the check at a
         finer resolution than the lattice's, which one search makes.  Measured: no path of the
         550 hard and shipped scene plans came from RRT-Connect; on the two walled-in starts
