@@ -503,31 +503,18 @@ class LatticePath:
         if key not in self._free_chains:
             self._free_chains[key] = lattice.descent(lattice.cell_corners(q), lattice.hub)
         chain = self._free_chains[key]
-        return chain is not None and bool(self._classify(lattice, chain, slew)[0].all())
+        return chain is not None and bool(self._classify(lattice, chain, slew).all())
 
-    def _classify(self, lattice: PlanarLattice, nodes: np.ndarray, slew: float,
-                  asked: np.ndarray | None = None, lookahead: int = 0) -> tuple[np.ndarray, int]:
-        """Whether each of ``nodes`` keeps every obstacle's clearance at ``slew`` (the verdicts
-        of :meth:`_verdicts_at`, those not yet known found now in one numpy call), and how many
-        nodes a search that had ``asked`` about some (a mask, updated) asks about now: those
-        of ``nodes`` not asked before, with up to ``lookahead`` of the nodes one step beyond
-        them not asked before either.  The count is the search's own (its node limit), whether
-        the verdicts were known or not: a search runs the same course with a probe's or an
-        earlier search's verdicts at hand, only sooner."""
+    def _classify(self, lattice: PlanarLattice, nodes: np.ndarray, slew: float) -> np.ndarray:
+        """Whether each of ``nodes`` keeps every obstacle's clearance at ``slew``: the verdicts
+        of :meth:`_verdicts_at`, those not yet known found now in one numpy call."""
         clear = self._verdicts_at(lattice, slew)
-        new = nodes if asked is None else nodes[~asked[nodes]]
-        if new.size and lookahead:
-            ahead = lattice.neighbours(new)
-            new = np.union1d(new, ahead[~asked[ahead]][:lookahead] if asked is not None
-                             else ahead[:lookahead])
-        if asked is not None:
-            asked[new] = True
-        unknown = new[clear[new] == 0]
+        unknown = nodes[clear[nodes] == 0]
         if unknown.size:
             distances = self.collision.obstacle_distances(lattice.configurations(unknown, slew),
                                                           horizon=0.0)
             clear[unknown] = np.where((distances >= self.collision.clearances).all(axis=1), 1, -1)
-        return clear[nodes] > 0, new.size
+        return clear[nodes] > 0
 
     def _to_hub_directly(self, lattice: PlanarLattice, q: np.ndarray,
                          check: LegCheck) -> np.ndarray | None:
@@ -631,10 +618,17 @@ class LatticePath:
         asked = np.zeros(lattice.size, dtype=bool)
 
         def clear_of_obstacles(nodes: np.ndarray) -> np.ndarray:
-            clear, count = self._classify(lattice, nodes, slew, asked,
-                                          self.budget.lattice.lookahead)
-            classified[0] += count
-            return clear
+            # The node limit counts what this search asks about, with the nodes one step beyond
+            # (see LatticeBudget.lookahead), known to the plan or not: a search runs the same
+            # course with a probe's or an earlier search's verdicts at hand, only sooner.
+            new = nodes[~asked[nodes]]
+            if new.size:
+                ahead = lattice.neighbours(new)
+                new = np.union1d(new, ahead[~asked[ahead]][:self.budget.lattice.lookahead])
+                asked[new] = True
+                classified[0] += new.size
+                self._classify(lattice, new, slew)
+            return self._classify(lattice, nodes, slew)
 
         def over_limit() -> bool:
             return limit is not None and classified[0] >= limit
