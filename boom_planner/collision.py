@@ -180,8 +180,8 @@ def box_segment_distance(start: np.ndarray, direction: np.ndarray,
     Coordinates run along the first axis (``(3, M)``, ``(3, breaks, M)``) so that sums over them
     are plain adds (:func:`_coordinate_sum`).
     """
-    s, d = start.T, direction.T
-    h = (half if np.shape(half) == start.shape else np.broadcast_to(half, start.shape)).T
+    s, d = np.ascontiguousarray(start.T), np.ascontiguousarray(direction.T)  # (strided: 2x)
+    h = np.ascontiguousarray(np.broadcast_to(half, start.shape).T)
     m = start.shape[0]
     breaks = np.zeros((8, m))                  # 0, the six face-plane crossings, 1; sorted
     breaks[7] = 1.0
@@ -189,14 +189,13 @@ def box_segment_distance(start: np.ndarray, direction: np.ndarray,
     with np.errstate(over="ignore"):
         np.divide(h - s, d, out=breaks[1:4], where=moving)
         np.divide(-h - s, d, out=breaks[4:7], where=moving)
-    planes = breaks[1:7]
-    planes[~np.isfinite(planes)] = 0.0
-    planes.clip(0.0, 1.0, out=planes)
+    breaks[1:7].clip(0.0, 1.0, out=breaks[1:7])   # (an overflow to +-inf: a far crossing)
     breaks.sort(axis=0)
     x = s[:, None, :] + breaks[None] * d[:, None, :]
     beyond = np.maximum(np.abs(x) - h[:, None, :], 0.0)
     rising = _coordinate_sum(np.copysign(beyond, x) * d[:, None, :]) >= 0.0   # (8, M)
-    k = np.where(rising.any(axis=0), np.argmax(rising, axis=0), len(breaks) - 1)
+    rising[-1] = True                          # (still falling at the end: the minimum is there)
+    k = np.argmax(rising, axis=0)
     columns = np.arange(m)
     lo, hi = breaks[np.maximum(k - 1, 0), columns], breaks[k, columns]
     middle = s + (lo + hi) / 2.0 * d
@@ -204,25 +203,31 @@ def box_segment_distance(start: np.ndarray, direction: np.ndarray,
     numerator = -_coordinate_sum((s - np.copysign(h, middle)) * slope)
     denominator = _coordinate_sum(slope * slope)
     t = np.divide(numerator, denominator, out=lo.copy(), where=denominator > 0.0).clip(lo, hi)
-    distance = _box_signed(s[..., None], d[..., None], h[..., None], t[:, None])[:, 0]
+    distance = _box_signed(s, d, h, t)
     reach = np.flatnonzero(distance < 1e-9)          # on the surface, give or take rounding
     if reach.size:
-        offset = np.vstack((s[:, reach] - h[:, reach], -s[:, reach] - h[:, reach]))
-        rate = np.vstack((d[:, reach], -d[:, reach]))                        # lines a + b t
-        j, k = np.triu_indices(6, 1)
+        s, d, h = s[:, reach], d[:, reach], h[:, reach]
+        offset = np.concatenate((s - h, -s - h))     # the face functions: offset + rate t
+        rate = np.concatenate((d, -d))
+        j, k = _FACE_PAIRS
         gap = rate[k] - rate[j]
-        meet = np.divide(offset[j] - offset[k], gap, out=np.zeros_like(gap), where=gap != 0.0)
-        candidates = np.vstack((meet.clip(0.0, 1.0), np.zeros((1, reach.size)),
-                                np.ones((1, reach.size)))).T
-        inside = _box_signed(s[:, reach, None], d[:, reach, None], h[:, reach, None],
-                             candidates)
-        distance[reach] = np.minimum(distance[reach], inside.min(axis=1))
+        candidates = np.zeros((len(j) + 2, reach.size))   # where two meet, then both ends
+        candidates[-1] = 1.0
+        np.divide(offset[j] - offset[k], gap, out=candidates[:-2], where=gap != 0.0)
+        candidates[:-2].clip(0.0, 1.0, out=candidates[:-2])
+        inside = _box_signed(s[:, None], d[:, None], h[:, None], candidates).min(axis=0)
+        distance[reach] = np.minimum(distance[reach], inside)
     return distance
 
 
+#: The 15 pairs of a box's six face functions (``+-x_i - h_i``), for where two of them meet.
+_FACE_PAIRS = np.triu_indices(6, 1)
+
+
 def _box_signed(s: np.ndarray, d: np.ndarray, h: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Signed box distance at ``s + t d`` (``s``, ``d``, ``h``: ``(3, M, 1)``; ``t``: ``(M,
-    K)``)."""
+    """Signed box distance at ``s + t d``; ``s``, ``d``, ``h`` hold the coordinates along their
+    first axis and broadcast against ``t`` over the rest (``(3, M)`` and ``(M,)``, or ``(3, 1,
+    M)`` and ``(K, M)``)."""
     excess = np.abs(s + t * d) - h
     beyond = np.maximum(excess, 0.0)
     return (np.sqrt(_coordinate_sum(beyond * beyond))
@@ -272,6 +277,45 @@ class Verification:
     reason: str                       # empty when collision-free
 
 
+@dataclass(frozen=True)
+class _EnclosingSpheres:
+    """Spheres enclosing some of a scene's obstacles: lower bounds of an arm's distance to them
+    in one matrix product (:meth:`gaps`)."""
+
+    columns: np.ndarray         # the obstacles' indices in the scene
+    centres_t: np.ndarray       # (3, S): the centres as columns
+    centres_sq: np.ndarray      # (S,): their squared norms
+    reach: np.ndarray           # (S,): each sphere's radius plus the arm's
+    encloses_boxes: bool
+
+    @classmethod
+    def around(cls, scene: Scene, columns: list[int], link_radius: float) -> _EnclosingSpheres:
+        obstacles = [scene.obstacles[k] for k in columns]
+        centres_t = np.array([o.position for o in obstacles]).reshape(-1, 3).T.copy()
+        return cls(np.array(columns, dtype=int), centres_t, (centres_t ** 2).sum(axis=0),
+                   np.array([o.bounding_radius for o in obstacles]) + link_radius,
+                   any(o.kind == "box" for o in obstacles))
+
+    def gaps(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+        """Distance from the segments ``start -> end`` (``(M, 3)``) to each sphere's surface less
+        the arm's radius, ``(M, S)``.
+
+        ``|s + t d - c|^2 = |s - c|^2 - t (2 (c - s).d - t |d|^2)`` with ``t`` the clamped
+        projection (the squares of a site's coordinates, < 1e4 m^2, round to ~1e-12 m^2: the
+        square root is off by 2e-6 m at most where the segment passes through a centre, where
+        the bound is deep below zero, and by ~1e-12 m where it grazes a sphere).
+        """
+        direction = end - start
+        to_centre = direction @ self.centres_t - np.einsum("ij,ij->i", start,
+                                                           direction)[:, None]
+        length2 = np.maximum(np.einsum("ij,ij->i", direction, direction), 1e-12)[:, None]
+        t = (to_centre / length2).clip(0.0, 1.0)
+        square = (np.einsum("ij,ij->i", start, start)[:, None]
+                  - 2.0 * (start @ self.centres_t) + self.centres_sq
+                  - t * (2.0 * to_centre - t * length2))
+        return np.sqrt(np.maximum(square, 0.0)) - self.reach
+
+
 class CollisionModel:
     """Distances and verdicts for one boom in one scene."""
 
@@ -281,15 +325,15 @@ class CollisionModel:
         self.settings = settings
         self.clearances = np.array([o.clearance for o in scene.obstacles], dtype=float)
         kinds = [o.kind for o in scene.obstacles]
-        # Enclosing spheres (centres as columns, their squares, radius plus the arm's) of the
-        # obstacles that have one, for :meth:`lower_bounds`' one matrix product.
-        self._sphere_bounded = np.array([k for k, kind in enumerate(kinds)
-                                         if kind not in UNBOUNDED_KINDS], dtype=int)
-        centres = np.array([scene.obstacles[k].position for k in self._sphere_bounded])
-        self._centres_t = centres.reshape(-1, 3).T.copy()
-        self._centres_sq = (self._centres_t ** 2).sum(axis=0)
-        self._sphere_reach = np.array([scene.obstacles[k].bounding_radius
-                                       for k in self._sphere_bounded]) + boom.link_radius
+        # Enclosing spheres of the obstacles that have one, for :meth:`lower_bounds`; those of all
+        # but the boxes for :meth:`obstacle_distances`, which measures the boxes within its
+        # horizon exactly: there a box's sphere only spares some exact distances, and costs
+        # more than it spares (the tail plans of a fresh draw: 18 % more exact box distances,
+        # a fifth less time in obstacle_distances).
+        bounded = [k for k, kind in enumerate(kinds) if kind not in UNBOUNDED_KINDS]
+        self._enclosing = _EnclosingSpheres.around(scene, bounded, boom.link_radius)
+        self._enclosing_unboxed = _EnclosingSpheres.around(
+            scene, [k for k in bounded if kinds[k] != "box"], boom.link_radius)
         self._grounds = np.array([k for k, kind in enumerate(kinds) if kind == "ground"],
                                  dtype=int)
         self._ground_levels = np.array([scene.obstacles[k].z for k in self._grounds]
@@ -352,40 +396,41 @@ class CollisionModel:
         sphere is themselves); a power line (no useful enclosing sphere: a conductor spans the
         site) the distance from the arm's midpoint to the conductor less half the arm
         (:meth:`_line_bounds`), its exact distance being left to the callers that need it.
-
-        The segment-to-centre distances of all enclosing spheres come from one matrix product:
-        ``|s + t d - c|^2 = |s - c|^2 - t (2 (c - s).d - t |d|^2)`` with ``t`` the clamped
-        projection (the squares of a site's coordinates, < 1e4 m^2, round to ~1e-12 m^2: the
-        square root is off by 2e-6 m at most where the segment passes through a centre, where
-        the bound is deep below zero, and by ~1e-12 m where it grazes a sphere).
+        The segment-to-centre distances of all enclosing spheres come from one matrix product
+        (:meth:`_EnclosingSpheres.gaps`).
         """
-        m = start.shape[0]
-        bounds = np.empty((m, len(self.scene.obstacles)))
-        spheres = self._sphere_bounded
-        if spheres.size:
-            direction = end - start
-            to_centre = direction @ self._centres_t - np.einsum("ij,ij->i", start,
-                                                                direction)[:, None]
-            length2 = np.maximum(np.einsum("ij,ij->i", direction, direction), 1e-12)[:, None]
-            t = (to_centre / length2).clip(0.0, 1.0)
-            square = (np.einsum("ij,ij->i", start, start)[:, None]
-                      - 2.0 * (start @ self._centres_t) + self._centres_sq
-                      - t * (2.0 * to_centre - t * length2))
-            bounds[:, spheres] = np.sqrt(np.maximum(square, 0.0)) - self._sphere_reach
+        return self._bounds(start, end, self._in_box_frames(start, end), self._enclosing)
+
+    def _in_box_frames(self, start: np.ndarray, end: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray] | None:
+        """The segments' ends in every box's frame, two ``(M, boxes, 3)`` (None: no box)."""
+        if not self._boxes.size:
+            return None
+        shape = (start.shape[0], self._boxes.size, 3)
+        return ((start @ self._box_frames).reshape(shape) - self._box_origins,
+                (end @ self._box_frames).reshape(shape) - self._box_origins)
+
+    def _bounds(self, start: np.ndarray, end: np.ndarray,
+                box_frames: tuple[np.ndarray, np.ndarray] | None,
+                spheres: _EnclosingSpheres) -> np.ndarray:
+        """:meth:`lower_bounds` from the segments' ends in the box frames (:meth:`_in_box_frames`,
+        which :meth:`obstacle_distances` reuses) and the enclosing ``spheres`` of some obstacles;
+        a box without one is bounded by its gap to the segment's bounding box alone."""
+        bounds = np.empty((start.shape[0], len(self.scene.obstacles)))
+        if spheres.columns.size:
+            bounds[:, spheres.columns] = spheres.gaps(start, end)
         if self._grounds.size:
             bounds[:, self._grounds] = (np.minimum(start[:, 2], end[:, 2])[:, None]
                                         - self._ground_levels)
         if self._lines:
             bounds[:, self._lines] = self._line_bounds(start, end)
-        if self._boxes.size:                     # (M, boxes, 3) in each box's frame
-            count = self._boxes.size
-            a = (start @ self._box_frames).reshape(m, count, 3) - self._box_origins
-            b = (end @ self._box_frames).reshape(m, count, 3) - self._box_origins
+        if self._boxes.size:
+            a, b = box_frames
             apart = np.maximum(np.maximum(np.minimum(a, b) - self._box_halves,
                                           -self._box_halves - np.maximum(a, b)), 0.0)
-            bounds[:, self._boxes] = np.maximum(
-                bounds[:, self._boxes],
-                np.sqrt(np.einsum("mbi,mbi->mb", apart, apart)) - self.boom.link_radius)
+            gap = np.sqrt(np.einsum("mbi,mbi->mb", apart, apart)) - self.boom.link_radius
+            bounds[:, self._boxes] = (np.maximum(bounds[:, self._boxes], gap)
+                                      if spheres.encloses_boxes else gap)
         return bounds
 
     def _line_bounds(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
@@ -435,7 +480,8 @@ class CollisionModel:
         start = start.reshape(-1, 3)
         end = end.reshape(-1, 3)
         horizon = self.settings.influence_distance if horizon is None else horizon
-        distance = self.lower_bounds(start, end)
+        box_frames = self._in_box_frames(start, end)
+        distance = self._bounds(start, end, box_frames, self._enclosing_unboxed)
         limit = self.clearances + horizon
         self._refine_lines(distance, start, end, limit)
         for k in self._refined:
@@ -446,9 +492,8 @@ class CollisionModel:
         if self._boxes.size:
             rows, box = np.nonzero(distance[:, self._boxes] < limit[self._boxes])
             if rows.size:                        # every box's near arms in one call
-                rotation = self._box_rotations[box]
-                local = np.einsum("pi,pij->pj", start[rows], rotation) - self._box_origins[box]
-                along = np.einsum("pi,pij->pj", end[rows] - start[rows], rotation)
+                local = box_frames[0][rows, box]
+                along = box_frames[1][rows, box] - local
                 distance[rows, self._boxes[box]] = (
                     box_segment_distance(local, along, self._box_halves[box])
                     - self.boom.link_radius)

@@ -352,6 +352,33 @@ def test_a_power_lines_bound_is_below_its_distance_which_is_exact_within_the_hor
         assert (measured[~inside] >= limit).all()
 
 
+@pytest.mark.parametrize("scene_file", ["bench/scenes/boxes_gap.yaml",
+                                        "bench/scenes/tank_pair.yaml"])
+def test_box_distances_are_exact_within_the_horizon_and_beyond_it_when_not(
+        scene_file, rng=np.random.default_rng(12)):
+    """Boxes alone (blocks, cab, outriggers) and boxes beside spheres: whether or not the
+    enclosing spheres take part in the bounds, every distance within a clearance and the horizon
+    is the exact one, and those beyond stay beyond; the public lower bound stays below."""
+    scene = load_scene(scene_file, CONFIG.collision.default_clearance,
+                       CONFIG.collision.power_line_rule)
+    model = CollisionModel(BOOM, scene, CONFIG.collision)
+    q = rng.uniform(BOOM.joint_min, BOOM.joint_max, (3000, BOOM.n_joints))
+    points = joint_points(BOOM, q)
+    start, end = points[:, :-1].reshape(-1, 3), points[:, 1:].reshape(-1, 3)
+    exact = np.stack([segment_distance(o, start, end) - R for o in scene.obstacles], axis=1)
+    boxes = [k for k, o in enumerate(scene.obstacles) if o.kind == "box"]
+    assert (model.lower_bounds(start, end)[:, boxes] <= np.maximum(exact[:, boxes], -R)
+            + 1e-9).all()
+    nearest = exact.reshape(len(q), BOOM.n_arms, -1).min(axis=1)
+    for horizon in (0.0, CONFIG.collision.influence_distance):
+        limit = model.clearances + horizon
+        measured = model.obstacle_distances(q, horizon=horizon)[:, boxes]
+        inside = nearest[:, boxes] < limit[boxes]
+        assert 0 < inside.sum() < inside.size
+        np.testing.assert_allclose(measured[inside], nearest[:, boxes][inside], rtol=0, atol=1e-9)
+        assert (measured[~inside] >= np.broadcast_to(limit[boxes], inside.shape)[~inside]).all()
+
+
 def test_arm_rotations_are_proper_and_point_local_z_along_each_arm():
     """The FCL capsule of an arm lies along its frame's z axis: every rotation is orthonormal
     with determinant +1 and its third column the arm's direction, for arms in every direction,
