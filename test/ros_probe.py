@@ -101,6 +101,7 @@ class Probe(Node):
         self.ns = ns
         self.lock = threading.Lock()
         self.rx: dict[str, list[tuple[float, Any]]] = {}
+        self.subs: dict[str, Any] = {}
         for topic, kind in RECORDED.items():
             self.rx[topic] = []
 
@@ -110,7 +111,7 @@ class Probe(Node):
             # A reliable subscription where the table allows it, so that nothing is lost.
             spec = TOPICS[topic]
             qos = spec.qos if spec.qos.durability == spec.subscribe.durability else spec.subscribe
-            self.create_subscription(kind, ns + topic, store, qos)
+            self.subs[topic] = self.create_subscription(kind, ns + topic, store, qos)
         self.pubs = {topic: self.create_publisher(kind, ns + topic, TOPICS[topic].qos)
                      for topic, kind in PUBLISHED.items()}
         #: Published on ``joint_states`` at 50 Hz when set, stamped now unless ``state_age``
@@ -190,10 +191,21 @@ class Probe(Node):
         return positions(self.last("/joint_states"))
 
     def ready(self, timeout: float = 30.0) -> None:
-        """Until the planner's latched state says ready (and the sim publishes, if running)."""
+        """Until the planner's latched state says ready and it is :meth:`answering`."""
         wait_for(lambda: any(s.level == DiagnosticStatus.OK
                              for _, s in self.since("/boom/planner_state")[-1:]),
                  timeout, "the planner's state to be ready")
+        self.answering(timeout)
+
+    def answering(self, timeout: float = 10.0) -> None:
+        """Until this probe's goals reach a planner and its plan statuses reach this probe.
+
+        Each endpoint pair matches on its own: the latched state can arrive while the (volatile)
+        plan-status writer has not matched this reader yet, and a status published then is lost.
+        """
+        wait_for(lambda: self.pubs["/boom/goal"].get_subscription_count() > 0
+                 and self.subs["/boom/plan_status"].get_publisher_count() > 0,
+                 timeout, "the planner's goal subscription and plan-status publisher")
 
 
 class Spinner:

@@ -357,8 +357,7 @@ def test_a_killed_planner_stops_the_boom_and_a_restarted_one_takes_over(probe, s
     wait_for(lambda: any(s.level == DiagnosticStatus.OK and values(s).get("state") == "ready"
                          for _, s in probe.since("/boom/planner_state", states0)), 30,
              "the restarted planner ready")
-    wait_for(lambda: probe.pubs["/boom/goal"].get_subscription_count() > 0, 10,
-             "the restarted planner's goal subscription")
+    probe.answering()
     status = probe.status(probe.goal((30.0, 10.0, 12.0)))
     assert status.level == DiagnosticStatus.OK, status.message
     assert values(status)["handover"] == "rest"

@@ -117,6 +117,7 @@ class Probe(Node):
         super().__init__("test_probe")
         self.lock = threading.Lock()
         self.rx: dict[str, list] = {}
+        self.subs: dict[str, object] = {}
         for ns in ("", "/iso"):
             self._record(ns + "/boom/plan_status", DiagnosticStatus)
             self._record(ns + "/boom/joint_trajectory", JointTrajectory)
@@ -142,7 +143,7 @@ class Probe(Node):
         def store(msg, name=name):
             with self.lock:
                 self.rx[name].append((time.monotonic(), msg))
-        self.create_subscription(kind, name, store, spec.qos)
+        self.subs[name] = self.create_subscription(kind, name, store, spec.qos)
 
     def _publish_iso_state(self) -> None:
         if self.iso_state is not None:
@@ -152,6 +153,13 @@ class Probe(Node):
     def count(self, name: str) -> int:
         with self.lock:
             return len(self.rx[name])
+
+    def answering(self, ns: str) -> bool:
+        """Whether goals reach the planner under ``ns`` and its plan statuses reach this probe
+        (each endpoint pair matches on its own; a status published before its writer matched
+        this reader is lost, being volatile)."""
+        return (self.pubs[ns + "/boom/goal"].get_subscription_count() > 0
+                and self.subs[ns + "/boom/plan_status"].get_publisher_count() > 0)
 
     def since(self, name: str, index: int) -> list:
         with self.lock:
@@ -234,7 +242,7 @@ def stack(probe):
              start("boom_sim_node", "--ros-args", "-p", f"time_scale:={TIME_SCALE}",
                    log=True)]
     try:
-        wait_for(lambda: probe.pubs["/boom/goal"].get_subscription_count() > 0
+        wait_for(lambda: probe.answering("")
                  and probe.count("/joint_states") > 0
                  and any(any(m.ns == "boom" for m in msg.markers)
                          for _, msg in probe.since("/boom/markers", 0)),
@@ -249,8 +257,7 @@ def iso(probe):
     proc = start("planner_node", "--ros-args", "-r", "__ns:=/iso", "-p", "max_state_age:=0.3",
                  log=True)
     try:
-        wait_for(lambda: probe.pubs["/iso/boom/goal"].get_subscription_count() > 0, 30,
-                 "the /iso planner")
+        wait_for(lambda: probe.answering("/iso"), 30, "the /iso planner")
         yield proc
     finally:
         probe.iso_state = None
