@@ -226,12 +226,32 @@ def test_the_remote_is_not_ready_while_the_boom_is_stopped(probe):
     remote = RemoteController("remote_ready_test")
     try:
         remote._goal_listeners_matched = lambda: True
+        remote._answers_matched = lambda need_execution: True
         remote.planner_state = DiagnosticStatus(level=DiagnosticStatus.OK, message="ready")
         remote.outlets.append((time.monotonic(), np.zeros(3)))
         remote.stopped = True
         assert "the boom is stopped" in remote.wait_ready(timeout=0.2)
         remote.stopped = False
         assert remote.wait_ready(timeout=0.2) == ""
+    finally:
+        remote.destroy_node()
+
+
+def test_the_remote_is_not_ready_before_the_answers_reach_it(probe):
+    """A planner that says ready and reads goals, whose plan-status writer has not matched the
+    remote's reader yet, would answer a goal sent now into the void (volatile): the remote
+    waited for that goal's status in vain (the probe of ``test_joint_state_refusals_then_a_valid_
+    plan`` did, 20 s).  No planner or sim runs yet in this module: neither writer is matched."""
+    from boom_planner.nodes.remote_controller import RemoteController
+    remote = RemoteController("remote_answers_test")
+    try:
+        remote._goal_listeners_matched = lambda: True
+        remote.planner_state = DiagnosticStatus(level=DiagnosticStatus.OK, message="ready")
+        remote.outlets.append((time.monotonic(), np.zeros(3)))
+        missing = remote.wait_ready(timeout=0.2)
+        assert "the planner's boom/plan_status has not reached this remote" in missing
+        assert "the sim's boom/execution has not reached this remote" in missing
+        assert "execution" not in remote.wait_ready(timeout=0.2, need_outlet=False)
     finally:
         remote.destroy_node()
 

@@ -133,8 +133,10 @@ class RemoteController(Node):
         self.planner_state: DiagnosticStatus | None = None
         self.stopped = False
         self._last_goal: float | None = None
-        subscription(self, DiagnosticStatus, "/boom/plan_status", self.statuses.append)
-        subscription(self, DiagnosticStatus, "/boom/execution", self.executions.append)
+        self._status_sub = subscription(self, DiagnosticStatus, "/boom/plan_status",
+                                        self.statuses.append)
+        self._execution_sub = subscription(self, DiagnosticStatus, "/boom/execution",
+                                           self.executions.append)
         subscription(self, DiagnosticStatus, "/boom/planner_state", self._on_state)
         subscription(self, Bool, "/boom/stopped", self._on_stopped)
         subscription(self, PointStamped, "/boom/outlet", self._on_outlet)
@@ -174,24 +176,36 @@ class RemoteController(Node):
         Stopped is asked of its own topic: after a resume the planner's state can say ready
         before ``boom/stopped`` says false, and a goal sent then found the stop still latched
         here and was given up as stopped (the shipped bad_inputs session, re-recorded after a
-        resume)."""
+        resume).  The answers' writers must have matched this remote's readers too (each pair
+        matches on its own, and a volatile status published before its writer matched is lost:
+        a goal sent then would wait for its plan status in vain)."""
         ok = self.spin_until(lambda: self._goal_listeners_matched() and self.planner_ready
-                             and not self.stopped and (self.outlets or not need_outlet),
+                             and not self.stopped and self._answers_matched(need_outlet)
+                             and (self.outlets or not need_outlet),
                              timeout)
         if ok:
             return ""
         missing = []
-        if self._goal_pub.get_subscription_count() == 0:
+        if not self._goal_listeners_matched():
             missing.append("no planner subscribed to boom/goal")
         elif self.planner_state is None:
             missing.append("no boom/planner_state from the planner")
         elif not self.planner_ready:
             missing.append(f"the planner is not ready: {self.planner_state.message}")
+        elif self._status_sub.get_publisher_count() == 0:
+            missing.append("the planner's boom/plan_status has not reached this remote")
         if self.stopped:
             missing.append("the boom is stopped (boom/stopped): send boom/resume")
         if need_outlet and not self.outlets:
             missing.append("no boom/outlet heard (is boom_sim_node running?)")
+        elif need_outlet and self._execution_sub.get_publisher_count() == 0:
+            missing.append("the sim's boom/execution has not reached this remote")
         return "; ".join(missing)
+
+    def _answers_matched(self, need_execution: bool) -> bool:
+        """The planner's plan-status writer (and the sim's execution writer) matched here."""
+        return (self._status_sub.get_publisher_count() > 0
+                and (not need_execution or self._execution_sub.get_publisher_count() > 0))
 
     def _goal_listeners_matched(self) -> bool:
         """Every subscriber of ``boom/goal`` on the graph is matched with the goal publisher
