@@ -51,7 +51,8 @@ from .kinematics import centre_of_gravity_radius, planar_points, to_base_frame
 
 #: Added to the fitness of a configuration that breaks a clearance or crosses two arms.
 INFEASIBLE_PENALTY = 1.0e3
-#: The swarm keeps this much more than the clearance, so FCL's exact check confirms its result.
+#: The swarm keeps this much more than the clearance, so FCL's exact check confirms its result
+#: (less near a goal that stands closer to a clearance: :attr:`Fitness.margins`).
 SWARM_CLEARANCE_MARGIN = 0.02
 
 #: Alternative f1: callable (q_start (n,), q (N, n)) -> (N,) energy-like cost, e.g. oil litres.
@@ -118,6 +119,17 @@ class Fitness:
         self.goal = np.asarray(goal, dtype=float)
         self.energy_measure = energy_measure
         self.evaluations = 0
+        #: How much more than each clearance a feasible configuration keeps (m, per obstacle):
+        #: :data:`SWARM_CLEARANCE_MARGIN`, but at most half of what the goal itself keeps.  The
+        #: outlet lies on the last arm, so no configuration on the goal keeps more of an
+        #: obstacle than the goal does; with the full margin a goal 1 mm beyond the ground's
+        #: clearance (a drawn goal of the two-box scene) had no feasible pose at all.
+        if collision.has_obstacles:
+            room = (collision.point_distances(self.goal) - boom.link_radius
+                    - collision.clearances)
+            self.margins = np.clip(room / 2.0, 0.0, SWARM_CLEARANCE_MARGIN)
+        else:
+            self.margins = np.zeros(0)
 
     def evaluate(self, q: np.ndarray) -> Evaluation:
         q = np.atleast_2d(q)
@@ -135,7 +147,7 @@ class Fitness:
             clearances = self.collision.clearances
             f4 = obstacle_cost(distances, clearances,
                                self.collision.settings.influence_distance)
-            shortfall = clearances + SWARM_CLEARANCE_MARGIN - distances
+            shortfall = clearances + self.margins - distances
             violation = violation + np.maximum(shortfall, 0.0).sum(axis=-1)
         else:
             f4 = np.zeros(q.shape[0])

@@ -247,6 +247,32 @@ def test_power_line_clearance_is_kept_over_the_path():
     assert result.min_clearance == pytest.approx(distances.min(), abs=0.05)
 
 
+GROUND = {"name": "ground", "type": "ground", "z": -3.8, "clearance": 0.5}
+R46 = CONFIG46.boom.link_radius
+_TANK_OUT = np.array([-1.0, 0.0, 0.4]) / np.linalg.norm([-1.0, 0.0, 0.4])
+
+
+@pytest.mark.parametrize("obstacle, goal", [
+    (None, np.array([30.0, 5.0, -3.8 + 0.5 + R46 + 0.001])),
+    ({"name": "wall", "type": "box", "size": [1.0, 30.0, 20.0], "position": [30.0, 0.0, 6.2],
+      "clearance": 1.0}, np.array([29.5 - 1.0 - R46 - 0.001, 4.0, 8.0])),
+    ({"name": "tank", "type": "sphere", "radius": 6.0, "position": [25.0, 15.0, 2.2],
+      "clearance": 1.0}, np.array([25.0, 15.0, 2.2]) + _TANK_OUT * (7.0 + R46 + 0.001)),
+], ids=["ground", "wall", "tank"])
+def test_a_goal_just_beyond_a_clearance_is_reached(obstacle, goal):
+    """The outlet 1 mm beyond the ground's, a wall's or a tank's clearance: the goal is legal,
+    and the outlet lies on the last arm, so every pose on it keeps at most 1 mm more than that
+    clearance.  The swarm demanded 20 mm more of every pose (to let FCL confirm it) and so found
+    none: "no configuration reaches the goal feasibly" (a drawn goal of the two-box scene)."""
+    obstacles = [GROUND] + ([obstacle] if obstacle else [])
+    planner = Planner(CONFIG46, scene_from_mapping({"obstacles": obstacles}, 0.5, "industry"))
+    result = planner.plan(CONFIG46.boom.transport_pose, goal, seed=1)
+    assert_valid_plan(planner, result, goal)
+    k = len(obstacles) - 1                             # the obstacle the goal is next to
+    kept = planner.collision.fcl_distances(result.joints[None])[0, k]
+    assert obstacles[k]["clearance"] <= kept <= obstacles[k]["clearance"] + 0.001 + 1e-4  # (GJK)
+
+
 def test_a_goal_behind_the_boom_plane_is_reached_without_slewing_round():
     """A benchmark start whose boom plane points 158 deg away from the goal's azimuth: folding the
     outer arms back over the slewing axis reaches it with a 22 deg slew; the swarm used to face
