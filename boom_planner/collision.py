@@ -349,13 +349,14 @@ class CollisionModel:
         # itself, the unbounded kinds get theirs exactly) and are no box (boxes go in a batch).
         self._refined = [k for k, kind in enumerate(kinds)
                          if kind not in UNBOUNDED_KINDS + ("sphere", "box")]
-        # Boxes stacked (indices, rotations, centres and half extents in their own frames), so
-        # that their bounds and distances go in one numpy pass however many a scene has.
+        # Boxes stacked (indices, rotations side by side, centres and half extents in their own
+        # frames), so that their bounds and distances go in one numpy pass however many a scene
+        # has.
         boxes = [o for o in scene.obstacles if o.kind == "box"]
         self._boxes = np.array([k for k, o in enumerate(scene.obstacles) if o.kind == "box"],
                                dtype=int)
-        self._box_rotations = np.array([o.rotation for o in boxes]).reshape(-1, 3, 3)
-        self._box_frames = np.hstack(list(self._box_rotations)) if boxes else np.zeros((3, 0))
+        self._box_frames = (np.hstack([o.rotation for o in boxes]) if boxes
+                            else np.zeros((3, 0)))
         self._box_origins = np.array([o.position @ o.rotation for o in boxes]).reshape(-1, 3)
         self._box_halves = np.array([o.size / 2.0 for o in boxes]).reshape(-1, 3)
         self._fcl_obstacles = [fcl.CollisionObject(*_fcl_geometry(o)) for o in scene.obstacles]
