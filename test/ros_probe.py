@@ -287,7 +287,8 @@ def interrupted(proc: subprocess.Popen, signals: int) -> str:
 
 
 def terminate(*processes: subprocess.Popen) -> list[int]:
-    """SIGINT, then wait (kill after 10 s); the exit codes."""
+    """SIGINT, then wait (kill after 10 s); the exit codes.  A process that had to be killed
+    has its log's end printed (with the stacks it wrote 5 s after the signal: where it hung)."""
     for p in processes:
         if p.poll() is None:
             p.send_signal(2)
@@ -298,4 +299,6 @@ def terminate(*processes: subprocess.Popen) -> list[int]:
         except subprocess.TimeoutExpired:
             p.kill()
             codes.append(p.wait())
+            print(f"{p.args[0]} was killed 10 s after SIGINT; its log ends:\n"
+                  + log_lines(p, last=80))
     return codes

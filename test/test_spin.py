@@ -13,11 +13,13 @@
 # limitations under the License.
 
 """``run_node`` (boom_planner/ros/spin.py): a node that refuses to start leaves no DDS entity
-behind for the interpreter's exit."""
+behind for the interpreter's exit; a node slow to leave after SIGINT says where it is."""
 
 from __future__ import annotations
 
 import signal
+import subprocess
+import sys
 import weakref
 
 import pytest
@@ -60,3 +62,58 @@ def test_a_node_refusing_to_start_is_destroyed_before_rclpy_shuts_down(monkeypat
     assert alive_at_shutdown == [False]
     assert capsys.readouterr().err == \
         "refusing_node: refusing to start: parameter x: out of range\n"
+
+
+def test_a_node_slow_to_leave_after_sigint_writes_where_it_is(tmp_path):
+    """A node process still alive ``SHUTDOWN_REPORT_S`` after SIGINT writes every thread's stack
+    to its stderr, so a hang at shutdown says where it hangs (once seen in the test tier: a
+    planner killed 10 s after SIGINT, its log silent); the node still leaves with 0."""
+    script = tmp_path / "slow_node.py"
+    script.write_text(
+        "import sys, time\n"
+        "from rclpy.node import Node\n"
+        "from boom_planner.ros import spin\n"
+        "spin.SHUTDOWN_REPORT_S = 1.0\n"
+        "class Slow(Node):\n"
+        "    def __init__(self):\n"
+        "        super().__init__('slow_to_leave')\n"
+        "        self.create_timer(0.05, lambda: print('spinning', flush=True))\n"
+        "    def destroy_node(self):\n"
+        "        time.sleep(2.0)          # a shutdown that takes its time\n"
+        "        super().destroy_node()\n"
+        "sys.exit(spin.run_node('slow_to_leave', Slow, sys.argv))\n")
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline() == "spinning\n"       # spinning: the handlers are set
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0
+    assert "Timeout (0:00:01)!" in err and "in destroy_node" in err, err
+
+
+def test_a_node_leaving_at_once_after_sigint_writes_nothing(tmp_path):
+    """The usual shutdown leaves no stacks in the log (the report is due after it is gone)."""
+    script = tmp_path / "quick_node.py"
+    script.write_text(
+        "import sys\n"
+        "from rclpy.node import Node\n"
+        "from boom_planner.ros import spin\n"
+        "spin.SHUTDOWN_REPORT_S = 1.0\n"
+        "class Quick(Node):\n"
+        "    def __init__(self):\n"
+        "        super().__init__('quick_to_leave')\n"
+        "        self.create_timer(0.05, lambda: print('spinning', flush=True))\n"
+        "sys.exit(spin.run_node('quick_to_leave', Quick, sys.argv))\n")
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline() == "spinning\n"
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0
+    assert err == ""

@@ -16,6 +16,7 @@
 
 from __future__ import annotations
 
+import faulthandler
 import gc
 import signal
 import sys
@@ -31,6 +32,9 @@ from .parameters import StartupError
 
 #: How often (s) the spin loop looks at the stop request between callbacks.
 SPIN_PERIOD = 0.1
+#: A process still alive this long (s) after the first SIGINT / SIGTERM writes the stack of
+#: every thread to stderr (its log): where a shutdown hangs, for whoever kills it.
+SHUTDOWN_REPORT_S = 5.0
 #: Set by SIGINT / SIGTERM: the spin loop ends, then the node shuts down.
 _stop_requested = threading.Event()
 
@@ -38,7 +42,11 @@ _stop_requested = threading.Event()
 def _request_stop(signum: int, frame: Any) -> None:
     """SIGINT / SIGTERM only ask the spin loop to end: no exception is raised into whatever
     the main thread is doing (an rclpy call holding a lock), and a second signal (two Ctrl-C,
-    ``timeout -s INT`` and launch both sending) asks again, harmlessly."""
+    ``timeout -s INT`` and launch both sending) asks again, harmlessly.  The first one also arms
+    :data:`SHUTDOWN_REPORT_S` (faulthandler's own thread: it fires even if the interpreter's
+    exit hangs; a process that is gone by then reports nothing)."""
+    if not _stop_requested.is_set():
+        faulthandler.dump_traceback_later(SHUTDOWN_REPORT_S, exit=False)
     _stop_requested.set()
 
 
