@@ -290,6 +290,7 @@ class _EnclosingSpheres:
 
     @classmethod
     def around(cls, scene: Scene, columns: list[int], link_radius: float) -> _EnclosingSpheres:
+        """The enclosing spheres of the scene's obstacles ``columns`` (none: an empty set)."""
         obstacles = [scene.obstacles[k] for k in columns]
         centres_t = np.array([o.position for o in obstacles]).reshape(-1, 3).T.copy()
         return cls(np.array(columns, dtype=int), centres_t, (centres_t ** 2).sum(axis=0),
