@@ -200,8 +200,10 @@ class Probe(Node):
     def answering(self, timeout: float = 10.0) -> None:
         """Until this probe's goals reach a planner and its plan statuses reach this probe.
 
-        Each endpoint pair matches on its own: the latched state can arrive while the (volatile)
-        plan-status writer has not matched this reader yet, and a status published then is lost.
+        Each endpoint pair matches on its own: the latched state can arrive while this probe's
+        plan-status reader has not matched the planner's (volatile) writer yet, and a status
+        published then is lost.  (That the planner's side has matched this probe's readers is
+        shown by its latched state having arrived: :meth:`ready` waits for it first.)
         """
         wait_for(lambda: self.pubs["/boom/goal"].get_subscription_count() > 0
                  and self.subs["/boom/plan_status"].get_publisher_count() > 0,

@@ -155,11 +155,17 @@ class Probe(Node):
             return len(self.rx[name])
 
     def answering(self, ns: str) -> bool:
-        """Whether goals reach the planner under ``ns`` and its plan statuses reach this probe
-        (each endpoint pair matches on its own; a status published before its writer matched
-        this reader is lost, being volatile)."""
+        """Whether goals reach the planner under ``ns`` and its plan statuses reach this probe.
+
+        Each endpoint pair matches on its own, and each side of a pair on its own: a status
+        published before the planner's writer matched this reader is lost (volatile).  This
+        side's counts say what this probe matched; a latched planner state having arrived says
+        the planner has matched this probe's readers too (their announcements come together).
+        Without it a goal sent 13 ms after the planner started got its answer published and
+        never delivered."""
         return (self.pubs[ns + "/boom/goal"].get_subscription_count() > 0
-                and self.subs[ns + "/boom/plan_status"].get_publisher_count() > 0)
+                and self.subs[ns + "/boom/plan_status"].get_publisher_count() > 0
+                and self.count(ns + "/boom/planner_state") > 0)
 
     def since(self, name: str, index: int) -> list:
         with self.lock:

@@ -176,9 +176,10 @@ class RemoteController(Node):
         Stopped is asked of its own topic: after a resume the planner's state can say ready
         before ``boom/stopped`` says false, and a goal sent then found the stop still latched
         here and was given up as stopped (the shipped bad_inputs session, re-recorded after a
-        resume).  The answers' writers must have matched this remote's readers too (each pair
-        matches on its own, and a volatile status published before its writer matched is lost:
-        a goal sent then would wait for its plan status in vain)."""
+        resume).  This remote's readers of the answers must have matched their writers too
+        (each endpoint pair matches on its own, and a volatile status published before the pair
+        matched is lost: a goal sent then would wait for its plan status in vain); that the
+        planner has matched this remote's readers is shown by its latched state having arrived."""
         ok = self.spin_until(lambda: self._goal_listeners_matched() and self.planner_ready
                              and not self.stopped and self._answers_matched(need_outlet)
                              and (self.outlets or not need_outlet),
