@@ -64,49 +64,27 @@ def test_a_node_refusing_to_start_is_destroyed_before_rclpy_shuts_down(monkeypat
         "refusing_node: refusing to start: parameter x: out of range\n"
 
 
-def test_a_node_slow_to_leave_after_sigint_writes_where_it_is(tmp_path):
-    """A node process still alive ``SHUTDOWN_REPORT_S`` after SIGINT writes every thread's stack
-    to its stderr, so a hang at shutdown says where it hangs (once seen in the test tier: a
-    planner killed 10 s after SIGINT, its log silent); the node still leaves with 0."""
-    script = tmp_path / "slow_node.py"
-    script.write_text(
-        "import sys, time\n"
-        "from rclpy.node import Node\n"
-        "from boom_planner.ros import spin\n"
-        "spin.SHUTDOWN_REPORT_S = 1.0\n"
-        "class Slow(Node):\n"
-        "    def __init__(self):\n"
-        "        super().__init__('slow_to_leave')\n"
-        "        self.create_timer(0.05, lambda: print('spinning', flush=True))\n"
-        "    def destroy_node(self):\n"
-        "        time.sleep(2.0)          # a shutdown that takes its time\n"
-        "        super().destroy_node()\n"
-        "sys.exit(spin.run_node('slow_to_leave', Slow, sys.argv))\n")
-    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    try:
-        assert proc.stdout.readline() == "spinning\n"       # spinning: the handlers are set
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=30)
-    finally:
-        proc.kill()
-    assert proc.returncode == 0
-    assert "Timeout (0:00:01)!" in err and "in destroy_node" in err, err
+#: A node process spinning ``run_node`` with a report due 1 s after SIGINT; ``{destroy}``: how
+#: its node leaves (Python source of a ``destroy_node`` body).
+NODE_SCRIPT = """\
+import sys, time
+from rclpy.node import Node
+from boom_planner.ros import spin
+spin.SHUTDOWN_REPORT_S = 1.0
+class Leaving(Node):
+    def __init__(self):
+        super().__init__('leaving_node')
+        self.create_timer(0.05, lambda: print('spinning', flush=True))
+    def destroy_node(self):
+        {destroy}
+sys.exit(spin.run_node('leaving_node', Leaving, sys.argv))
+"""
 
 
-def test_a_node_leaving_at_once_after_sigint_writes_nothing(tmp_path):
-    """The usual shutdown leaves no stacks in the log (the report is due after it is gone)."""
-    script = tmp_path / "quick_node.py"
-    script.write_text(
-        "import sys\n"
-        "from rclpy.node import Node\n"
-        "from boom_planner.ros import spin\n"
-        "spin.SHUTDOWN_REPORT_S = 1.0\n"
-        "class Quick(Node):\n"
-        "    def __init__(self):\n"
-        "        super().__init__('quick_to_leave')\n"
-        "        self.create_timer(0.05, lambda: print('spinning', flush=True))\n"
-        "sys.exit(spin.run_node('quick_to_leave', Quick, sys.argv))\n")
+def interrupted_node(tmp_path, destroy: str) -> tuple[int, str]:
+    """Run :data:`NODE_SCRIPT`, SIGINT it once it spins (its handlers set): exit code, stderr."""
+    script = tmp_path / "leaving_node.py"
+    script.write_text(NODE_SCRIPT.format(destroy=destroy))
     proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
@@ -115,5 +93,18 @@ def test_a_node_leaving_at_once_after_sigint_writes_nothing(tmp_path):
         _, err = proc.communicate(timeout=30)
     finally:
         proc.kill()
-    assert proc.returncode == 0
-    assert err == ""
+    return proc.returncode, err
+
+
+def test_a_node_slow_to_leave_after_sigint_writes_where_it_is(tmp_path):
+    """A node process still alive ``SHUTDOWN_REPORT_S`` after SIGINT writes every thread's stack
+    to its stderr, so a hang at shutdown says where it hangs (once seen in the test tier: a
+    planner killed 10 s after SIGINT, its log silent); the node still leaves with 0."""
+    code, err = interrupted_node(tmp_path, "time.sleep(2.0); super().destroy_node()")
+    assert code == 0
+    assert "Timeout (0:00:01)!" in err and "in destroy_node" in err, err
+
+
+def test_a_node_leaving_at_once_after_sigint_writes_nothing(tmp_path):
+    """The usual shutdown leaves no stacks in the log (the report is due after it is gone)."""
+    assert interrupted_node(tmp_path, "super().destroy_node()") == (0, "")
