@@ -300,8 +300,9 @@ class PlanarLattice:
                limit: int) -> int | None:
         """How many free nodes are reachable from ``sources`` by steps ``passable(origins,
         nodes)`` lets through (a mask over the step pairs; each step checked, not each node),
-        breadth-first, when that region is closed: it holds neither ``target`` nor more than
-        ``limit`` nodes; None otherwise."""
+        breadth-first, when that region is closed without ``target``; None when it holds
+        ``target``, or is still open past ``limit`` nodes (a wave that closes it may carry the
+        count past ``limit``: the region is closed all the same)."""
         seen = np.zeros(self.size, dtype=bool)
         sources = np.asarray(sources, dtype=np.int64)
         frontier = np.unique(sources[self.free[sources]])

@@ -461,20 +461,21 @@ class LatticePath:
             sources = corners[~self.collision.crossing_paths(into_cell, step)] if len(
                 into_cell) else corners
 
-            def first_blocked(legs: list[tuple[int, int]]) -> int | None:
+            def crossing(origin: np.ndarray, reached: np.ndarray) -> np.ndarray:
+                """Whether arms cross on each step ``origin[k] -> reached[k]`` at ``slew``."""
                 if stop():
                     raise PlanCancelled
-                crossing = self.collision.crossing_paths(
-                    [lattice.configurations(leg, slew) for leg in legs], step)
-                return int(np.argmax(crossing)) if crossing.any() else None
-
-            def passable(origin: np.ndarray, reached: np.ndarray) -> np.ndarray:
-                if stop():
-                    raise PlanCancelled
-                return ~self.collision.crossing_paths(
+                return self.collision.crossing_paths(
                     [np.vstack(leg) for leg in zip(lattice.configurations(origin, slew),
                                                    lattice.configurations(reached, slew))],
                     step)
+
+            def first_blocked(legs: list[tuple[int, int]]) -> int | None:
+                crosses = crossing(*np.array(legs, dtype=np.int64).reshape(-1, 2).T)
+                return int(np.argmax(crosses)) if crosses.any() else None
+
+            def passable(origin: np.ndarray, reached: np.ndarray) -> np.ndarray:
+                return ~crossing(origin, reached)
 
             descent = lattice.descent(sources, lattice.hub)     # (most often clear: ~1 ms)
             if descent is not None and (len(descent) == 1 or first_blocked(
