@@ -68,6 +68,12 @@ class LatticeBudget:
     #: show its arms wall it in (~50 us a step checked; the walled-in starts of the fresh draws
     #: reach 0-6, the two that are not walled in ~300 000).
     arms_region_nodes: int = 1_000
+    #: The fine escape out of a configuration its arms hold (:mod:`.fine_escape`): the step
+    #: (deg) of one arm joint, the configurations it expands at most, and how many of them
+    #: it asks whether the lattice leaves there (the freed fresh-draw starts: within 5 each).
+    escape_step_deg: float = 1.0
+    escape_expansions: int = 40
+    escape_exits: int = 8
     #: Nodes classified per batch while building (``cancelled`` is polled between batches).
     build_batch: int = 10_000
 

@@ -511,7 +511,8 @@ class CollisionModel:
 
     def crossing_depth(self, q: np.ndarray, strict: bool = False,
                        planar: np.ndarray | None = None,
-                       pairs: np.ndarray | None = None) -> np.ndarray:
+                       pairs: np.ndarray | None = None,
+                       layer_tolerance: bool = True) -> np.ndarray:
         """How deep non-adjacent arms cross in the boom plane (m, summed over pairs), ``(N,)``.
 
         For each pair, the *straddle* of an arm is how far its ends reach across the other arm's
@@ -525,7 +526,10 @@ class CollisionModel:
         the edge of a crossing, from where nearly every motion would cross.  ``planar``: the
         planar points of ``q`` (:func:`.planar_points`) when the caller has them already.
         ``pairs``: only these pairs of :meth:`arm_pairs` (indices), e.g. those a partial
-        configuration already fixes (:func:`.lattice.build_lattice`).
+        configuration already fixes (:func:`.lattice.build_lattice`).  ``layer_tolerance``
+        False: of the stack's exemption only arms within the stack angle of parallel pass, no
+        shallow crossing across a fold does (how much a configuration leans on that tolerance,
+        :mod:`.fine_escape`).
         """
         q = np.atleast_2d(q)
         chosen, (len_u, len_v), between = self._pairs, self._pair_lengths, self._between
@@ -566,7 +570,8 @@ class CollisionModel:
                 fade = (2.0 - np.arcsin(np.minimum(sine, 1.0)) / self._stack_angle
                         ).clip(0.0, 1.0)
                 crossing = depth[rows, k]
-                layered = parallel | (crossing < STACK_LAYER_DEPTH * fade)
+                tolerated = STACK_LAYER_DEPTH if layer_tolerance else 0.0
+                layered = parallel | (crossing < tolerated * fade)
                 depth[rows, k] = np.where(layered & fold_between, 0.0, crossing)
         return np.maximum(depth, 0.0).sum(axis=1)
 
