@@ -105,8 +105,9 @@ LATTICE_SIDES = {"start": "out of the start to the raised stretched boom, at the
                  "start_walled": "out of the start, whose own arms wall it in (every lattice "
                                  "configuration it reaches without two arms crossing was "
                                  "visited, with every obstacle ignored: none is the raised "
-                                 "stretched boom, so no lattice motion leads into it either; "
-                                 "check the joint-angle readings)",
+                                 "stretched boom, so no lattice motion leads into it either, "
+                                 "nor did a finer search round the start find a way out to "
+                                 "one that does; check the joint-angle readings)",
                  "start_tangled": "out of the start, which even with every obstacle ignored "
                                   "no search left for the raised stretched boom within its "
                                   "repairs of legs where two arms cross",

@@ -41,6 +41,7 @@ from .budget import SearchBudget
 from .collision import CollisionModel
 from .config import BoomGeometry, CollisionSettings
 from .errors import PlanCancelled
+from .fine_escape import fine_escape
 from .lattice import PlanarLattice
 from .lattice_cache import LatticeStore
 from .path_check import Found, LegCheck, PathChecker
@@ -251,6 +252,8 @@ class LatticePath:
         self._verdicts: dict[float, np.ndarray] = {}
         # This plan's obstacle-free chains to the hub, by arm joints (:meth:`_opens_at`).
         self._free_chains: dict[bytes, np.ndarray | None] = {}
+        # This plan's fine escapes out of configurations their arms hold (:meth:`_escape`).
+        self._escapes: dict[bytes, np.ndarray | None] = {}
         #: Where the last :meth:`find` that found nothing was stopped: "start" or "goal" (no
         #: chain from that side to the hub; "start_walled", "start_tangled", "goal_walled",
         #: "goal_tangled" when that side's own arms hold it, :meth:`held_by_its_arms`), "turn"
@@ -304,6 +307,7 @@ class LatticePath:
         self._arms_hold.clear()
         self._verdicts.clear()
         self._free_chains.clear()
+        self._escapes.clear()
 
     def _verdicts_at(self, lattice: PlanarLattice, slew: float) -> np.ndarray:
         """This plan's verdicts of the lattice nodes against the scene's obstacles at ``slew``
@@ -356,11 +360,11 @@ class LatticePath:
         else:
             out = self._chain_to_hub(lattice, start, goal_q[0], cancelled, check)
         if out is None:
-            self.blocked = "_".join(filter(None, ("start", self._arms_hold.get(start.tobytes()))))
+            self.blocked = "_".join(filter(None, ("start", self._holds(start))))
             return None
         into = self._chain_to_hub(lattice, goal_q, start[0], cancelled, check)
         if into is None:
-            self.blocked = "_".join(filter(None, ("goal", self._arms_hold.get(goal_q.tobytes()))))
+            self.blocked = "_".join(filter(None, ("goal", self._holds(goal_q))))
             return None
         if not self.check.is_clear(np.vstack((out[-1], into[-1])), check):
             self.blocked = "turn"
@@ -419,11 +423,14 @@ class LatticePath:
                         stopped.append(None)
                     else:
                         if chain is None and self.held_by_its_arms(lattice, q, cancelled):
-                            return None     # (no turn changes what the arms allow)
+                            # (no turn changes what the arms allow)
+                            return self._escaped_to_hub(lattice, q, other_slew, cancelled,
+                                                        check)
                 if chain is not None:
                     return chain
                 if stopped and self.held_by_its_arms(lattice, q, cancelled):
-                    return None             # (asked once a search runs long: kept)
+                    # (asked once a search runs long: kept)
+                    return self._escaped_to_hub(lattice, q, other_slew, cancelled, check)
             if limit is None or not stopped:
                 return None
             order, limit = stopped, None
@@ -440,7 +447,8 @@ class LatticePath:
 
         A slew moves nothing a crossing depends on, so turning such a configuration cannot
         help: :meth:`_chain_to_hub` asks when the search at its own slew found nothing, or
-        when a search was stopped by the node limit, and stops there unless it is "".  The
+        when a search was stopped by the node limit, and stops there unless it is "" (for
+        "walled", after the fine escape, :meth:`_escaped_to_hub`).  The
         descent to the hub on the lattice distances (:meth:`.PlanarLattice.descent`) is tried
         first: when no arms cross on its legs (most often) it answers in ~1 ms.  A
         start with an arm folded flat onto its neighbour, searched at 5-8 slews, took 1.8-2.5 s
@@ -452,43 +460,123 @@ class LatticePath:
         :class:`.PlanCancelled` as soon as ``cancelled()`` is true (polled between the search's
         leg checks and the breadth-first waves: the two take up to ~120 ms each).
         """
-        stop = cancelled or (lambda: False)
         key = q.tobytes()
         if key not in self._arms_hold:
-            step = self.budget.screen_crossing_steps * self.check.check_step
-            slew = float(q[0])
-            corners, into_cell = _into_cell(lattice, q)
-            sources = corners[~self.collision.crossing_paths(into_cell, step)] if len(
-                into_cell) else corners
-
-            def crossing(origin: np.ndarray, reached: np.ndarray) -> np.ndarray:
-                """Whether arms cross on each step ``origin[k] -> reached[k]`` at ``slew``."""
-                if stop():
-                    raise PlanCancelled
-                return self.collision.crossing_paths(
-                    [np.vstack(leg) for leg in zip(lattice.configurations(origin, slew),
-                                                   lattice.configurations(reached, slew))],
-                    step)
-
-            def first_blocked(legs: list[tuple[int, int]]) -> int | None:
-                crosses = crossing(*np.array(legs, dtype=np.int64).reshape(-1, 2).T)
-                return int(np.argmax(crosses)) if crosses.any() else None
-
-            def passable(origin: np.ndarray, reached: np.ndarray) -> np.ndarray:
-                return ~crossing(origin, reached)
-
-            descent = lattice.descent(sources, lattice.hub)     # (most often clear: ~1 ms)
-            if descent is not None and (len(descent) == 1 or first_blocked(
-                    list(zip(descent[:-1].tolist(), descent[1:].tolist()))) is None):
-                self._arms_hold[key] = ""
-            elif sources.size and lattice.search(sources, lattice.hub,
-                                                 first_blocked=first_blocked) is not None:
+            sources, first_blocked, passable = self._arm_steps(lattice, q, cancelled)
+            if self._leaves(lattice, sources, first_blocked):
                 self._arms_hold[key] = ""
             else:
                 closed = lattice.region(sources, lattice.hub, passable,
                                         self.budget.lattice.arms_region_nodes)
                 self._arms_hold[key] = "tangled" if closed is None else "walled"
         return self._arms_hold[key]
+
+    def _arm_steps(self, lattice: PlanarLattice, q: np.ndarray, cancelled: Cancelled | None
+                   ) -> tuple[np.ndarray, Callable[[list[tuple[int, int]]], int | None],
+                              Callable[[np.ndarray, np.ndarray], np.ndarray]]:
+        """The lattice out of ``q`` with every obstacle ignored: the corners of its cell that
+        a leg reaches without two arms crossing, and two tests of steps between nodes at
+        ``q``'s slew (the path rule's crossings at the screen's crossing samples): the first
+        of some legs on which arms cross (None: on none), and whether arms do not cross on
+        each step ``origin[k] -> reached[k]``.  Raises :class:`.PlanCancelled` as soon as
+        ``cancelled()`` is true (polled before each batch of steps)."""
+        stop = cancelled or (lambda: False)
+        step = self.budget.screen_crossing_steps * self.check.check_step
+        slew = float(q[0])
+        corners, into_cell = _into_cell(lattice, q)
+        sources = corners[~self.collision.crossing_paths(into_cell, step)] if len(
+            into_cell) else corners
+
+        def crossing(origin: np.ndarray, reached: np.ndarray) -> np.ndarray:
+            if stop():
+                raise PlanCancelled
+            return self.collision.crossing_paths(
+                [np.vstack(leg) for leg in zip(lattice.configurations(origin, slew),
+                                               lattice.configurations(reached, slew))],
+                step)
+
+        def first_blocked(legs: list[tuple[int, int]]) -> int | None:
+            crosses = crossing(*np.array(legs, dtype=np.int64).reshape(-1, 2).T)
+            return int(np.argmax(crosses)) if crosses.any() else None
+
+        def passable(origin: np.ndarray, reached: np.ndarray) -> np.ndarray:
+            return ~crossing(origin, reached)
+
+        return sources, first_blocked, passable
+
+    @staticmethod
+    def _leaves(lattice: PlanarLattice, sources: np.ndarray,
+                first_blocked: Callable[[list[tuple[int, int]]], int | None]) -> bool:
+        """Whether a lattice chain with no arms crossing leads from ``sources`` to the hub:
+        the descent on the lattice distances when no arms cross on its legs (most often,
+        ~1 ms), else a search round the legs where they do."""
+        descent = lattice.descent(sources, lattice.hub)
+        if descent is not None and (len(descent) == 1 or first_blocked(
+                list(zip(descent[:-1].tolist(), descent[1:].tolist()))) is None):
+            return True
+        return bool(sources.size) and lattice.search(
+            sources, lattice.hub, first_blocked=first_blocked) is not None
+
+    def _escape(self, lattice: PlanarLattice, q: np.ndarray,
+                cancelled: Cancelled | None) -> np.ndarray | None:
+        """A way out of ``q`` in steps of :attr:`.LatticeBudget.escape_step_deg`
+        (:func:`.fine_escape`) to a configuration the lattice leaves with every obstacle
+        ignored (whose verdict of :meth:`held_by_its_arms` is then ""), on legs the screen
+        admits (:meth:`.PathChecker.screened`) within the joint limits; None when none is found
+        within the budget.
+        Kept for the plan."""
+        key = q.tobytes()
+        if key not in self._escapes:
+            budget = self.budget.lattice
+            low, high = self.boom.joint_min, self.boom.joint_max
+
+            def passable(origin: np.ndarray, reached: np.ndarray) -> np.ndarray:
+                admitted = ((reached >= low) & (reached <= high)).all(axis=1)
+                inside = np.flatnonzero(admitted)
+                if inside.size:
+                    admitted[inside] = ~self.check.screened(
+                        [np.vstack((origin, end)) for end in reached[inside]])
+                return admitted
+
+            def leaning(configurations: np.ndarray) -> np.ndarray:
+                return self.collision.crossing_depth(configurations, layer_tolerance=False)
+
+            def leaves(candidate: np.ndarray) -> bool:
+                sources, first_blocked, _ = self._arm_steps(lattice, candidate, cancelled)
+                if not self._leaves(lattice, sources, first_blocked):
+                    return False
+                self._arms_hold[candidate.tobytes()] = ""
+                return True
+
+            self._escapes[key] = fine_escape(q, math.radians(budget.escape_step_deg),
+                                             budget.escape_expansions, budget.escape_exits,
+                                             passable, leaning, leaves,
+                                             cancelled or (lambda: False))
+        return self._escapes[key]
+
+    def _escaped_to_hub(self, lattice: PlanarLattice, q: np.ndarray, other_slew: float,
+                        cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:
+        """For ``q`` walled in by its own arms at the lattice's resolution: its fine escape
+        (:meth:`_escape`, its legs checked with ``check``) followed by the chain from there
+        (:meth:`_chain_to_hub`), or None.
+        Not for a tangled ``q`` (the search gave up within its repairs, the region is not
+        closed): there each of the escape's questions is such a search (measured on the three
+        tangled fresh-draw starts: 0.2 s each, plans that failed in 0.5-0.7 s took 1.2-2.3 s),
+        and a best-first search of 600 configurations in 1 deg steps found none that the
+        lattice leaves."""
+        if self._arms_hold.get(q.tobytes()) != "walled":
+            return None
+        escape = self._escape(lattice, q, cancelled)
+        if escape is None or not self.check.is_clear(escape, check):
+            return None
+        chain = self._chain_to_hub(lattice, escape[-1], other_slew, cancelled, check)
+        return None if chain is None else np.vstack((escape[:-1], chain))
+
+    def _holds(self, q: np.ndarray) -> str:
+        """This plan's verdict of :meth:`held_by_its_arms` on ``q`` ("" when not asked, or
+        when its fine escape left: then the obstacles blocked the way on)."""
+        key = q.tobytes()
+        return "" if self._escapes.get(key) is not None else self._arms_hold.get(key, "")
 
     def _opens_at(self, lattice: PlanarLattice, q: np.ndarray, slew: float) -> bool:
         """Whether the chain ``q``'s arms would take to the hub with no obstacle in the scene

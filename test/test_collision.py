@@ -21,8 +21,9 @@ import sys
 import numpy as np
 import pytest
 
-from boom_planner.collision import (COARSE_STEP_FACTOR, CollisionModel, _arm_rotations,
-                                    segment_distance, segment_gap, signed_distance)
+from boom_planner.collision import (COARSE_STEP_FACTOR, STACK_LAYER_DEPTH, CollisionModel,
+                                    _arm_rotations, segment_distance, segment_gap,
+                                    signed_distance)
 from boom_planner.config import ConfigError, load_config
 from boom_planner.kinematics import joint_points
 from boom_planner.scene import (Obstacle, Scene, load_scene, power_line_clearance, rpy_to_matrix,
@@ -150,6 +151,21 @@ def test_unfolding_an_arm_from_the_stack_next_to_the_stack_angle_is_free():
     a = np.deg2rad([45, 90, 160.6, 169.9, 0, 0])
     b = np.deg2rad([45, 90, 160.6, 169.9, 152.8, 0])
     assert not collision.self_collisions(check_samples(BOOM, a, b, 0.002)).any()
+
+
+def test_without_the_layer_tolerance_only_parallel_stacks_pass():
+    """Arm 3 folded 1 deg onto arm 2 puts arm 4 5 cm across arm 2 near their joint: a layer of
+    the fold by the path rule, a crossing without its tolerance (what the fine escape orders
+    by).  The transport pose, every arm parallel, passes both ways, and so does the same start
+    with arm 4's joint 2 deg further open, where arm 4 no longer reaches across arm 2."""
+    collision = model()
+    folded = np.deg2rad([81.77, 43.933, 122.882, 1.015, 167.805, 20.733])
+    assert collision.crossing_depth(folded)[0] == 0.0
+    assert 0.03 < collision.crossing_depth(folded, layer_tolerance=False)[0] < STACK_LAYER_DEPTH
+    opened = folded + np.deg2rad([0, 0, 0, 0, 2, 0])
+    for q in (BOOM.transport_pose, opened):
+        assert collision.crossing_depth(q)[0] == 0.0
+        assert collision.crossing_depth(q, layer_tolerance=False)[0] == 0.0
 
 
 def test_an_arm_swung_through_another_is_caught():

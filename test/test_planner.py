@@ -627,6 +627,47 @@ def test_a_start_no_search_leaves_but_whose_arms_do_not_wall_it_in_is_not_said_w
     assert lattice.held_by_its_arms(lattice.lattice(), start) == "tangled"
 
 
+#: Starts walled in at the lattice's resolution that a move of a degree or two frees (fresh
+#: draws of bench/scenes_bench.py): arm 3 folded 1 deg onto arm 2 with arm 4 7 cm over the joint
+#: of arms 1 and 2 (46 m boom under the 20 kV line), and arm 5 curled under the pivot 0.2 m above
+#: the lattice's ground margin (the paper's boom between the two boxes).  Start (deg), goal (m).
+FINELY_WALLED = {
+    "folded_onto_arm_2": (CONFIG46, "config/scenes/power_line.yaml",
+                          [81.77, 43.933, 122.882, 1.015, 167.805, 20.733],
+                          [0.71, -0.2042, 14.6962]),
+    "curled_over_the_ground": (CONFIG5, "config/scenes/two_boxes.yaml",
+                               [-189.49, 19.021, 169.934, 44.514, 103.57, 226.714],
+                               [1.6129, -23.6431, -2.142]),
+}
+
+
+@pytest.mark.parametrize("case", sorted(FINELY_WALLED))
+def test_a_start_walled_in_at_the_lattice_resolution_escapes_in_degree_steps(case):
+    """Every lattice configuration such a start reaches without two arms crossing was visited
+    and none is the hub; the fine escape (:mod:`boom_planner.fine_escape`) moves it a few
+    degrees, one arm joint at a time, to where the lattice leads out, and the goal is planned
+    and verified.  Without the escape the plan fails, saying the arms wall the start in."""
+    config, scene_path, start_deg, goal = FINELY_WALLED[case]
+    scene = load_scene(scene_path, 0.5, "industry")
+    start, goal = np.deg2rad(start_deg), np.array(goal)
+    without = replace(SearchBudget(), lattice=replace(LatticeBudget(), escape_expansions=0))
+    planner = Planner(config, scene, budget=without)
+    failed = planner.plan(start, goal, seed=1)
+    assert not failed.success
+    assert "whose own arms wall it in" in failed.message
+    planner = Planner(config, scene)
+    result = planner.plan(start, goal, seed=1)
+    assert_valid_plan(planner, result, goal)
+    lattice = planner.paths.lattice
+    assert lattice.held_by_its_arms(lattice.lattice(), start) == "walled"
+    escape = lattice._escape(lattice.lattice(), start, None)
+    steps = np.diff(escape, axis=0)
+    assert 1 <= len(steps) <= 5
+    assert np.allclose(steps[:, 0], 0.0)
+    assert np.allclose(np.abs(steps).sum(axis=1), np.deg2rad(LatticeBudget().escape_step_deg))
+    assert lattice.held_by_its_arms(lattice.lattice(), escape[-1]) == ""
+
+
 def test_a_cancelled_arms_check_stops_and_keeps_no_verdict():
     """The arms check of a tangled start takes ~0.25 s (its search, then the breadth-first
     region); a goal that replaces the plan meanwhile stops it at its next leg check, and the
