@@ -100,7 +100,7 @@ def test_leaves_is_asked_at_most_exits_times_and_the_search_ends_there():
     assert fine_escape(START, STEP, expansions=100, exits=3, passable=passable,
                        leaning=no_lean, leaves=leaves) is None
     assert len(asked) == 3
-    assert len(legs) == 4 + 3 + 2         # the start's neighbours, then the unseen ones of two more
+    assert len(legs) == 4 + 3 + 2     # the start's neighbours, then the unseen ones of two more
 
 
 def test_a_cancelled_escape_raises():
