@@ -366,10 +366,26 @@ class LatticePath:
         if into is None:
             self.blocked = "_".join(filter(None, ("goal", self._holds(goal_q))))
             return None
-        if not self.check.is_clear(np.vstack((out[-1], into[-1])), check):
+        turn = self._turn_at_hub(out[-1], into[-1], check)
+        if turn is None:
             self.blocked = "turn"
             return None
-        return np.vstack((out, into[::-1]))
+        return np.vstack((out, turn, into[::-1]))
+
+    def _turn_at_hub(self, a: np.ndarray, b: np.ndarray, check: LegCheck) -> np.ndarray | None:
+        """The via-points between the hub at one slew ``a`` and at another ``b``: none when the
+        slew there is clear, else the boom raised upright first (arm 1 at its upper limit,
+        where a slew moves no arm point but by the link's radius), turned, and lowered; None
+        when neither is clear.  A line overhead near the truck (random 110-220 kV scenes
+        10-15 m from the slewing axis, 15-28 m up) leaves the raised boom no clear slew
+        across its side, while the upright boom keeps its horizontal distance to the line."""
+        if self.check.is_clear(np.vstack((a, b)), check):
+            return np.empty((0, a.size))
+        upright = np.vstack((a, b))
+        upright[:, 1] = self.boom.joint_max[1]
+        if self.check.is_clear(np.vstack((a, upright, b)), check):
+            return upright
+        return None
 
     def _chain_to_hub(self, lattice: PlanarLattice, q: np.ndarray, other_slew: float,
                       cancelled: Cancelled, check: LegCheck,

@@ -513,6 +513,46 @@ def test_searches_the_first_pass_limit_stopped_run_again_without_it():
     assert np.allclose(path[:, 0], goal_q[0])               # at its own slew throughout
 
 
+def test_a_turn_the_raised_boom_cannot_make_under_a_line_is_made_upright():
+    """A 132 kV line 29 m up passing 8.7 m from the slewing axis (a random scene of the line
+    kind, not the bench's): the raised stretched boom (the lattice's hub, arm 1 at 80 deg)
+    comes within the line's 6.1 m clearance on the line's side, so it cannot slew from the
+    transport pose's side to the goal's.  Raised upright it keeps the 8.7 m and turns there;
+    with that turn the goal is planned and every clearance kept.  Turning at the hub only, it
+    failed."""
+    line = {"name": "line_132kv", "type": "power_line", "voltage_kv": 132.0,
+            "start": [10.736, 59.675, 29.108], "end": [-27.313, -54.133, 29.108]}
+    truck = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry").obstacles[1:]
+    scene = scene_from_mapping({"obstacles": [line]}, 0.5, "industry")
+    scene = replace(scene, obstacles=scene.obstacles + truck)
+    start, goal = CONFIG46.boom.transport_pose, np.array([8.379, -4.673, 19.412])
+    planner = Planner(CONFIG46, scene)
+    lattice, check = planner.paths.lattice, planner.paths.check
+    turn, turns = lattice._turn_at_hub, []
+
+    def recording(a, b, leg_check):
+        turns.append(turn(a, b, leg_check))
+        return turns[-1]
+
+    lattice._turn_at_hub = recording
+    result = planner.plan(start, goal, seed=1)
+    assert_valid_plan(planner, result, goal)          # (its shortcut may cut the turn again)
+    upright = turns[-1]
+    assert upright is not None and len(upright) == 2
+    assert np.allclose(upright[:, 1], CONFIG46.boom.joint_max[1])
+    assert np.allclose(upright[:, 2:], np.pi)                       # stretched, upright
+    assert abs(upright[1, 0] - upright[0, 0]) > np.deg2rad(30)      # and turned there
+    assert (planner.collision.fcl_distances(upright) >= planner.collision.clearances).all()
+
+    def at_the_hub_only(a, b, leg_check):
+        return np.empty((0, a.size)) if check.is_clear(np.vstack((a, b)), leg_check) else None
+
+    lattice._turn_at_hub = at_the_hub_only
+    failed = planner.plan(start, goal, seed=1)
+    assert not failed.success
+    assert "whose slew at the raised stretched boom, or raised upright, is clear" in failed.message
+
+
 #: A start walled in by the planar model's arm crossings (bench/scenes/line_220kv.yaml, hard case
 #: 7): arm 4 folded 8 deg onto arm 3, arm 5 lying over arm 2 as a layer of that fold, so that
 #: opening the fold past the stack angle crosses them; every exit deepens a crossing.
