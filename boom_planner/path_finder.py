@@ -25,7 +25,8 @@ cheap before costly:
 2. the candidates with staged, hub and lift paths, unless the start is wound in
    (:meth:`.StagedPaths.wound_in`) or the candidate is wound in from the stretched boom: those
    paths unfold (fold) it the same ways and all failed on the scene goals that needed the
-   lattice;
+   lattice; from a wound-in start (not prepared) the lift paths alone
+   (:class:`.LiftPaths`), which unfold nothing joint by joint;
 3. the alternative poses with a direct leg, then the best :attr:`.SearchBudget.alternative_cheap`
    of them with staged paths (same rule);
 4. the best :attr:`.SearchBudget.via_candidates` candidates with the lattice;
@@ -50,7 +51,8 @@ from .config import PlannerConfig
 from .goal_pose import GoalPoses
 from .lattice_cache import LatticeStore
 from .path_check import Found, PathChecker
-from .path_strategies import DirectLeg, LatticePath, PathStrategy, SamplingPath, StagedPaths
+from .path_strategies import (DirectLeg, LatticePath, LiftPaths, PathStrategy, SamplingPath,
+                              StagedPaths)
 from .scene import Scene
 
 
@@ -85,7 +87,8 @@ class PathOutcome:
         """The failure in words: each strategy, how many goal poses it was tried for, and what
         stopped it."""
         parts = []
-        for name, text in (("direct", "direct legs"), ("staged", "staged, hub and lift paths"),
+        for name, text in (("direct", "direct legs"), ("lift", "lift-over paths"),
+                           ("staged", "staged, hub and lift paths"),
                            ("lattice", "the arm-joint lattice"),
                            ("sampling", f"RRT-Connect ({extensions} extensions each)")):
             if not self.tried.get(name):
@@ -130,11 +133,13 @@ class PathFinder:
         self.budget = budget
         self.direct = DirectLeg(self.check)
         self.staged = StagedPaths(boom, self.check, budget)
+        self.lift = LiftPaths(self.staged)
         self.lattice = LatticePath(boom, collision, config.collision, scene, self.check,
                                    budget, lattices, self.staged)
         self.sampling = SamplingPath(boom, collision, self.check,
                                      config.trajectory.path_search_extensions)
-        #: Every strategy, in the order :meth:`find` tries them.
+        #: Every strategy, in the order :meth:`find` tries them (the staged paths include
+        #: :attr:`lift`'s, which :meth:`attempts` tries alone for a wound-in start).
         self.strategies: tuple[PathStrategy, ...] = (self.direct, self.staged, self.lattice,
                                                      self.sampling)
 
@@ -199,6 +204,8 @@ class PathFinder:
         early = bool(wound) and self.lattice.prepared(start)
         if early:
             yield Attempt(candidates, via, self.lattice)
+        elif wound:
+            yield Attempt(candidates, goals, self.lift)
 
         def promising(poses: GoalPoses, indices: list[int]) -> list[int]:
             if wound or not indices:

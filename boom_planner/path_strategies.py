@@ -133,12 +133,20 @@ class StagedPaths:
         size = self.budget.screen_batch
         for batch in itertools.chain([staged], iter(lambda: list(itertools.islice(
                 others, size)), [])):
-            refused = self.check.refused(batch)
-            for candidate in itertools.compress(batch, ~refused):
-                if cancelled():
-                    raise PlanCancelled
-                if self.check.verify(candidate).collision_free:    # (screened just above)
-                    return self.check.shortened(candidate)
+            found = self.first_clear(batch, cancelled)
+            if found is not None:
+                return found
+        return None
+
+    def first_clear(self, batch: list[np.ndarray], cancelled: Cancelled) -> Found | None:
+        """The first of ``batch`` (paths) that is clear, shortened; the batch screened in one
+        numpy pass, then verified in order."""
+        refused = self.check.refused(batch)
+        for candidate in itertools.compress(batch, ~refused):
+            if cancelled():
+                raise PlanCancelled
+            if self.check.verify(candidate).collision_free:    # (screened just above)
+                return self.check.shortened(candidate)
         return None
 
     def staged_path(self, start: np.ndarray, goal_q: np.ndarray, outwards: bool) -> np.ndarray:
@@ -221,6 +229,28 @@ class StagedPaths:
         refused = self.check.refused(paths)
         clear = np.bincount(np.array(owner)[~refused], minlength=len(rows)) > 0
         return ~clear if np.ndim(q) == 2 else not clear[0]
+
+
+class LiftPaths:
+    """The lift over alone (:meth:`StagedPaths.lift_paths`), for a start that no staged motion
+    unfolds (:meth:`StagedPaths.wound_in`): raising arm 1 moves no arm against another, and
+    from up there the rest may move in one leg where no joint-by-joint unfolding passes.  Found
+    on random line scenes (a 132 kV line 29.5 m up, 14 m in front of the truck): a curled
+    start under the line, lifted to arm 1's limit, reaches a low goal beyond it in one more leg,
+    while the lattice, tried first, took 7 s to find that path."""
+
+    name = "lift"
+
+    def __init__(self, staged: StagedPaths) -> None:
+        self.staged = staged
+
+    def shortlist(self, start: np.ndarray, configurations: np.ndarray,
+                  indices: list[int]) -> list[int]:
+        return list(indices)
+
+    def find(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
+             cancelled: Cancelled) -> Found | None:
+        return self.staged.first_clear(self.staged.lift_paths(start, goal_q), cancelled)
 
 
 class LatticePath:

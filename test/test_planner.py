@@ -553,6 +553,28 @@ def test_a_turn_the_raised_boom_cannot_make_under_a_line_is_made_upright():
     assert "whose slew at the raised stretched boom, or raised upright, is clear" in failed.message
 
 
+def test_a_curled_start_under_a_line_is_lifted_over_before_the_lattice_is_searched(
+        monkeypatch):
+    """A start no staged motion unfolds (arm 3 folded back, under a 132 kV line 29.5 m up and
+    14 m in front: a random scene of the line kind) and a low goal beyond the line: arm 1
+    raised to its limit, the rest moves in one leg.  That lift is tried before the lattice
+    (which took 7 s to find the same path) and the lattice is not searched at all."""
+    line = {"name": "line_132kv", "type": "power_line", "voltage_kv": 132.0,
+            "start": [14.044, -60.027, 29.504], "end": [14.276, 59.973, 29.504]}
+    truck = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry").obstacles[1:]
+    scene = scene_from_mapping({"obstacles": [line]}, 0.5, "industry")
+    scene = replace(scene, obstacles=scene.obstacles + truck)
+    start = np.deg2rad([-23.25, 67.26, 148.89, 37.71, 165.61, 29.41])
+    goal = np.array([19.115, -4.086, 0.63])
+    planner = Planner(CONFIG46, scene)
+    assert planner.paths.staged.wound_in(start)
+    searched = _lattice_search_starts(monkeypatch, planner)
+    result = planner.plan(start, goal, seed=3)
+    assert_valid_plan(planner, result, goal)
+    assert searched == []
+    assert np.isclose(result.trajectory.waypoints[:, 1], CONFIG46.boom.joint_max[1]).any()
+
+
 #: A start walled in by the planar model's arm crossings (bench/scenes/line_220kv.yaml, hard case
 #: 7): arm 4 folded 8 deg onto arm 3, arm 5 lying over arm 2 as a layer of that fold, so that
 #: opening the fold past the stack angle crosses them; every exit deepens a crossing.
