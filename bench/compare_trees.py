@@ -14,10 +14,12 @@
 
 """Two checkouts of the planner on issue 16's 550 plans, interleaved: which is faster here, now.
 
-``python bench/compare_trees.py OLD NEW [--goal-seed N]``, where OLD and NEW are checkouts
-(e.g. ``git worktree add /tmp/old 5ef110e``).  Each runs in its own worker process (this file
-with ``--worker``, importing that checkout's ``boom_planner`` and ``bench``), and the plans
-alternate between them: each plan by OLD, then by NEW, twice, the faster of each kept (the
+``python bench/compare_trees.py OLD NEW [--goal-seed N] [--random-scenes SEED]``, where OLD and
+NEW are checkouts (e.g. ``git worktree add /tmp/old 5ef110e``; with ``--random-scenes``, the hard
+sets on random scenes of the four kinds, :mod:`random_scenes`, drawn by this checkout).  Each
+runs in its own worker process (this file with ``--worker``, importing that checkout's
+``boom_planner`` and ``bench``), and the plans alternate between them: each plan by OLD, then
+by NEW, twice, the faster of each kept (the
 collision caches forgotten before each, after ``Planner.warm_up``, as :func:`run.timed`).  The
 machine's speed drifts by 5-15 % over minutes (``bench/results.md``); two separate benchmark
 runs compare that drift, this compares the code.  Prints solved, median / p95 / slowest, the
@@ -38,18 +40,26 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 
 
-def _sets(goals, run, seed: int) -> list:
+def _sets(goals, run, seed: int, random_scenes: str | None = None) -> list:
+    """The 550 plans, or with ``random_scenes`` (JSON: the scene directory and the kinds of
+    :func:`random_scenes.write_scenes`) the hard sets' on those scenes.  Through the module's
+    globals, which the older checkouts' :func:`goals.hard_sets` read too."""
+    if random_scenes is not None:
+        directory, kinds = json.loads(random_scenes)
+        goals.HARD_SCENES = Path(directory)
+        goals.HARD_KINDS = {kind: (text, tuple(names)) for kind, (text, names) in kinds.items()}
+        return goals.hard_sets(run.FULL[5], seed)
     every = goals.goal_sets(1, 1, run.FULL[2], seed)
     return goals.hard_sets(run.FULL[5], seed) + [s for s in every if s.name in run.SCENE_SETS]
 
 
-def worker(tree: Path, seed: int) -> None:
+def worker(tree: Path, seed: int, random_scenes: str | None) -> None:
     """Plan the (set, case) pairs read from stdin with ``tree``'s planner; one JSON line each."""
     sys.path[:0] = [str(tree), str(tree / "bench")]
     import goals
     import run
     from boom_planner.planner import Planner
-    sets = _sets(goals, run, seed)
+    sets = _sets(goals, run, seed, random_scenes)
     planners: dict[int, Planner] = {}
     print("ready", flush=True)
     for line in sys.stdin:
@@ -75,24 +85,37 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("old", type=Path)
     parser.add_argument("new", type=Path)
     parser.add_argument("--goal-seed", type=int, default=None)
+    parser.add_argument("--random-scenes", type=int, metavar="SEED",
+                        help="the hard sets on random scenes of the four kinds drawn from SEED "
+                             "(bench/random_scenes.py) instead of the 550 plans")
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--scenes", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.worker:                 # (before this checkout's bench modules are imported)
-        worker(args.old, args.goal_seed)
+        worker(args.old, args.goal_seed, args.scenes)
         return 0
     sys.path.insert(0, str(HERE))
     import goals
     import numpy as np
     import run
     seed = goals.GOAL_SEED if args.goal_seed is None else args.goal_seed
+    scenes = None
+    if args.random_scenes is not None:
+        import random_scenes
+        import scenes_bench
+        directory = HERE / "out" / "random_scenes" / str(args.random_scenes)
+        scenes = json.dumps([str(directory), random_scenes.write_scenes(
+            args.random_scenes, directory, scenes_bench.transport_clear)])
     trees = [args.old.resolve(), args.new.resolve()]
     workers = [subprocess.Popen([sys.executable, __file__, str(tree), str(tree), "--worker",
-                                 "--goal-seed", str(seed)], stdin=subprocess.PIPE,
-                                stdout=subprocess.PIPE, text=True, cwd=tree) for tree in trees]
+                                 "--goal-seed", str(seed)] + (["--scenes", scenes] if scenes
+                                                              else []),
+                                stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                                cwd=tree) for tree in trees]
     for process in workers:
         if process.stdout.readline().strip() != "ready":
             raise SystemExit("a worker did not start")
-    sets = _sets(goals, run, seed)
+    sets = _sets(goals, run, seed, scenes)
     best: list[list] = [[], []]
     for i, goal_set in enumerate(sets):
         for j in range(len(goal_set.cases)):

@@ -196,15 +196,17 @@ def ik_collides(planner: Planner, start: np.ndarray, goal: np.ndarray) -> bool:
 
 
 def hard_set(name: str, description: str, scene_names: tuple[str, ...], count: int,
-             offset: int, goal_seed: int = GOAL_SEED) -> list[GoalSet]:
-    """``count`` cases per scene of one kind: each goal the outlet of a configuration that is
-    safe by :data:`GOAL_POSE_MARGIN` (so a safe pose exists), :data:`TRANSPORT_SHARE` of the
-    starts the transport pose and the rest random collision-free opened booms,
-    :data:`HARD_SHARE` of the goals such that position-only IK from the start collides (drawn
-    from ``goal_seed``)."""
+             offset: int, goal_seed: int = GOAL_SEED,
+             scenes_dir: Path | None = None) -> list[GoalSet]:
+    """``count`` cases per scene of one kind (scene files in ``scenes_dir``): each goal the
+    outlet of a configuration that is safe by :data:`GOAL_POSE_MARGIN` (so a safe pose exists),
+    ``scenes_dir`` :data:`HARD_SCENES` unless given,
+    :data:`TRANSPORT_SHARE` of the starts the transport pose and the rest random collision-free
+    opened booms, :data:`HARD_SHARE` of the goals such that position-only IK from the start
+    collides (drawn from ``goal_seed``)."""
     out = []
     for k, scene_name in enumerate(scene_names):
-        scene_path = HARD_SCENES / f"{scene_name}.yaml"
+        scene_path = (scenes_dir or HARD_SCENES) / f"{scene_name}.yaml"
         config, scene = load(BOOM_46M, scene_path)
         planner = Planner(config, scene)
         rng = np.random.default_rng(goal_seed + offset + 17 * k)
@@ -237,7 +239,11 @@ def hard_set(name: str, description: str, scene_names: tuple[str, ...], count: i
     return out
 
 
-def hard_sets(count: int, goal_seed: int = GOAL_SEED) -> list[GoalSet]:
-    """Every hard-scene kind, ``count`` cases per scene (see :func:`hard_set`)."""
-    return [s for offset, (name, (text, scenes)) in enumerate(HARD_KINDS.items(), start=10)
-            for s in hard_set(name, text, scenes, count, 100 * offset, goal_seed)]
+def hard_sets(count: int, goal_seed: int = GOAL_SEED,
+              kinds: dict[str, tuple[str, tuple[str, ...]]] | None = None,
+              scenes_dir: Path | None = None) -> list[GoalSet]:
+    """Every hard-scene kind (``kinds``, default :data:`HARD_KINDS`, scene files in
+    ``scenes_dir``), ``count`` cases per scene (see :func:`hard_set`)."""
+    kinds = HARD_KINDS if kinds is None else kinds
+    return [s for offset, (name, (text, scenes)) in enumerate(kinds.items(), start=10)
+            for s in hard_set(name, text, scenes, count, 100 * offset, goal_seed, scenes_dir)]

@@ -22,7 +22,9 @@ collision caches forgotten before each, after ``Planner.warm_up``) and the same 
 processes (:func:`run.cold_start`) as ``bench/run.py``; the peers and the comparison variants
 are left out.  Prints per kind and pooled: solved, median / p95 / slowest plan time, and the
 failures with their messages (``--free``: also the sets without obstacles, pooled as in
-``bench/run.py``'s free-space target); writes ``bench/out/scenes.json``.
+``bench/run.py``'s free-space target); writes ``bench/out/scenes.json``.  ``--random-scenes
+SEED``: the hard sets' goals on random scenes of the four kinds instead
+(:mod:`random_scenes`), scenes the planner was not tuned on.
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from boom_planner.planner import Planner  # noqa: E402
 
 import goals  # noqa: E402
+import random_scenes  # noqa: E402
 import run  # noqa: E402
 import solvers  # noqa: E402
 
@@ -68,13 +71,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--goal-seed", type=int, default=goals.GOAL_SEED,
                         help="draw every random goal and start from this seed instead of the "
                              f"bench's {goals.GOAL_SEED} (a fresh draw of the same kinds)")
+    parser.add_argument("--random-scenes", type=int, metavar="SEED",
+                        help="instead of the hard and shipped scenes, random scenes of the four "
+                             "kinds drawn from SEED (bench/random_scenes.py, written to "
+                             "bench/out/random_scenes/SEED)")
     args = parser.parse_args(argv)
     began = time.perf_counter()
     every_set = goals.goal_sets(run.FULL[0] if args.free else 1, run.FULL[1] if args.free else 1,
                                 args.shipped, args.goal_seed)
     shipped = [s for s in every_set if s.name in run.SCENE_SETS]
     free = [s for s in every_set if s.name in run.NO_OBSTACLE_SETS] if args.free else []
-    sets = goals.hard_sets(args.goals, args.goal_seed) + shipped
+    kinds = goals.HARD_KINDS
+    if args.random_scenes is None:
+        sets = goals.hard_sets(args.goals, args.goal_seed) + shipped
+    else:
+        directory = HERE / "out" / "random_scenes" / str(args.random_scenes)
+        kinds = random_scenes.write_scenes(args.random_scenes, directory, transport_clear)
+        sets, shipped = goals.hard_sets(args.goals, args.goal_seed, kinds, directory), []
     solve = solvers.ours("improved")
     records: dict[str, list[solvers.Record]] = {}
     for goal_set in sets:
@@ -83,8 +96,9 @@ def main(argv: list[str] | None = None) -> int:
         planner.warm_up()
         records[goal_set.name] = run.timed(solve, planner, goal_set.cases)
         run.log(f"{goal_set.name:28s} {summary(records[goal_set.name])}")
-    groups = {kind: [s for s in records if s.split("/")[0] == kind] for kind in goals.HARD_KINDS}
-    groups["shipped scenes"] = [s.name for s in shipped]
+    groups = {kind: [s for s in records if s.split("/")[0] == kind] for kind in kinds}
+    if shipped:
+        groups["shipped scenes"] = [s.name for s in shipped]
     print(f"\nour planner (improved PSO), {run.TIMED_RUNS} passes, fastest kept:")
     for kind, names in groups.items():
         pooled = [r for n in names for r in records[n]]
@@ -116,6 +130,13 @@ def main(argv: list[str] | None = None) -> int:
          "wall_time_s": time.perf_counter() - began}, default=run._jsonable))
     print(f"done in {time.perf_counter() - began:.0f} s")
     return 0
+
+
+def transport_clear(scene_path: Path) -> bool:
+    """Whether the 46 m boom's transport pose is clear in the scene file (FCL)."""
+    config, scene = goals.load(goals.BOOM_46M, scene_path)
+    return bool(Planner(config, scene).collision.verify(
+        config.boom.transport_pose[None, :]).collision_free)
 
 
 def _cases(sets: list[goals.GoalSet], name: str) -> list[goals.Case]:
