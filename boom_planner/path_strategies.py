@@ -38,7 +38,7 @@ from typing import Callable, Iterator, Protocol
 import numpy as np
 
 from .budget import SearchBudget
-from .collision import CollisionModel
+from .collision import CollisionModel, signed_distance
 from .config import BoomGeometry, CollisionSettings
 from .errors import PlanCancelled
 from .fine_escape import fine_escape
@@ -284,6 +284,8 @@ class LatticePath:
         self._free_chains: dict[bytes, np.ndarray | None] = {}
         # This plan's fine escapes out of configurations their arms hold (:meth:`_escape`).
         self._escapes: dict[bytes, np.ndarray | None] = {}
+        # How far the boom's plane is clear at each slew (:meth:`_plane_reach`; the scene's).
+        self._reaches: dict[float, float] = {}
         #: Where the last :meth:`find` that found nothing was stopped: "start" or "goal" (no
         #: chain from that side to the hub; "start_walled", "start_tangled", "goal_walled",
         #: "goal_tangled" when that side's own arms hold it, :meth:`held_by_its_arms`), "turn"
@@ -438,8 +440,9 @@ class LatticePath:
 
         Each search is limited to :attr:`.LatticeBudget.first_pass_nodes` in a first pass over
         the slews; when that finds no chain, the searches the limit stopped (and only those: the
-        others were exhausted) run again without it, in the same order, on the node verdicts of
-        the first (:meth:`_verdicts_at`).  Among the hard scenes' slowest plans a goal side's
+        others were exhausted) run again without it, on the node verdicts of the first
+        (:meth:`_verdicts_at`), the slews with the most room in the boom's plane first
+        (:meth:`_plane_reach`).  Among the hard scenes' slowest plans a goal side's
         search at its own slew classified 8 000-70 000 nodes (100-410 ms, one of them to find no
         chain) where the folded pose turned a quarter or half a turn needed 100-2 600 (1-30 ms):
         a pose under a line or beside a building, turned away from it, unfolds in the open.
@@ -479,7 +482,9 @@ class LatticePath:
                     return self._escaped_to_hub(lattice, q, other_slew, cancelled, check)
             if limit is None or not stopped:
                 return None
-            order, limit = stopped, None
+            order = sorted(stopped, key=lambda slew: -self._plane_reach(
+                float(q[0]) if slew is None else slew))
+            limit = None
 
     def held_by_its_arms(self, lattice: PlanarLattice, q: np.ndarray,
                          cancelled: Cancelled | None = None) -> str:
@@ -617,6 +622,31 @@ class LatticePath:
             return None
         chain = self._chain_to_hub(lattice, escape[-1], other_slew, cancelled, check)
         return None if chain is None else np.vstack((escape[:-1], chain))
+
+    def _plane_reach(self, slew: float) -> float:
+        """How far from the slewing axis (m) the boom's vertical plane at ``slew`` is clear,
+        above the arm-1 pivot and within the boom's reach: the nearest point of a 1 m grid
+        there that lies within an obstacle's clearance plus the link radius (the reach when
+        none does; the ground left out).  Kept for the plan.
+
+        The passes after the first search the slews the limit stopped in this order, most
+        room first.  Found on random line scenes (a line 11 m from the axis, 27 m up): at the
+        start's and the goal's slew, facing the line, the raised boom's region above it and the
+        curled boom's below are joined only through the line's clearance, and each search
+        there classified 270 000 nodes (1.5 s) to find none, while the slew turned a quarter
+        away, where the line crosses the plane 31 m out, found its chain in 470."""
+        if slew not in self._reaches:
+            reach = self.boom.reach
+            grid = np.arange(0.0, reach + 0.5, 1.0)
+            radius, height = (a.ravel() for a in np.meshgrid(grid, grid + self.boom.base_height))
+            points = np.stack((radius * math.cos(slew), radius * math.sin(slew), height), axis=1)
+            near = np.zeros(len(points), dtype=bool)
+            for obstacle in self.scene.obstacles:
+                if obstacle.kind != "ground":
+                    near |= signed_distance(obstacle, points) < (obstacle.clearance
+                                                                 + self.boom.link_radius)
+            self._reaches[slew] = float(radius[near].min()) if near.any() else reach
+        return self._reaches[slew]
 
     def _holds(self, q: np.ndarray) -> str:
         """This plan's verdict of :meth:`held_by_its_arms` on ``q`` ("" when not asked, or

@@ -14,6 +14,7 @@
 
 """The whole plan: paper cases, warm starts, obstacles and via-points, trajectories, refusals."""
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -513,6 +514,14 @@ def test_searches_the_first_pass_limit_stopped_run_again_without_it():
     assert np.allclose(path[:, 0], goal_q[0])               # at its own slew throughout
 
 
+def _line_scene(start, end, kv):
+    """A power line (``start``, ``end`` in m, ``kv``) with the hard scenes' truck and ground."""
+    line = {"name": "line", "type": "power_line", "voltage_kv": kv, "start": start, "end": end}
+    truck = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry").obstacles[1:]
+    scene = scene_from_mapping({"obstacles": [line]}, 0.5, "industry")
+    return replace(scene, obstacles=scene.obstacles + truck)
+
+
 def test_a_turn_the_raised_boom_cannot_make_under_a_line_is_made_upright():
     """A 132 kV line 29 m up passing 8.7 m from the slewing axis (a random scene of the line
     kind, not the bench's): the raised stretched boom (the lattice's hub, arm 1 at 80 deg)
@@ -520,11 +529,7 @@ def test_a_turn_the_raised_boom_cannot_make_under_a_line_is_made_upright():
     transport pose's side to the goal's.  Raised upright it keeps the 8.7 m and turns there;
     with that turn the goal is planned and every clearance kept.  Turning at the hub only, it
     failed."""
-    line = {"name": "line_132kv", "type": "power_line", "voltage_kv": 132.0,
-            "start": [10.736, 59.675, 29.108], "end": [-27.313, -54.133, 29.108]}
-    truck = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry").obstacles[1:]
-    scene = scene_from_mapping({"obstacles": [line]}, 0.5, "industry")
-    scene = replace(scene, obstacles=scene.obstacles + truck)
+    scene = _line_scene([10.736, 59.675, 29.108], [-27.313, -54.133, 29.108], 132.0)
     start, goal = CONFIG46.boom.transport_pose, np.array([8.379, -4.673, 19.412])
     planner = Planner(CONFIG46, scene)
     lattice, check = planner.paths.lattice, planner.paths.check
@@ -559,11 +564,7 @@ def test_a_curled_start_under_a_line_is_lifted_over_before_the_lattice_is_search
     14 m in front: a random scene of the line kind) and a low goal beyond the line: arm 1
     raised to its limit, the rest moves in one leg.  That lift is tried before the lattice
     (which took 7 s to find the same path) and the lattice is not searched at all."""
-    line = {"name": "line_132kv", "type": "power_line", "voltage_kv": 132.0,
-            "start": [14.044, -60.027, 29.504], "end": [14.276, 59.973, 29.504]}
-    truck = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry").obstacles[1:]
-    scene = scene_from_mapping({"obstacles": [line]}, 0.5, "industry")
-    scene = replace(scene, obstacles=scene.obstacles + truck)
+    scene = _line_scene([14.044, -60.027, 29.504], [14.276, 59.973, 29.504], 132.0)
     start = np.deg2rad([-23.25, 67.26, 148.89, 37.71, 165.61, 29.41])
     goal = np.array([19.115, -4.086, 0.63])
     planner = Planner(CONFIG46, scene)
@@ -573,6 +574,57 @@ def test_a_curled_start_under_a_line_is_lifted_over_before_the_lattice_is_search
     assert_valid_plan(planner, result, goal)
     assert searched == []
     assert np.isclose(result.trajectory.waypoints[:, 1], CONFIG46.boom.joint_max[1]).any()
+
+
+def test_the_boom_plane_is_clear_the_farther_out_the_more_it_turns_from_a_line():
+    """A 132 kV line along y, 11 m in front of the slewing axis and 26.8 m up (6.1 m
+    clearance): facing it, the boom's plane meets the clearance (plus the link radius, 6.45 m)
+    5 m out (the 1 m grid's first point past 4.55 m); turned 60 deg, where the plane runs
+    obliquely to the line, past 9.1 m; facing away, nothing is in the plane."""
+    scene = _line_scene([11.0, -60.0, 26.8], [11.0, 60.0, 26.8], 132.0)
+    lattice = Planner(CONFIG46, scene).paths.lattice
+    assert lattice._plane_reach(0.0) == pytest.approx(5.0)
+    assert lattice._plane_reach(math.radians(60.0)) == pytest.approx(10.0)
+    assert lattice._plane_reach(math.pi) == pytest.approx(CONFIG46.boom.reach)
+
+
+def test_searches_the_first_pass_stopped_run_on_where_the_boom_plane_has_most_room(
+        monkeypatch):
+    """A curled start facing a 132 kV line 11 m from the axis (a random line scene): every
+    slew's first-pass search stops at its limit; run on without it at the start's and the
+    goal's slews, facing the line, each search classified ~270 000 nodes and found nothing
+    before the slew turned a quarter away found its chain.  Now that slew is searched first,
+    and the plan classifies a fraction of the nodes."""
+    scene = _line_scene([-34.12, -50.618, 26.765], [50.132, 34.831, 26.765], 132.0)
+    start = np.deg2rad([-65.819, 11.787, 11.986, 162.412, 44.179, 145.196])
+    goal = np.array([-3.7364, -36.1648, 1.4248])
+    planner = Planner(CONFIG46, scene)
+    searched = []                       # (slew, node limit) of each search of the start's side
+    search = planner.paths.lattice._search_to_hub
+
+    def recording(lattice, q, cancelled, check, limit):
+        if np.allclose(q[1:], start[1:]):               # (the start's side)
+            searched.append((float(q[0]), limit))
+        return search(lattice, q, cancelled, check, limit)
+
+    monkeypatch.setattr(planner.paths.lattice, "_search_to_hub", recording)
+    classified = [0]
+    measure = planner.collision.obstacle_distances
+
+    def counting(q, horizon=None, points=None):
+        if horizon == 0.0:
+            classified[0] += len(np.atleast_2d(q))
+        return measure(q, horizon=horizon, points=points)
+
+    monkeypatch.setattr(planner.collision, "obstacle_distances", counting)
+    result = planner.plan(start, goal, seed=5)
+    assert_valid_plan(planner, result, goal)
+    lattice = planner.paths.lattice
+    first_pass = [slew for slew, limit in searched if limit is not None]
+    rerun = next(slew for slew, limit in searched if limit is None)
+    assert len(first_pass) >= 3 and rerun != first_pass[0]
+    assert lattice._plane_reach(rerun) == max(lattice._plane_reach(s) for s in first_pass)
+    assert classified[0] < 100_000
 
 
 #: A start walled in by the planar model's arm crossings (bench/scenes/line_220kv.yaml, hard case
