@@ -406,10 +406,11 @@ class LatticePath:
 
     def _turn_at_hub(self, a: np.ndarray, b: np.ndarray, check: LegCheck) -> np.ndarray | None:
         """The via-points between the hub at one slew ``a`` and at another ``b``: none when the
-        slew there is clear, else the boom raised upright first (arm 1 at its upper limit,
-        where a slew moves no arm point but by the link's radius), turned, and lowered; None
-        when neither is clear.  A line overhead near the truck (random 110-220 kV scenes
-        10-15 m from the slewing axis, 15-28 m up) leaves the raised boom no clear slew
+        slew there is clear, else the boom raised upright first (arm 1 at its upper limit: at
+        90 deg the stretched boom stands on the slewing axis, which a slew moves no point of),
+        turned, and lowered; None
+        when neither is clear.  A line overhead near the truck (random line scenes, 132 kV
+        lines 7-10 m from the slewing axis, 25-29 m up) leaves the raised boom no clear slew
         across its side, while the upright boom keeps its horizontal distance to the line."""
         if self.check.is_clear(np.vstack((a, b)), check):
             return np.empty((0, a.size))
@@ -627,7 +628,7 @@ class LatticePath:
         """How far from the slewing axis (m) the boom's vertical plane at ``slew`` is clear,
         above the arm-1 pivot and within the boom's reach: the nearest point of a 1 m grid
         there that lies within an obstacle's clearance plus the link radius (the reach when
-        none does; the ground left out).  Kept for the plan.
+        none does; the ground left out).  Kept: it depends on the scene alone.
 
         The passes after the first search the slews the limit stopped in this order, most
         room first.  Found on random line scenes (a line 11 m from the axis, 27 m up): at the
