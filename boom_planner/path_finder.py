@@ -114,7 +114,13 @@ LATTICE_SIDES = {"start": "out of the start to the raised stretched boom, at the
                  "start_tangled": "out of the start, which even with every obstacle ignored "
                                   "no search left for the raised stretched boom within its "
                                   "repairs of legs where two arms cross",
+                 "start_hub": "out of the start: the raised stretched boom itself is inside "
+                              "an obstacle's clearance at the start's slew and at each slew it "
+                              "could turn to",
                  "goal": "from the goal pose to the raised stretched boom",
+                 "goal_hub": "from the goal pose: the raised stretched boom itself is inside "
+                             "an obstacle's clearance at the pose's slew and at each slew it "
+                             "could turn to",
                  "goal_walled": "from the goal pose, whose own arms wall it in",
                  "goal_tangled": "from the goal pose, which even with every obstacle ignored "
                                  "no search left within its repairs",

@@ -627,6 +627,25 @@ def test_searches_the_first_pass_stopped_run_on_where_the_boom_plane_has_most_ro
     assert classified[0] < 100_000
 
 
+def test_a_line_whose_clearance_holds_the_raised_boom_at_every_slew_is_named_as_the_reason():
+    """A 380 kV line (15.24 m clearance) 14.7 m up and 10.8 m from the slewing axis (a random
+    line scene): the raised stretched boom, where the lattice's chains meet, is inside the
+    line's clearance whichever way it points, so no lattice search can end; the failure says
+    so (it said only that no chain was found)."""
+    scene = _line_scene([44.525, 41.640, 14.712], [-56.241, -23.523, 14.712], 380.0)
+    planner = Planner(CONFIG46, scene)
+    hub = np.tile(np.deg2rad([0.0, LatticeBudget().hub_elevation_deg, 180, 180, 180, 180]),
+                  (36, 1))
+    hub[:, 0] = np.deg2rad(np.arange(-180, 180, 10))
+    line_distance = planner.collision.fcl_distances(hub)[:, 0]
+    assert (line_distance < scene.obstacles[0].clearance).all()
+    result = planner.plan(CONFIG46.boom.transport_pose, np.array([-15.507, -16.28, 0.399]),
+                          seed=12)
+    assert not result.success
+    assert ("out of the start: the raised stretched boom itself is inside an obstacle's "
+            "clearance at the start's slew and at each slew it could turn to") in result.message
+
+
 #: A start walled in by the planar model's arm crossings (bench/scenes/line_220kv.yaml, hard case
 #: 7): arm 4 folded 8 deg onto arm 3, arm 5 lying over arm 2 as a layer of that fold, so that
 #: opening the fold past the stack angle crosses them; every exit deepens a crossing.
