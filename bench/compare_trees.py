@@ -98,7 +98,8 @@ def main(argv: list[str] | None = None) -> int:
     import goals
     import numpy as np
     import run
-    seed = goals.GOAL_SEED if args.goal_seed is None else args.goal_seed
+    seed = (goals.GOAL_SEED + (args.random_scenes or 0) if args.goal_seed is None
+            else args.goal_seed)             # (as bench/scenes_bench.py draws them)
     scenes = None
     if args.random_scenes is not None:
         import random_scenes

@@ -68,14 +68,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cold-runs", type=int, default=run.COLD_RUNS)
     parser.add_argument("--free", action="store_true",
                         help="also the goal sets without obstacles (paper cases, random goals)")
-    parser.add_argument("--goal-seed", type=int, default=goals.GOAL_SEED,
+    parser.add_argument("--goal-seed", type=int, default=None,
                         help="draw every random goal and start from this seed instead of the "
-                             f"bench's {goals.GOAL_SEED} (a fresh draw of the same kinds)")
+                             f"bench's {goals.GOAL_SEED} (a fresh draw of the same kinds; with "
+                             "--random-scenes SEED, default GOAL_SEED + SEED)")
     parser.add_argument("--random-scenes", type=int, metavar="SEED",
                         help="instead of the hard and shipped scenes, random scenes of the four "
                              "kinds drawn from SEED (bench/random_scenes.py, written to "
                              "bench/out/random_scenes/SEED)")
     args = parser.parse_args(argv)
+    if args.goal_seed is None:          # (random scenes: their starts drawn afresh too)
+        args.goal_seed = goals.GOAL_SEED + (args.random_scenes or 0)
     began = time.perf_counter()
     every_set = goals.goal_sets(run.FULL[0] if args.free else 1, run.FULL[1] if args.free else 1,
                                 args.shipped, args.goal_seed)

@@ -653,8 +653,8 @@ class LatticePath:
         return self._reaches[slew]
 
     def _hub_shut(self, lattice: PlanarLattice, q: np.ndarray, other_slew: float) -> str:
-        """"hub" when the hub itself is inside an obstacle's clearance at ``q``'s slew and at
-        every slew :meth:`_chain_to_hub` turns ``q`` to (no search there can end), else "".
+        """Whether the hub itself is inside an obstacle's clearance at ``q``'s slew and at every
+        slew :meth:`_chain_to_hub` turns ``q`` to (no search there can end): "hub", else "".
         Found on a random line scene: a 380 kV line (15.2 m clearance) 14.7 m up and 10.8 m
         from the slewing axis holds the raised boom's whole reach above the truck."""
         slews = [float(q[0])] + self._turn_slews(q, other_slew)
