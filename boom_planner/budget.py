@@ -93,6 +93,8 @@ class SearchBudget:
     #: Random poses refined when no swarm candidate reaches the goal feasibly, and drawn for
     #: other goal poses when no candidate has a path ...
     restart_seeds: int = 256
+    #: ... and drawn again, this many, when none of those reaches the goal ...
+    restart_more_seeds: int = 2048
     #: ... in this many damped-least-squares steps; the best ``refined_candidates`` of them
     #: settle on the goal, then the next as many while none is feasible, up to this many rounds.
     restart_iterations: int = 15

@@ -117,13 +117,33 @@ class GoalPoseSearch:
                      rng: np.random.Generator) -> GoalPoses:
         """:attr:`.SearchBudget.restart_seeds` random poses (slew at or away from the goal; the
         first ones the evenly bent arcs of :func:`arc_poses`),
-        :attr:`.SearchBudget.restart_iterations` damped-least-squares steps onto it."""
+        :attr:`.SearchBudget.restart_iterations` damped-least-squares steps onto it; when none
+        of them reaches it, :attr:`.SearchBudget.restart_more_seeds` more.
+
+        A goal 33 m out and 28 m up, 17.5 m from the slewing axis (a random building scene),
+        is reached only with arm 1 at 74-88 deg, the boom nearly stretched and the last arm
+        folded: 16 of 8 192 random poses reach it in those steps, none of the first 256, and the
+        plan failed with "best outlet error 24.3 m" although such a pose keeps every clearance.
+        """
+        poses = self._aimed(fitness, start, goal, rng, self.budget.restart_seeds, arcs=True)
+        if poses.reaching.any() or not self.budget.restart_more_seeds:
+            return poses
+        more = self._aimed(fitness, start, goal, rng, self.budget.restart_more_seeds, arcs=False)
+        return GoalPoses(np.vstack((poses.configurations, more.configurations)),
+                         np.concatenate((poses.errors, more.errors)),
+                         fitness.evaluate(np.vstack((poses.configurations,
+                                                     more.configurations))))
+
+    def _aimed(self, fitness: Fitness, start: np.ndarray, goal: np.ndarray,
+               rng: np.random.Generator, count: int, arcs: bool) -> GoalPoses:
+        """``count`` random poses (the first ones :func:`arc_poses`' when ``arcs``) aimed at
+        the goal by :attr:`.SearchBudget.restart_iterations` damped-least-squares steps."""
         lower, upper = self.boom.joint_min, self.boom.joint_max
-        count = self.budget.restart_seeds
         seeds = lower + rng.random((count, self.boom.n_joints)) * (upper - lower)
         seeds[:, 0] = self.goal_slews(start, goal, count)
-        arcs = arc_poses(self.boom, goal, self.goal_slew(start, goal))
-        seeds[:len(arcs)] = arcs[:count]
+        if arcs:
+            bent = arc_poses(self.boom, goal, self.goal_slew(start, goal))
+            seeds[:len(bent)] = bent[:count]
         refined, errors = refine_position(self.boom, seeds, goal,
                                           tolerance=POSITION_TOLERANCE / 10.0,
                                           iterations=self.budget.restart_iterations)

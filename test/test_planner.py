@@ -24,7 +24,7 @@ from boom_planner.budget import LatticeBudget, SearchBudget
 from boom_planner.collision import CollisionModel
 from boom_planner.config import load_config
 from boom_planner.errors import PlanCancelled
-from boom_planner.goal_pose import arc_poses
+from boom_planner.goal_pose import GoalPoseSearch, arc_poses
 from boom_planner.kinematics import in_limits, joint_points, outlet
 from boom_planner.path_check import LegCheck
 from boom_planner.path_strategies import NodeLimitReached
@@ -818,6 +818,35 @@ def test_a_cancelled_arms_check_stops_and_keeps_no_verdict():
         lattice_path.held_by_its_arms(lattice_path.lattice(), start, cancelled_after_a_few_polls)
     assert polls[0] == 6
     assert lattice_path.held_by_its_arms(lattice_path.lattice(), start) == "tangled"
+
+
+def test_a_goal_no_first_random_pose_reaches_is_aimed_at_again():
+    """A goal 28 m up and 17.5 m from the slewing axis over a building face with a 20 kV line
+    above its edge (a random building scene): only a nearly stretched boom, arm 1 at 74-88 deg
+    and the last arm folded, reaches it.  None of the restart's first 256 random poses does
+    (the plan failed with "best outlet error 24.3 m" although such a pose keeps every
+    clearance); when none does, a second, larger batch is aimed at it, and among those some
+    reach it feasibly."""
+    building = {"name": "building", "type": "box", "size": [40.0, 20.0, 15.769],
+                "position": [0.0, -33.765, 4.085], "clearance": 1.0}
+    line = {"name": "line_20kv", "type": "power_line", "voltage_kv": 20.0,
+            "start": [-40.0, -21.899, 17.108], "end": [40.0, -21.899, 17.108]}
+    truck = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry").obstacles[1:]
+    scene = scene_from_mapping({"obstacles": [building, line]}, 0.5, "industry")
+    scene = replace(scene, obstacles=scene.obstacles + truck)
+    goal, start = np.array([-8.933, -15.077, 28.1965]), CONFIG46.boom.transport_pose
+    planner = Planner(CONFIG46, scene)
+    fitness = planner.fitness(start, goal)
+    search = planner.goal_poses
+    first = GoalPoseSearch(planner.boom, planner.collision, CONFIG46.pso,
+                           replace(SearchBudget(), restart_more_seeds=0))
+    once = first.random_poses(fitness, start, goal, np.random.default_rng(11))
+    assert len(once.errors) == 256 and not once.reaching.any()
+    poses = search.random_poses(fitness, start, goal, np.random.default_rng(11))
+    assert len(poses.errors) == 256 + SearchBudget().restart_more_seeds
+    usable = poses.configurations[poses.usable]
+    assert len(usable) and (np.rad2deg(usable[:, 1]) > 70.0).all()
+    assert planner.collision.verify(usable[:1]).collision_free
 
 
 def test_a_goal_only_crossed_arms_reach_is_refused_with_what_was_measured():
