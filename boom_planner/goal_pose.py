@@ -114,31 +114,14 @@ class GoalPoseSearch:
         return GoalPoses(q, errors, fitness.evaluate(q))
 
     def random_poses(self, fitness: Fitness, start: np.ndarray, goal: np.ndarray,
-                     rng: np.random.Generator) -> GoalPoses:
-        """:attr:`.SearchBudget.restart_seeds` random poses (slew at or away from the goal; the
-        first ones the evenly bent arcs of :func:`arc_poses`),
-        :attr:`.SearchBudget.restart_iterations` damped-least-squares steps onto it; when none
-        of them reaches it, :attr:`.SearchBudget.restart_more_seeds` more.
-
-        A goal 33 m out and 28 m up, 17.5 m from the slewing axis (a random building scene),
-        is reached only with arm 1 at 74-88 deg, the boom nearly stretched and the last arm
-        folded: 16 of 8 192 random poses reach it in those steps, none of the first 256, and the
-        plan failed with "best outlet error 24.3 m" although such a pose keeps every clearance.
-        """
-        poses = self._aimed(fitness, start, goal, rng, self.budget.restart_seeds, arcs=True)
-        if poses.reaching.any() or not self.budget.restart_more_seeds:
-            return poses
-        more = self._aimed(fitness, start, goal, rng, self.budget.restart_more_seeds, arcs=False)
-        return GoalPoses(np.vstack((poses.configurations, more.configurations)),
-                         np.concatenate((poses.errors, more.errors)),
-                         fitness.evaluate(np.vstack((poses.configurations,
-                                                     more.configurations))))
-
-    def _aimed(self, fitness: Fitness, start: np.ndarray, goal: np.ndarray,
-               rng: np.random.Generator, count: int, arcs: bool) -> GoalPoses:
-        """``count`` random poses (the first ones :func:`arc_poses`' when ``arcs``) aimed at
-        the goal by :attr:`.SearchBudget.restart_iterations` damped-least-squares steps."""
+                     rng: np.random.Generator, count: int | None = None,
+                     arcs: bool = True) -> GoalPoses:
+        """``count`` (default :attr:`.SearchBudget.restart_seeds`) random poses (slew at or
+        away from the goal; the first ones the evenly bent arcs of :func:`arc_poses` unless not
+        ``arcs``), :attr:`.SearchBudget.restart_iterations` damped-least-squares steps onto
+        it."""
         lower, upper = self.boom.joint_min, self.boom.joint_max
+        count = self.budget.restart_seeds if count is None else count
         seeds = lower + rng.random((count, self.boom.n_joints)) * (upper - lower)
         seeds[:, 0] = self.goal_slews(start, goal, count)
         if arcs:
@@ -158,8 +141,21 @@ class GoalPoseSearch:
         goal and refined (vectorised), finds them, and the best few settle on the goal; the
         next few when none of them does, for up to :attr:`.SearchBudget.restart_rounds` rounds
         (a goal high above the truck that most poses reach only with arms near crossing).
+        When none of them reaches the goal, :attr:`.SearchBudget.restart_more_seeds` more are
+        aimed at it first: a goal 28 m up and 17.5 m from the slewing axis (a random building
+        scene) is reached only with arm 1 at 74-88 deg, the boom nearly stretched and the last
+        arm folded; 16 of 8 192 random poses reach it, none of the first 256, and the plan failed
+        with "best outlet error 24.3 m" although such a pose keeps every clearance.  Not for
+        :meth:`alternatives`: there the plan has goal poses already, and a plan that fails
+        anyway would pay for them on every goal pose it tries.
         """
         poses = self.random_poses(fitness, start, goal, rng)
+        if not poses.reaching.any() and self.budget.restart_more_seeds:
+            more = self.random_poses(fitness, start, goal, rng,
+                                     self.budget.restart_more_seeds, arcs=False)
+            q = np.vstack((poses.configurations, more.configurations))
+            poses = GoalPoses(q, np.concatenate((poses.errors, more.errors)),
+                              fitness.evaluate(q))
         self.last_restart = poses
         order = np.argsort(poses.evaluation.fitness)
         size = self.budget.refined_candidates

@@ -837,15 +837,17 @@ def test_a_goal_no_first_random_pose_reaches_is_aimed_at_again():
     goal, start = np.array([-8.933, -15.077, 28.1965]), CONFIG46.boom.transport_pose
     planner = Planner(CONFIG46, scene)
     fitness = planner.fitness(start, goal)
+    once = GoalPoseSearch(planner.boom, planner.collision, CONFIG46.pso,
+                          replace(SearchBudget(), restart_more_seeds=0))
+    once.restart(fitness, start, goal, np.random.default_rng(11))
+    assert len(once.last_restart.errors) == 256 and not once.last_restart.reaching.any()
     search = planner.goal_poses
-    first = GoalPoseSearch(planner.boom, planner.collision, CONFIG46.pso,
-                           replace(SearchBudget(), restart_more_seeds=0))
-    once = first.random_poses(fitness, start, goal, np.random.default_rng(11))
-    assert len(once.errors) == 256 and not once.reaching.any()
-    poses = search.random_poses(fitness, start, goal, np.random.default_rng(11))
+    settled = search.restart(fitness, start, goal, np.random.default_rng(11))
+    poses = search.last_restart
     assert len(poses.errors) == 256 + SearchBudget().restart_more_seeds
     usable = poses.configurations[poses.usable]
     assert len(usable) and (np.rad2deg(usable[:, 1]) > 70.0).all()
+    assert settled.usable.any()
     assert planner.collision.verify(usable[:1]).collision_free
 
 
