@@ -198,12 +198,11 @@ def ik_collides(planner: Planner, start: np.ndarray, goal: np.ndarray) -> bool:
 def hard_set(name: str, description: str, scene_names: tuple[str, ...], count: int,
              offset: int, goal_seed: int = GOAL_SEED,
              scenes_dir: Path | None = None) -> list[GoalSet]:
-    """``count`` cases per scene of one kind (scene files in ``scenes_dir``): each goal the
-    outlet of a configuration that is safe by :data:`GOAL_POSE_MARGIN` (so a safe pose exists),
-    ``scenes_dir`` :data:`HARD_SCENES` unless given,
-    :data:`TRANSPORT_SHARE` of the starts the transport pose and the rest random collision-free
-    opened booms, :data:`HARD_SHARE` of the goals such that position-only IK from the start
-    collides (drawn from ``goal_seed``)."""
+    """``count`` cases per scene of one kind (scene files in ``scenes_dir``, default
+    :data:`HARD_SCENES`): each goal the outlet of a configuration that is safe by
+    :data:`GOAL_POSE_MARGIN` (so a safe pose exists), :data:`TRANSPORT_SHARE` of the starts the
+    transport pose and the rest random collision-free opened booms, :data:`HARD_SHARE` of the
+    goals such that position-only IK from the start collides (drawn from ``goal_seed``)."""
     out = []
     for k, scene_name in enumerate(scene_names):
         scene_path = (scenes_dir or HARD_SCENES) / f"{scene_name}.yaml"

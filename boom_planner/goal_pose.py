@@ -146,8 +146,7 @@ class GoalPoseSearch:
         scene) is reached only with arm 1 at 74-88 deg, the boom nearly stretched and the last
         arm folded; 16 of 8 192 random poses reach it, none of the first 256, and the plan failed
         with "best outlet error 24.3 m" although such a pose keeps every clearance.  Not for
-        :meth:`alternatives`: there the plan has goal poses already, and a plan that fails
-        anyway would pay for them on every goal pose it tries.
+        :meth:`alternatives`: the plan has goal poses there already, only no path to them.
         """
         poses = self.random_poses(fitness, start, goal, rng)
         if not poses.reaching.any() and self.budget.restart_more_seeds:
