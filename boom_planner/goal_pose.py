@@ -32,7 +32,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Callable
 
 import numpy as np
@@ -68,6 +68,14 @@ class GoalPoses:
     def usable(self) -> np.ndarray:
         """Which reach the goal and are feasible (clearances, no crossing, strict rule)."""
         return self.reaching & self.evaluation.feasible
+
+    def joined(self, other: GoalPoses) -> GoalPoses:
+        """These poses and ``other``'s, in that order (their evaluations as measured)."""
+        return GoalPoses(np.vstack((self.configurations, other.configurations)),
+                         np.concatenate((self.errors, other.errors)),
+                         Evaluation(*(np.concatenate((getattr(self.evaluation, f.name),
+                                                      getattr(other.evaluation, f.name)))
+                                      for f in fields(Evaluation))))
 
 
 class GoalPoseSearch:
@@ -150,11 +158,8 @@ class GoalPoseSearch:
         """
         poses = self.random_poses(fitness, start, goal, rng)
         if not poses.reaching.any() and self.budget.restart_more_seeds:
-            more = self.random_poses(fitness, start, goal, rng,
-                                     self.budget.restart_more_seeds, arcs=False)
-            q = np.vstack((poses.configurations, more.configurations))
-            poses = GoalPoses(q, np.concatenate((poses.errors, more.errors)),
-                              fitness.evaluate(q))
+            poses = poses.joined(self.random_poses(fitness, start, goal, rng,
+                                                   self.budget.restart_more_seeds, arcs=False))
         self.last_restart = poses
         order = np.argsort(poses.evaluation.fitness)
         size = self.budget.refined_candidates

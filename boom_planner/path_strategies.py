@@ -289,9 +289,8 @@ class LatticePath:
         #: Where the last :meth:`find` that found nothing was stopped: "start" or "goal" (no
         #: chain from that side to the hub; "start_walled", "start_tangled", "goal_walled",
         #: "goal_tangled" when that side's own arms hold it, :meth:`held_by_its_arms`;
-        #: "start_hub", "goal_hub" when the hub is inside a clearance, :meth:`_hub_shut`), "turn"
-        #: (the slew at the hub),
-        #: "verification".
+        #: "start_hub", "goal_hub" when the hub is inside a clearance: :meth:`_side_blocked`),
+        #: "turn" (the slew at the hub), "verification".
         self.blocked = ""
 
     def shortlist(self, start: np.ndarray, configurations: np.ndarray,
@@ -393,13 +392,11 @@ class LatticePath:
         else:
             out = self._chain_to_hub(lattice, start, goal_q[0], cancelled, check)
         if out is None:
-            self.blocked = "_".join(filter(None, ("start", self._holds(start) or self._hub_shut(
-                lattice, start, float(goal_q[0])))))
+            self.blocked = self._side_blocked("start", lattice, start, float(goal_q[0]))
             return None
         into = self._chain_to_hub(lattice, goal_q, start[0], cancelled, check)
         if into is None:
-            self.blocked = "_".join(filter(None, ("goal", self._holds(goal_q) or self._hub_shut(
-                lattice, goal_q, float(start[0])))))
+            self.blocked = self._side_blocked("goal", lattice, goal_q, float(start[0]))
             return None
         turn = self._turn_at_hub(out[-1], into[-1], check)
         if turn is None:
@@ -652,20 +649,23 @@ class LatticePath:
             self._reaches[slew] = float(radius[near].min()) if near.any() else reach
         return self._reaches[slew]
 
-    def _hub_shut(self, lattice: PlanarLattice, q: np.ndarray, other_slew: float) -> str:
-        """Whether the hub itself is inside an obstacle's clearance at ``q``'s slew and at every
-        slew :meth:`_chain_to_hub` turns ``q`` to (no search there can end): "hub", else "".
-        Found on a random line scene: a 380 kV line (15.2 m clearance) 14.7 m up and 10.8 m
-        from the slewing axis holds the raised boom's whole reach above the truck."""
+    def _side_blocked(self, side: str, lattice: PlanarLattice, q: np.ndarray,
+                      other_slew: float) -> str:
+        """:attr:`blocked` for a ``side`` ("start", "goal") with no chain out of ``q``: with
+        "_walled" or "_tangled" when its own arms hold it (this plan's verdict of
+        :meth:`held_by_its_arms`, unless its fine escape left: then the obstacles blocked the
+        way on), else "_hub" when the hub itself is inside an obstacle's clearance at ``q``'s
+        slew and at every slew :meth:`_chain_to_hub` turns ``q`` to (no search there can end;
+        found on a random line scene: a 380 kV line, 15.2 m clearance, 14.7 m up and 10.8 m
+        from the slewing axis holds the raised boom's whole reach above the truck)."""
+        key = q.tobytes()
+        held = "" if self._escapes.get(key) is not None else self._arms_hold.get(key, "")
+        if held:
+            return f"{side}_{held}"
         slews = [float(q[0])] + self._turn_slews(q, other_slew)
         hub = np.array([lattice.hub])
-        return "" if any(self._classify(lattice, hub, slew)[0] for slew in slews) else "hub"
-
-    def _holds(self, q: np.ndarray) -> str:
-        """This plan's verdict of :meth:`held_by_its_arms` on ``q`` ("" when not asked, or
-        when its fine escape left: then the obstacles blocked the way on)."""
-        key = q.tobytes()
-        return "" if self._escapes.get(key) is not None else self._arms_hold.get(key, "")
+        shut = not any(self._classify(lattice, hub, slew)[0] for slew in slews)
+        return f"{side}_hub" if shut else side
 
     def _opens_at(self, lattice: PlanarLattice, q: np.ndarray, slew: float) -> bool:
         """Whether the chain ``q``'s arms would take to the hub with no obstacle in the scene
