@@ -63,6 +63,12 @@ class LatticeBudget:
     #: slew: 31 000 nodes, 360 ms; turned a quarter away: 1 600, 24 ms); the searches the limit
     #: stopped run again without it when the first pass found no chain.
     first_pass_nodes: int = 3_000
+    #: Nodes a search for the meeting in one plane may classify (:meth:`.LatticePath.
+    #: _met_in_plane`, tried where no chain of one side reaches the hub).
+    meeting_nodes: int = 20_000
+    #: Distance maps to other targets than the hub a lattice keeps (the last asked for; each
+    #: ~8 MB, ~0.15 s a breadth-first pass on the five-arm boom).
+    kept_maps: int = 2
     #: Lattice configurations at most that a configuration no search leaves even with every
     #: obstacle ignored is followed to, breadth-first by steps on which no two arms cross, to
     #: show its arms wall it in (~50 us a step checked; the walled-in starts of the fresh draws
@@ -105,6 +111,9 @@ class SearchBudget:
     alternative_cheap: int = 4
     #: Goal configurations for which the lattice and the sampling search are tried.
     via_candidates: int = 2
+    #: The lattice is tried for the best alternative goal pose at least this far (deg) in slew
+    #: from its candidates' when no chain led into those (:meth:`.PathFinder.other_slews`).
+    other_slew_deg: float = 30.0
     #: Arm 1 elevations (deg) of the stretched boom when the goal's own elevation does not do.
     hub_elevations_deg: tuple[float, ...] = (45.0, 70.0)
     #: Arm 1 elevations (share of its range) tried for the lift-over path.

@@ -149,15 +149,17 @@ class GoalPoseSearch:
         goal and refined (vectorised), finds them, and the best few settle on the goal; the
         next few when none of them does, for up to :attr:`.SearchBudget.restart_rounds` rounds
         (a goal high above the truck that most poses reach only with arms near crossing).
-        When none of them reaches the goal, :attr:`.SearchBudget.restart_more_seeds` more are
-        aimed at it first: a goal 28 m up and 17.5 m from the slewing axis (a random building
-        scene) is reached only with arm 1 at 74-88 deg, the boom nearly stretched and the last
-        arm folded; 16 of 8 192 random poses reach it, none of the first 256, and the plan failed
-        with "best outlet error 24.3 m" although such a pose keeps every clearance.  Not for
-        :meth:`alternatives`: the plan has goal poses there already, only no path to them.
+        When none of them reaches the goal feasibly, :attr:`.SearchBudget.restart_more_seeds`
+        more are aimed at it first: a goal 28 m up and 17.5 m from the slewing axis (a random
+        building scene) is reached only with arm 1 at 74-88 deg, the boom nearly stretched and
+        the last arm folded; 16 of 8 192 random poses reach it, none of the first 256, and the
+        plan failed with "best outlet error 24.3 m" although such a pose keeps every clearance.
+        A goal 25 m up and 6.8 m from the slewing axis (a random tank scene): 132 of the first
+        256 reached it, every one with two arms crossing or nearly, and the plan failed.  Not
+        for :meth:`alternatives`: the plan has goal poses there already, only no path to them.
         """
         poses = self.random_poses(fitness, start, goal, rng)
-        if not poses.reaching.any() and self.budget.restart_more_seeds:
+        if not poses.usable.any() and self.budget.restart_more_seeds:
             poses = poses.joined(self.random_poses(fitness, start, goal, rng,
                                                    self.budget.restart_more_seeds, arcs=False))
         self.last_restart = poses

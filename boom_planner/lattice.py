@@ -76,8 +76,11 @@ class PlanarLattice:
         self.strides = np.array([int(np.prod(self.shape[d + 1:])) for d in range(len(axes))])
         self._offsets = np.concatenate((self.strides, -self.strides))   # one step up, down
         self.free = free
-        # Steps to a target from every node (:meth:`distances_to`), given when already known.
+        # Steps to a target from every node (:meth:`distances_to`), given when already known:
+        # the hub's and those given kept, of the others the last :attr:`.LatticeBudget.
+        # kept_maps`.
         self._distances: dict[int, np.ndarray] = dict(distances or {})
+        self._kept = set(self._distances)
         # Steps and parents of a search, UNREACHED again after each (allocating them took
         # ~4 ms a search); one search at a time.
         self._steps = np.full(free.size, UNREACHED, dtype=np.int32)
@@ -86,6 +89,7 @@ class PlanarLattice:
         hub = np.full(len(axes) + 1, math.pi)
         hub[1] = math.radians(budget.hub_elevation_deg)
         self.hub = self.nearest(hub)
+        self._kept.add(self.hub)
 
     @property
     def size(self) -> int:
@@ -335,10 +339,16 @@ class PlanarLattice:
 
     def distances_to(self, target: int) -> np.ndarray:
         """Steps from every free node to ``target`` over free nodes (-1: not connected),
-        computed on first use (one breadth-first pass, ~0.1 s) and kept."""
-        if target not in self._distances:
-            self._distances[target] = self.waves(np.array([target], dtype=np.int64), self.free)
-        return self._distances[target]
+        computed on first use (one breadth-first pass, ~0.15 s) and kept: for good the hub's
+        (and those given), of other targets the last :attr:`.LatticeBudget.kept_maps`."""
+        distances = self._distances.get(target)
+        if distances is None:
+            distances = self.waves(np.array([target], dtype=np.int64), self.free)
+            others = [node for node in self._distances if node not in self._kept]
+            for node in others[:max(len(others) + 1 - self.budget.kept_maps, 0)]:
+                self._distances.pop(node, None)
+            self._distances[target] = distances
+        return distances
 
     def waves(self, sources: np.ndarray, usable: np.ndarray) -> np.ndarray:
         """Breadth-first steps from ``sources`` to every ``usable`` node (-1: not reached), one

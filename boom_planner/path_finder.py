@@ -31,7 +31,9 @@ cheap before costly:
    of them with staged paths (same rule);
 4. the best :attr:`.SearchBudget.via_candidates` candidates with the lattice;
 5. staged paths for the candidates and alternatives left out in 2 and 3;
-6. the best :attr:`.SearchBudget.via_candidates` candidates with the sampling search (the best
+6. the lattice for the best alternative pose at another slew than the candidates'
+   (:meth:`PathFinder.other_slews`), when no chain led into those;
+7. the best :attr:`.SearchBudget.via_candidates` candidates with the sampling search (the best
    one alone when the lattice found the start walled in: :meth:`PathFinder.to_goal`).
 
 The first path found wins.
@@ -40,6 +42,7 @@ The first path found wins.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, field
 from typing import Callable, Iterator, Sequence
 
@@ -98,10 +101,16 @@ class PathOutcome:
                 sides = sorted(set(self.lattice_blocked))
                 part += (" (its search found no chain " +
                          " and ".join(LATTICE_SIDES[side] for side in sides) + ")")
+                if set(sides) & IN_PLANE_TRIED:
+                    part += (", nor one from the start into the goal pose's arms at the start's "
+                             "or the pose's slew")
             parts.append(part)
         return "; ".join(parts) or "no goal pose had a leg the screen let through"
 
 
+#: The sides after which the lattice tried the meeting in one plane
+#: (:meth:`.LatticePath._met_in_plane`).
+IN_PLANE_TRIED = {"start", "start_hub", "goal", "goal_hub"}
 #: What a lattice failure side means, for :meth:`PathOutcome.explanation`.
 LATTICE_SIDES = {"start": "out of the start to the raised stretched boom, at the start's slew "
                           "and at each slew it could turn to",
@@ -117,10 +126,21 @@ LATTICE_SIDES = {"start": "out of the start to the raised stretched boom, at the
                  "start_hub": "out of the start: the raised stretched boom itself is inside "
                               "an obstacle's clearance at the start's slew and at each slew it "
                               "could turn to",
+                 "start_enclosed": "out of the start: the raised stretched boom is inside an "
+                                   "obstacle's clearance at the start's slew and at each slew "
+                                   "it could turn to, and the lattice configurations the "
+                                   "start reaches there without entering a clearance are a "
+                                   "closed region at each, all visited: the boom cannot leave "
+                                   "this start without entering an obstacle's clearance",
                  "goal": "from the goal pose to the raised stretched boom",
                  "goal_hub": "from the goal pose: the raised stretched boom itself is inside "
                              "an obstacle's clearance at the pose's slew and at each slew it "
                              "could turn to",
+                 "goal_enclosed": "from the goal pose: the raised stretched boom is inside an "
+                                  "obstacle's clearance at the pose's slew and at each slew it "
+                                  "could turn to, and the lattice configurations the pose "
+                                  "reaches there without entering a clearance are a closed "
+                                  "region at each, all visited",
                  "goal_walled": "from the goal pose, whose own arms wall it in",
                  "goal_tangled": "from the goal pose, which even with every obstacle ignored "
                                  "no search left within its repairs",
@@ -188,6 +208,9 @@ class PathFinder:
                 side.startswith("start") for side in outcome.lattice_blocked)
             if attempt.strategy is self.sampling and walled_in:
                 indices = indices[:1]
+            if attempt.strategy is self.lattice and attempt.poses is not candidates and not any(
+                    side.startswith("goal") for side in outcome.lattice_blocked):
+                continue        # (only where the candidates' goal side stopped the lattice)
             if indices:
                 outcome.tried[name] = outcome.tried.get(name, 0) + len(indices)
             for index in attempt.strategy.shortlist(start, configurations, indices):
@@ -230,4 +253,19 @@ class PathFinder:
             yield Attempt(candidates, via, self.lattice)
         yield Attempt(candidates, [i for i in goals if i not in hopeful], self.staged)
         yield Attempt(others_poses, [i for i in others if i not in hopeful_others], self.staged)
+        yield Attempt(others_poses, self.other_slews(candidates, via, others_poses, clear),
+                      self.lattice)
         yield Attempt(candidates, via, self.sampling)
+
+    def other_slews(self, candidates: GoalPoses, via: list[int], others: GoalPoses,
+                    clear: list[int]) -> list[int]:
+        """The best of the alternative poses ``clear`` whose slew is at least
+        :attr:`.SearchBudget.other_slew_deg` from every lattice candidate's (``via``), for the
+        lattice after its candidates' goal side found no chain (:meth:`to_goal`): a goal 18 m
+        out on the far side of the slewing axis from a 132 kV line whose best poses all pointed
+        at the line and folded back over the truck (no chain from them to the hub, nor a clear
+        slew at their arms) was planned from the pose pointing at it (a random line scene)."""
+        slews = candidates.configurations[via, 0]
+        apart = math.radians(self.budget.other_slew_deg)
+        return [i for i in clear
+                if np.abs(others.configurations[i, 0] - slews).min() >= apart][:1]

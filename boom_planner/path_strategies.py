@@ -289,7 +289,8 @@ class LatticePath:
         #: Where the last :meth:`find` that found nothing was stopped: "start" or "goal" (no
         #: chain from that side to the hub; "start_walled", "start_tangled", "goal_walled",
         #: "goal_tangled" when that side's own arms hold it, :meth:`held_by_its_arms`;
-        #: "start_hub", "goal_hub" when the hub is inside a clearance: :meth:`_side_blocked`),
+        #: "start_hub", "goal_hub" when the hub is inside a clearance, "start_enclosed",
+        #: "goal_enclosed" when that side cannot leave its neighbourhood: :meth:`_side_blocked`),
         #: "turn" (the slew at the hub), "verification".
         self.blocked = ""
 
@@ -393,16 +394,69 @@ class LatticePath:
             out = self._chain_to_hub(lattice, start, goal_q[0], cancelled, check)
         if out is None:
             self.blocked = self._side_blocked("start", lattice, start, float(goal_q[0]))
-            return None
+            return self._met_in_plane(lattice, start, goal_q, cancelled, check)
         into = self._chain_to_hub(lattice, goal_q, start[0], cancelled, check)
         if into is None:
             self.blocked = self._side_blocked("goal", lattice, goal_q, float(start[0]))
-            return None
+            return self._met_in_plane(lattice, start, goal_q, cancelled, check)
         turn = self._turn_at_hub(out[-1], into[-1], check)
         if turn is None:
             self.blocked = "turn"
             return None
         return np.vstack((out, turn, into[::-1]))
+
+    def _met_in_plane(self, lattice: PlanarLattice, start: np.ndarray, goal_q: np.ndarray,
+                      cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:
+        """Where one side has no chain to the hub for the obstacles (not for its own arms,
+        :attr:`blocked`): the start's arms moved over the lattice to the goal pose's at one
+        slew, the start's (searched first, then slewed at the goal pose's arms) or the goal's
+        (slewed at the start's arms first, then searched); the waypoints, or None (at most
+        :attr:`.LatticeBudget.meeting_nodes` classified a search).
+
+        Found on random line scenes, lines 6.3 m from the slewing axis, 16 m up, with the
+        industry's 6.1 m clearance: a start opened under the line and a goal low on the other
+        side have no chain to the raised boom at the start's slew (it stands in the clearance
+        there) nor at any it could turn to (turning the opened boom sweeps it through the
+        line), but the boom folds over the lattice into the goal's arms at the start's slew
+        (29-165 ms with a breadth-first pass to that target, ~0.15 s) and turns low."""
+        if self.blocked not in ("start", "start_hub", "start_enclosed", "goal", "goal_hub",
+                                "goal_enclosed"):
+            return None
+        for slew in dict.fromkeys((float(start[0]), float(goal_q[0]))):
+            turned_start, turned_goal = start.copy(), goal_q.copy()
+            turned_start[0] = turned_goal[0] = slew
+            before = np.vstack((start, turned_start))
+            after = np.vstack((turned_goal, goal_q))
+            if not (same_pose(*before) or self.check.is_clear(before, check)) or not (
+                    same_pose(*after) or self.check.is_clear(after, check)):
+                continue
+            corners, into_goal = _into_cell(lattice, turned_goal)
+            for target in corners[~self.check.refused(into_goal)][:1]:
+                if self._closed_without(lattice, turned_start, int(target)):
+                    continue
+                try:
+                    chain = self._search_chain(lattice, turned_start, int(target), cancelled,
+                                               check, self.budget.lattice.meeting_nodes)
+                except NodeLimitReached:
+                    continue
+                if chain is not None and self.check.is_clear(
+                        np.vstack((chain[-1], turned_goal)), check):
+                    waypoints = [start, *chain, turned_goal, goal_q]
+                    return np.array([q for k, q in enumerate(waypoints)
+                                     if k == 0 or not same_pose(q, waypoints[k - 1])])
+        return None
+
+    def _closed_without(self, lattice: PlanarLattice, q: np.ndarray, target: int) -> bool:
+        """Whether the lattice nodes clear of the obstacles that steps from ``q``'s cell reach at
+        ``q``'s slew are fewer than :attr:`.LatticeBudget.first_pass_nodes` and ``target`` is not
+        among them (breadth-first, :meth:`.PlanarLattice.region`): then no search there needs
+        a breadth-first pass to ``target`` (the transport pose under a 380 kV line: 98 nodes,
+        ~5 ms)."""
+        slew = float(q[0])
+        corners, into_cell = _into_cell(lattice, q)
+        return lattice.region(corners[~self.check.refused(into_cell)], target,
+                              lambda origin, nodes: self._classify(lattice, nodes, slew),
+                              self.budget.lattice.first_pass_nodes) is not None
 
     def _turn_at_hub(self, a: np.ndarray, b: np.ndarray, check: LegCheck) -> np.ndarray | None:
         """The via-points between the hub at one slew ``a`` and at another ``b``: none when the
@@ -657,15 +711,26 @@ class LatticePath:
         way on), else "_hub" when the hub itself is inside an obstacle's clearance at ``q``'s
         slew and at every slew :meth:`_chain_to_hub` turns ``q`` to (no search there can end;
         found on a random line scene: a 380 kV line, 15.2 m clearance, 14.7 m up and 10.8 m
-        from the slewing axis holds the raised boom's whole reach above the truck)."""
+        from the slewing axis holds the raised boom's whole reach above the truck), "_enclosed"
+        when moreover the nodes clear of the obstacles that ``q`` reaches are a closed region
+        at each of those slews that ``q`` turns to clear (:meth:`_closed_without`): the boom
+        cannot leave ``q``'s neighbourhood without entering a clearance (that scene's
+        transport pose: 98 nodes, arm 1 at most 60 deg and arm 2 at most 10 deg open, at
+        every slew; RRT-Connect with 10 000 extensions found no path either)."""
         key = q.tobytes()
         held = "" if self._escapes.get(key) is not None else self._arms_hold.get(key, "")
         if held:
             return f"{side}_{held}"
         slews = [float(q[0])] + self._turn_slews(q, other_slew)
         hub = np.array([lattice.hub])
-        shut = not any(self._classify(lattice, hub, slew)[0] for slew in slews)
-        return f"{side}_hub" if shut else side
+        if any(self._classify(lattice, hub, slew)[0] for slew in slews):
+            return side
+        turned = np.tile(q, (len(slews), 1))
+        turned[:, 0] = slews
+        reached = [t for t in turned if same_pose(t, q) or self.check.is_clear(
+            np.vstack((q, t)), LegCheck.SCREENED)]
+        enclosed = all(self._closed_without(lattice, t, lattice.hub) for t in reached)
+        return f"{side}_enclosed" if enclosed else f"{side}_hub"
 
     def _opens_at(self, lattice: PlanarLattice, q: np.ndarray, slew: float) -> bool:
         """Whether the chain ``q``'s arms would take to the hub with no obstacle in the scene
@@ -789,6 +854,13 @@ class LatticePath:
     def _search_to_hub(self, lattice: PlanarLattice, q: np.ndarray, cancelled: Cancelled,
                        check: LegCheck, limit: int | None) -> np.ndarray | None:
         """:meth:`_to_hub`'s search itself."""
+        return self._search_chain(lattice, q, lattice.hub, cancelled, check, limit)
+
+    def _search_chain(self, lattice: PlanarLattice, q: np.ndarray, target: int,
+                      cancelled: Cancelled, check: LegCheck,
+                      limit: int | None) -> np.ndarray | None:
+        """Clear waypoints from ``q`` over lattice nodes at ``q``'s slew to the node ``target``
+        (the hub's search, :meth:`_to_hub`; the meeting's, :meth:`_met_in_plane`)."""
         slew = float(q[0])
         corners, into_cell = _into_cell(lattice, q)
         sources = corners[~self.check.refused(into_cell)]
@@ -821,7 +893,7 @@ class LatticePath:
                                             check)
 
         while sources.size:     # the leg into the cell checked for the corner a chain takes
-            chain = lattice.search(sources, lattice.hub, admissible=clear_of_obstacles
+            chain = lattice.search(sources, target, admissible=clear_of_obstacles
                                    if self.collision.has_obstacles else None,
                                    first_blocked=first_blocked, cancelled=stopped)
             if chain is None:

@@ -165,6 +165,24 @@ def test_distances_to_the_hub_are_breadth_first_steps(lattice, rng=np.random.def
         assert around.min() == distance[node] - 1 and (around >= distance[node] - 1).all()
 
 
+def test_distance_maps_to_other_targets_are_kept_only_for_the_last_few(
+        rng=np.random.default_rng(6)):
+    """A meeting point's distance map (~8 MB each) is computed for it, correct, and only the
+    last :attr:`.LatticeBudget.kept_maps` of them stay with the lattice; the hub's stays."""
+    shared = STORE.get(BOOM, CONFIG46.collision, POWER_LINE)
+    lattice = PlanarLattice(shared.axes, shared.free, BUDGET)
+    hub = lattice.distances_to(lattice.hub)
+    targets = [int(t) for t in rng.choice(np.flatnonzero(hub > 0), BUDGET.kept_maps + 2,
+                                          replace=False)]
+    for target in targets:
+        distance = lattice.distances_to(target)
+        assert distance[target] == 0 and (distance[~lattice.free] == -1).all()
+        node = int(rng.choice(np.flatnonzero(distance > 0)))
+        assert distance[free_neighbours(lattice, node)].min() == distance[node] - 1
+    assert set(lattice._distances) == {lattice.hub, *targets[-BUDGET.kept_maps:]}
+    assert lattice.distances_to(lattice.hub) is hub
+
+
 def test_a_descent_steps_from_the_nearest_source_to_the_target_in_fewest_steps(
         lattice, rng=np.random.default_rng(5)):
     distance = lattice.distances_to(lattice.hub)

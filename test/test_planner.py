@@ -630,8 +630,10 @@ def test_searches_the_first_pass_stopped_run_on_where_the_boom_plane_has_most_ro
 def test_a_line_whose_clearance_holds_the_raised_boom_at_every_slew_is_named_as_the_reason():
     """A 380 kV line (15.24 m clearance) 14.7 m up and 10.8 m from the slewing axis (a random
     line scene): the raised stretched boom, where the lattice's chains meet, is inside the
-    line's clearance whichever way it points, so no lattice search can end; the failure says
-    so (it said only that no chain was found)."""
+    line's clearance whichever way it points, and the transport pose reaches only a small
+    closed region without entering it (arm 1 no higher than 60 deg, arm 2 opened at most
+    10 deg); the failure says that the boom cannot leave its start (it said only that no chain
+    was found, then only that the hub was inside the clearance)."""
     scene = _line_scene([44.525, 41.640, 14.712], [-56.241, -23.523, 14.712], 380.0)
     planner = Planner(CONFIG46, scene)
     hub = np.tile(np.deg2rad([0.0, LatticeBudget().hub_elevation_deg, 180, 180, 180, 180]),
@@ -642,8 +644,59 @@ def test_a_line_whose_clearance_holds_the_raised_boom_at_every_slew_is_named_as_
     result = planner.plan(CONFIG46.boom.transport_pose, np.array([-15.507, -16.28, 0.399]),
                           seed=12)
     assert not result.success
-    assert ("out of the start: the raised stretched boom itself is inside an obstacle's "
-            "clearance at the start's slew and at each slew it could turn to") in result.message
+    paths = planner.paths.lattice
+    lattice = paths.lattice()
+    start = CONFIG46.boom.transport_pose
+    corners = lattice.cell_corners(start)
+    region = lattice.region(corners, lattice.hub,
+                            lambda origin, nodes: paths._classify(lattice, nodes, 0.0), 10_000)
+    assert region is not None and region < 200          # closed, and small
+    assert ("out of the start: the raised stretched boom is inside an obstacle's clearance at "
+            "the start's slew and at each slew it could turn to, and the lattice "
+            "configurations the start reaches there without entering a clearance are a "
+            "closed region at each, all visited: the boom cannot leave this start without "
+            "entering an obstacle's clearance") in result.message
+
+
+#: A 132 kV line (6.1 m clearance) 16.3 m up, passing 6.3 m from the slewing axis (a random
+#: line scene): the raised stretched boom is inside its clearance at the slews facing it.
+LINE_NEAR_THE_AXIS = ([18.710, 57.353, 16.251], [-30.174, -52.239, 16.251], 132.0)
+
+
+@pytest.mark.parametrize("start_deg, goal, seed", [
+    ([153.333, 46.331, 168.546, 119.314, 169.81, 231.302], [11.8562, -20.4761, -1.2729], 5),
+    ([-190.766, 37.431, 5.104, 4.532, 162.29, 201.769], [17.0348, 0.1267, 4.6446], 15)])
+def test_a_start_opened_under_a_line_meets_the_goal_pose_in_its_own_plane(
+        start_deg, goal, seed):
+    """Starts opened towards a line near the slewing axis, goals low on the other side: at the
+    start's slew the raised boom is inside the line's clearance, and turning the opened boom
+    sweeps it through the line, so no chain reaches the hub; the lattice search from the start
+    into the goal pose's arms at the start's slew, then the slew at those arms, is clear.  The
+    plan keeps every clearance, and the path does not pass the hub (both failed before)."""
+    scene = _line_scene(*LINE_NEAR_THE_AXIS)
+    planner = Planner(CONFIG46, scene)
+    result = planner.plan(np.deg2rad(start_deg), np.array(goal), seed=seed)
+    assert_valid_plan(planner, result, np.array(goal))
+    raised = np.deg2rad(LatticeBudget().hub_elevation_deg)
+    stretched = (result.trajectory.waypoints[:, 1] >= raised - 1e-6) & (
+        result.trajectory.waypoints[:, 2:] >= np.pi - 1e-6).all(axis=1)
+    assert not stretched.any()
+
+
+def test_the_lattice_tries_a_goal_pose_at_another_slew_when_none_leads_into_its_candidates():
+    """A goal 18 m out on the far side of the slewing axis from :data:`LINE_NEAR_THE_AXIS`:
+    the swarm's best poses all point at the line and fold back over the truck; no chain leads
+    from them to the hub and their arms cannot slew clear.  The lattice is tried for the best
+    other goal pose at another slew (the boom pointing at the goal) and the plan keeps every
+    clearance (it failed, the lattice tried for the two candidates only)."""
+    scene = _line_scene(*LINE_NEAR_THE_AXIS)
+    planner = Planner(CONFIG46, scene)
+    goal = np.array([11.7878, -13.5176, 12.4541])
+    result = planner.plan(np.deg2rad([-96.699, 2.146, 0.237, 122.729, 96.196, 201.108]), goal,
+                          seed=23)
+    assert_valid_plan(planner, result, goal)
+    aim = math.atan2(goal[1], goal[0])
+    assert abs(math.remainder(result.joints[0] - aim, 2 * math.pi)) < math.radians(10)
 
 
 #: A start walled in by the planar model's arm crossings (bench/scenes/line_220kv.yaml, hard case
@@ -858,7 +911,9 @@ def test_a_goal_only_crossed_arms_reach_is_refused_with_what_was_measured():
     start = np.deg2rad([146.176, 84.02, 165.553, 66.673, 78.46, 31.008])
     result = Planner(CONFIG5).plan(start, np.array([0.0985, 0.1969, -0.1663]), seed=170)
     assert not result.success and result.trajectory is None
-    assert "of 256 random poses aimed at it" in result.message
+    budget = SearchBudget()
+    drawn = budget.restart_seeds + budget.restart_more_seeds   # (none usable: the second batch)
+    assert f"of {drawn} random poses aimed at it" in result.message
     reached = int(result.message.split(", ")[1].split(" reached")[0])
     assert reached > 0 and f"{reached} with arms crossing" in result.message
 
@@ -873,6 +928,23 @@ def test_a_goal_most_poses_reach_only_near_crossing_is_still_planned():
     start = np.deg2rad([90.364, 2.724, 15.64, 118.864, 139.587, 130.497])
     goal = np.array([8.1112, 2.9896, 24.2697])
     assert_valid_plan(planner, planner.plan(start, goal, seed=18), goal)
+
+
+def test_a_goal_the_first_random_poses_reach_only_with_arms_crossing_is_planned():
+    """A goal 25 m up and 6.8 m from the slewing axis beside a tank (a random tank scene): the
+    swarm's candidates do not reach it feasibly, and 132 of the restart's first 256 random
+    poses reach it, every one with two arms crossing or nearly; the second batch of random
+    poses, drawn when none of the first is usable (it was drawn only when none reached the
+    goal at all), finds a feasible pose, and the plan keeps every clearance (it failed with
+    "no configuration reaching the goal keeps the clearances")."""
+    tank = {"name": "tank", "type": "sphere", "radius": 7.2152, "clearance": 1.0,
+            "position": [4.3096, 12.8533, 3.4152]}
+    truck = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry").obstacles[1:]
+    scene = scene_from_mapping({"obstacles": [tank]}, 0.5, "industry")
+    planner = Planner(CONFIG46, replace(scene, obstacles=scene.obstacles + truck))
+    start = np.deg2rad([-245.171, 65.748, 170.972, 94.049, 77.6, 38.15])
+    goal = np.array([-5.0861, 4.5748, 25.2653])
+    assert_valid_plan(planner, planner.plan(start, goal, seed=15), goal)
 
 
 def test_a_goal_near_the_edge_of_the_reach_behind_a_tank_is_planned():
