@@ -40,7 +40,9 @@ The *hub* is the boom stretched and raised (:attr:`.LatticeBudget.hub_elevation_
 it slews above what the scene holds near the truck and unfolds into most goals.  Built once per
 boom and ground (:meth:`.LatticeStore.get`, ~0.3 s and 2 MB for a five-arm boom, with 8 MB of
 distances to the hub and 15 MB for a search's steps and parents; each arm more multiplies all by
-~20) and kept by the store (:mod:`.lattice_cache`, in memory and on disk) for later plans.
+~20) and kept by the store (:mod:`.lattice_cache`, in memory and on disk) for later plans.  Where
+the hub is out of reach for the obstacles, a search may go to another node (a goal pose's arms:
+:meth:`.LatticePath._met_in_plane`); its distances are computed then and the last few kept.
 """
 
 from __future__ import annotations
@@ -81,6 +83,7 @@ class PlanarLattice:
         # kept_maps`.
         self._distances: dict[int, np.ndarray] = dict(distances or {})
         self._kept = set(self._distances)
+        self._maps_lock = threading.Lock()
         # Steps and parents of a search, UNREACHED again after each (allocating them took
         # ~4 ms a search); one search at a time.
         self._steps = np.full(free.size, UNREACHED, dtype=np.int32)
@@ -341,14 +344,17 @@ class PlanarLattice:
         """Steps from every free node to ``target`` over free nodes (-1: not connected),
         computed on first use (one breadth-first pass, ~0.15 s) and kept: for good the hub's
         (and those given), of other targets the last :attr:`.LatticeBudget.kept_maps`."""
-        distances = self._distances.get(target)
-        if distances is None:
-            distances = self.waves(np.array([target], dtype=np.int64), self.free)
-            others = [node for node in self._distances if node not in self._kept]
-            for node in others[:max(len(others) + 1 - self.budget.kept_maps, 0)]:
-                self._distances.pop(node, None)
+        with self._maps_lock:       # (planners sharing a lattice may ask from two threads)
+            if target in self._kept and target in self._distances:
+                return self._distances[target]
+            distances = self._distances.pop(target, None)   # (re-inserted: asked for last)
+            if distances is None:
+                distances = self.waves(np.array([target], dtype=np.int64), self.free)
+                others = [node for node in self._distances if node not in self._kept]
+                for node in others[:max(len(others) + 1 - self.budget.kept_maps, 0)]:
+                    del self._distances[node]
             self._distances[target] = distances
-        return distances
+            return distances
 
     def waves(self, sources: np.ndarray, usable: np.ndarray) -> np.ndarray:
         """Breadth-first steps from ``sources`` to every ``usable`` node (-1: not reached), one

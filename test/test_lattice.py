@@ -181,6 +181,9 @@ def test_distance_maps_to_other_targets_are_kept_only_for_the_last_few(
         assert distance[free_neighbours(lattice, node)].min() == distance[node] - 1
     assert set(lattice._distances) == {lattice.hub, *targets[-BUDGET.kept_maps:]}
     assert lattice.distances_to(lattice.hub) is hub
+    recent = lattice.distances_to(targets[-BUDGET.kept_maps])      # asked again: kept longest
+    lattice.distances_to(targets[0])
+    assert lattice.distances_to(targets[-BUDGET.kept_maps]) is recent
 
 
 def test_a_descent_steps_from_the_nearest_source_to_the_target_in_fewest_steps(
