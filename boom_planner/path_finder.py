@@ -144,8 +144,8 @@ LATTICE_SIDES = {"start": "out of the start to the raised stretched boom, at the
                  "goal_walled": "from the goal pose, whose own arms wall it in",
                  "goal_tangled": "from the goal pose, which even with every obstacle ignored "
                                  "no search left within its repairs",
-                 "turn": "whose slew at the raised stretched boom, or raised upright, is "
-                         "clear",
+                 "turn": "whose slew at the raised stretched boom, raised upright or folded "
+                         "into the stack on the slewing axis, is clear",
                  "verification": "whose legs pass the verification"}
 
 

@@ -401,9 +401,43 @@ class LatticePath:
             return self._met_in_plane(lattice, start, goal_q, cancelled, check)
         turn = self._turn_at_hub(out[-1], into[-1], check)
         if turn is None:
+            turn = self._turn_folded(lattice, out[-1], into[-1], cancelled, check)
+        if turn is None:
             self.blocked = "turn"
             return None
         return np.vstack((out, turn, into[::-1]))
+
+    def _turn_folded(self, lattice: PlanarLattice, a: np.ndarray, b: np.ndarray,
+                     cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:
+        """The via-points between the hub at one slew ``a`` and at another ``b`` when neither
+        the raised nor the upright stretched boom slews clear (:meth:`_turn_at_hub`): the boom
+        folded over the lattice into the stack standing on the slewing axis (arm 1 at its upper
+        limit, every interior angle at its lower), turned, and unfolded; None when a search
+        finds no chain (at most :attr:`.LatticeBudget.meeting_nodes` classified) or the turn is
+        not clear.  The stack stays within ~1 m of the axis and below arm 1's length: found on a
+        random line scene, a 380 kV line 19 m up and 15.3 m from the axis (its clearance reaches
+        the axis above 16.6 m), that the stretched boom, raised or upright, must face on the
+        only way the slewing limits leave from one side to the other."""
+        folded = np.array(self.boom.joint_min)
+        folded[1] = self.boom.joint_max[1]
+        node = lattice.nearest(folded)
+        if not lattice.free[node]:
+            return None
+        ends = lattice.configurations(np.array([node, node]), 0.0)
+        ends[:, 0] = a[0], b[0]
+        if not self.check.is_clear(ends, check):
+            return None
+        chains = []
+        for end in ends:      # searched from the stack, to the hub: the hub's distances serve
+            try:
+                chain = self._search_chain(lattice, end, lattice.hub, cancelled, check,
+                                           self.budget.lattice.meeting_nodes)
+            except NodeLimitReached:
+                return None
+            if chain is None:
+                return None
+            chains.append(chain)
+        return _without_repeats(np.vstack((chains[0][::-1][1:], chains[1][:-1])))
 
     def _met_in_plane(self, lattice: PlanarLattice, start: np.ndarray, goal_q: np.ndarray,
                       cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:
@@ -441,9 +475,7 @@ class LatticePath:
                     continue
                 if chain is not None and self.check.is_clear(
                         np.vstack((chain[-1], turned_goal)), check):
-                    waypoints = [start, *chain, turned_goal, goal_q]
-                    return np.array([q for k, q in enumerate(waypoints)
-                                     if k == 0 or not same_pose(q, waypoints[k - 1])])
+                    return _without_repeats(np.vstack((start, chain, turned_goal, goal_q)))
         return None
 
     def _closed_without(self, lattice: PlanarLattice, q: np.ndarray, target: int) -> bool:
@@ -940,6 +972,14 @@ def _into_cell(lattice: PlanarLattice, q: np.ndarray) -> tuple[np.ndarray, list[
     to each, at ``q``'s slew: where a lattice search out of ``q`` may start."""
     corners = lattice.cell_corners(q)
     return corners, [np.vstack((q, node)) for node in lattice.configurations(corners, q[0])]
+
+
+def _without_repeats(waypoints: np.ndarray) -> np.ndarray:
+    """``waypoints`` without those that are the same pose as the one before (:func:`same_pose`:
+    a search from a lattice node starts with it twice)."""
+    keep = [0] + [k for k in range(1, len(waypoints))
+                  if not same_pose(waypoints[k], waypoints[k - 1])]
+    return waypoints[keep]
 
 
 def same_pose(a: np.ndarray, b: np.ndarray) -> bool:

@@ -553,9 +553,11 @@ def test_a_turn_the_raised_boom_cannot_make_under_a_line_is_made_upright():
         return np.empty((0, a.size)) if check.is_clear(np.vstack((a, b)), leg_check) else None
 
     lattice._turn_at_hub = at_the_hub_only
+    lattice._turn_folded = lambda *args: None       # (the fallback after both: not this test's)
     failed = planner.plan(start, goal, seed=1)
     assert not failed.success
-    assert "whose slew at the raised stretched boom, or raised upright, is clear" in failed.message
+    assert ("whose slew at the raised stretched boom, raised upright or folded into the stack "
+            "on the slewing axis, is clear") in failed.message
 
 
 def test_a_curled_start_under_a_line_is_lifted_over_before_the_lattice_is_searched(
@@ -697,6 +699,30 @@ def test_the_lattice_tries_a_goal_pose_at_another_slew_when_none_leads_into_its_
     assert_valid_plan(planner, result, goal)
     aim = math.atan2(goal[1], goal[0])
     assert abs(math.remainder(result.joints[0] - aim, 2 * math.pi)) < math.radians(10)
+
+
+def test_a_turn_only_the_folded_stack_can_make_past_a_line_is_made_folded():
+    """A 380 kV line 19.3 m up and 15.3 m from the slewing axis (a random line scene): its
+    15.24 m clearance reaches the axis above 16.6 m.  From a start slewed to -257 deg to a goal
+    pose at 25 deg the slewing limit (-270 deg) leaves only the way past the line, and the
+    stretched boom, raised or upright, is inside the clearance there.  Folded into the stack
+    standing on the axis it turns clear; the plan keeps every clearance (it failed: no chain
+    "whose slew at the raised stretched boom, or raised upright, is clear"), and the turn past
+    the line is made with the arms folded."""
+    scene = _line_scene([-39.336, 47.816, 19.268], [11.660, -60.809, 19.268], 380.0)
+    planner = Planner(CONFIG46, scene)
+    start = np.deg2rad([-256.822, 85.743, 105.124, 172.09, 158.294, 169.793])
+    goal = np.array([5.9533, 2.8143, 22.4956])
+    result = planner.plan(start, goal, seed=17)
+    assert_valid_plan(planner, result, goal)
+    waypoints = result.trajectory.waypoints
+    line_side = math.atan2(-6.5, -13.8) % (2 * math.pi)       # where the line is nearest
+    for a, b in zip(waypoints[:-1], waypoints[1:]):
+        if a[0] < line_side - 2 * math.pi < b[0]:             # this leg slews past the line
+            assert max(a[2:].max(), b[2:].max()) < math.radians(100)     # folded
+            break
+    else:
+        raise AssertionError("no leg slews past the line")
 
 
 #: A start walled in by the planar model's arm crossings (bench/scenes/line_220kv.yaml, hard case
