@@ -255,7 +255,10 @@ class LiftPaths:
 
 class LatticePath:
     """Out of the start to the hub on the arm-joint lattice, slew there, and in to the goal (a
-    side that a straight or staged motion takes to the hub needs no lattice search)."""
+    side that a straight or staged motion takes to the hub needs no lattice search); where a
+    side has no chain to the hub, the start's arms into the goal pose's in one plane
+    (:meth:`_met_in_plane`), and where the hub cannot slew, the turn folded
+    (:meth:`_turn_folded`)."""
 
     name = "lattice"
 
@@ -452,7 +455,8 @@ class LatticePath:
         side have no chain to the raised boom at the start's slew (it stands in the clearance
         there) nor at any it could turn to (turning the opened boom sweeps it through the
         line), but the boom folds over the lattice into the goal's arms at the start's slew
-        (29-165 ms with a breadth-first pass to that target, ~0.15 s) and turns low."""
+        (2 915 and 8 591 nodes classified, 0.21 and 0.24 s with the breadth-first pass to that
+        target, ~0.15 s) and turns low."""
         if self.blocked not in ("start", "start_hub", "start_enclosed", "goal", "goal_hub",
                                 "goal_enclosed"):
             return None
