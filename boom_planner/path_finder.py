@@ -268,4 +268,4 @@ class PathFinder:
         slews = candidates.configurations[via, 0]
         apart = math.radians(self.budget.other_slew_deg)
         return [i for i in clear
-                if np.abs(others.configurations[i, 0] - slews).min() >= apart][:1]
+                if np.abs(others.configurations[i, 0] - slews).min(initial=math.inf) >= apart][:1]

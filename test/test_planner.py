@@ -16,6 +16,7 @@
 
 import math
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -699,6 +700,23 @@ def test_the_lattice_tries_a_goal_pose_at_another_slew_when_none_leads_into_its_
     assert_valid_plan(planner, result, goal)
     aim = math.atan2(goal[1], goal[0])
     assert abs(math.remainder(result.joints[0] - aim, 2 * math.pi)) < math.radians(10)
+
+
+def test_the_other_slew_pose_is_the_best_alternative_far_enough_from_every_candidate():
+    """:meth:`.PathFinder.other_slews`: of the alternatives in their order, the first whose
+    slew is at least :attr:`.SearchBudget.other_slew_deg` from each lattice candidate's."""
+    finder = Planner(CONFIG46).paths
+
+    def poses(slews_deg):
+        q = np.zeros((len(slews_deg), 6))
+        q[:, 0] = np.deg2rad(slews_deg)
+        return SimpleNamespace(configurations=q)
+
+    candidates, others = poses([-229.0, -200.0, 40.0]), poses([-215.0, -175.0, -49.0, 100.0])
+    assert finder.other_slews(candidates, [0, 1], others, [0, 1, 2, 3]) == [2]
+    assert finder.other_slews(candidates, [0, 1], others, [0, 1]) == []
+    assert finder.other_slews(candidates, [0, 2], others, [3, 2]) == [3]
+    assert finder.other_slews(candidates, [], others, [1, 3]) == [1]
 
 
 def test_a_turn_only_the_folded_stack_can_make_past_a_line_is_made_folded():
