@@ -63,6 +63,11 @@ class LatticeBudget:
     #: slew: 31 000 nodes, 360 ms; turned a quarter away: 1 600, 24 ms); the searches the limit
     #: stopped run again without it when the first pass found no chain.
     first_pass_nodes: int = 3_000
+    #: ... and each search the first pass stopped may classify this many in the second, which
+    #: starts no more once it has (on random scenes the second passes that found a chain
+    #: classified up to 78 500 nodes, those that found none exhausted 177 000-303 000, 1.1-1.9
+    #: s each, up to two a side).
+    rerun_nodes: int = 100_000
     #: Nodes a search for the meeting in one plane may classify (:meth:`.LatticePath.
     #: _met_in_plane`, tried where no chain of one side reaches the hub).
     meeting_nodes: int = 20_000

@@ -110,7 +110,7 @@ class PathOutcome:
 
 #: The sides after which the lattice tried the meeting in one plane
 #: (:meth:`.LatticePath._met_in_plane`).
-IN_PLANE_TRIED = {"start", "start_hub", "goal", "goal_hub"}
+IN_PLANE_TRIED = {"start", "start_hub", "start_capped", "goal", "goal_hub", "goal_capped"}
 #: What a lattice failure side means, for :meth:`PathOutcome.explanation`.
 LATTICE_SIDES = {"start": "out of the start to the raised stretched boom, at the start's slew "
                           "and at each slew it could turn to",
@@ -132,7 +132,12 @@ LATTICE_SIDES = {"start": "out of the start to the raised stretched boom, at the
                                    "start reaches there without entering a clearance are a "
                                    "closed region at each, all visited: the boom cannot leave "
                                    "this start without entering an obstacle's clearance",
+                 "start_capped": "out of the start to the raised stretched boom, at the "
+                                 "start's slew and at each slew it could turn to (at some of "
+                                 "them the search stopped at its node limit, not exhausted)",
                  "goal": "from the goal pose to the raised stretched boom",
+                 "goal_capped": "from the goal pose to the raised stretched boom (at some slews "
+                                "the search stopped at its node limit, not exhausted)",
                  "goal_hub": "from the goal pose: the raised stretched boom itself is inside "
                              "an obstacle's clearance at the pose's slew and at each slew it "
                              "could turn to",

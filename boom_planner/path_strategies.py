@@ -55,8 +55,8 @@ Cancelled = Callable[[], bool]
 
 
 class NodeLimitReached(Exception):
-    """A lattice search classified its limit of nodes (:attr:`.LatticeBudget.first_pass_nodes`)
-    before it found a chain or exhausted the lattice."""
+    """A lattice search classified its limit of nodes (:attr:`.LatticeBudget.first_pass_nodes`,
+    :attr:`.LatticeBudget.rerun_nodes`) before it found a chain or exhausted the lattice."""
 
 
 class PathStrategy(Protocol):
@@ -287,13 +287,18 @@ class LatticePath:
         self._free_chains: dict[bytes, np.ndarray | None] = {}
         # This plan's fine escapes out of configurations their arms hold (:meth:`_escape`).
         self._escapes: dict[bytes, np.ndarray | None] = {}
+        # This plan's configurations whose second pass stopped at its node limit somewhere.
+        self._capped: set[bytes] = set()
+        #: Nodes the lattice searches asked about so far (counted as their node limits count).
+        self.asked_nodes = 0
         # How far the boom's plane is clear at each slew (:meth:`_plane_reach`; the scene's).
         self._reaches: dict[float, float] = {}
         #: Where the last :meth:`find` that found nothing was stopped: "start" or "goal" (no
         #: chain from that side to the hub; "start_walled", "start_tangled", "goal_walled",
         #: "goal_tangled" when that side's own arms hold it, :meth:`held_by_its_arms`;
         #: "start_hub", "goal_hub" when the hub is inside a clearance, "start_enclosed",
-        #: "goal_enclosed" when that side cannot leave its neighbourhood: :meth:`_side_blocked`),
+        #: "goal_enclosed" when that side cannot leave its neighbourhood, "start_capped",
+        #: "goal_capped" when a search stopped at its node limit: :meth:`_side_blocked`),
         #: "turn" (the slew at the hub), "verification".
         self.blocked = ""
 
@@ -344,6 +349,7 @@ class LatticePath:
         self._verdicts.clear()
         self._free_chains.clear()
         self._escapes.clear()
+        self._capped.clear()
 
     def _verdicts_at(self, lattice: PlanarLattice, slew: float) -> np.ndarray:
         """This plan's verdicts of the lattice nodes against the scene's obstacles at ``slew``
@@ -457,8 +463,8 @@ class LatticePath:
         line), but the boom folds over the lattice into the goal's arms at the start's slew
         (2 915 and 8 591 nodes classified, 0.21 and 0.24 s with the breadth-first pass to that
         target, ~0.15 s) and turns low."""
-        if self.blocked not in ("start", "start_hub", "start_enclosed", "goal", "goal_hub",
-                                "goal_enclosed"):
+        if self.blocked not in ("start", "start_hub", "start_enclosed", "start_capped", "goal",
+                                "goal_hub", "goal_enclosed", "goal_capped"):
             return None
         for slew in dict.fromkeys((float(start[0]), float(goal_q[0]))):
             turned_start, turned_goal = start.copy(), goal_q.copy()
@@ -531,7 +537,9 @@ class LatticePath:
 
         Each search is limited to :attr:`.LatticeBudget.first_pass_nodes` in a first pass over
         the slews; when that finds no chain, the searches the limit stopped (and only those: the
-        others were exhausted) run again without it, on the node verdicts of the first
+        others were exhausted) run again with :attr:`.LatticeBudget.rerun_nodes`, no more of
+        them once the second pass has asked about that many nodes, on the node verdicts of the
+        first
         (:meth:`_verdicts_at`), the slews with the most room in the boom's plane first
         (:meth:`_plane_reach`).  Among the hard scenes' slowest plans a goal side's
         search at its own slew classified 8 000-70 000 nodes (100-410 ms, one of them to find no
@@ -548,10 +556,15 @@ class LatticePath:
             opened = sorted((slew for slew in slews if self._opens_at(lattice, q, slew)),
                             key=lambda slew: abs(slew - q[0]) + abs(other_slew - slew))
             order = opened + [slew for slew in order if slew not in opened]
-        limit: int | None = self.budget.lattice.first_pass_nodes
-        while True:
+        for second in (False, True):
             stopped: list[float | None] = []
+            began = self.asked_nodes
+            limit = self.budget.lattice.rerun_nodes if second else \
+                self.budget.lattice.first_pass_nodes
             for slew in order:
+                if second and self.asked_nodes - began >= limit:    # (the pass's own share)
+                    stopped.append(slew)
+                    continue
                 if slew is not None:
                     chain = self._slewed_to_hub(lattice, q, [slew], cancelled, check, limit,
                                                 stopped)
@@ -571,11 +584,12 @@ class LatticePath:
                 if stopped and self.held_by_its_arms(lattice, q, cancelled):
                     # (asked once a search runs long: kept)
                     return self._escaped_to_hub(lattice, q, other_slew, cancelled, check)
-            if limit is None or not stopped:
-                return None
+            if not stopped or q.tobytes() in self._capped:
+                return None     # (exhausted; or this plan's second pass spent its share here)
             order = sorted(stopped, key=lambda slew: -self._plane_reach(
                 float(q[0]) if slew is None else slew))
-            limit = None
+        self._capped.add(q.tobytes())
+        return None
 
     def held_by_its_arms(self, lattice: PlanarLattice, q: np.ndarray,
                          cancelled: Cancelled | None = None) -> str:
@@ -752,7 +766,9 @@ class LatticePath:
         at each of those slews that ``q`` turns to clear (:meth:`_closed_without`): the boom
         cannot leave ``q``'s neighbourhood without entering a clearance (that scene's
         transport pose: 98 nodes, arm 1 at most 60 deg and arm 2 at most 10 deg open, at
-        every slew; RRT-Connect with 10 000 extensions found no path either)."""
+        every slew; RRT-Connect with 10 000 extensions found no path either); "_capped" when
+        the hub is clear somewhere and a search of the second pass stopped at
+        :attr:`.LatticeBudget.rerun_nodes` (not shown exhaustively)."""
         key = q.tobytes()
         held = "" if self._escapes.get(key) is not None else self._arms_hold.get(key, "")
         if held:
@@ -760,7 +776,7 @@ class LatticePath:
         slews = [float(q[0])] + self._turn_slews(q, other_slew)
         hub = np.array([lattice.hub])
         if any(self._classify(lattice, hub, slew)[0] for slew in slews):
-            return side
+            return f"{side}_capped" if key in self._capped else side
         turned = np.tile(q, (len(slews), 1))
         turned[:, 0] = slews
         reached = [t for t in turned if same_pose(t, q) or self.check.is_clear(
@@ -913,6 +929,7 @@ class LatticePath:
                 new = np.union1d(new, ahead[~asked[ahead]][:self.budget.lattice.lookahead])
                 asked[new] = True
                 classified[0] += new.size
+                self.asked_nodes += new.size
                 self._classify(lattice, new, slew)
             return self._classify(lattice, nodes, slew)
 

@@ -623,8 +623,9 @@ def test_searches_the_first_pass_stopped_run_on_where_the_boom_plane_has_most_ro
     result = planner.plan(start, goal, seed=5)
     assert_valid_plan(planner, result, goal)
     lattice = planner.paths.lattice
-    first_pass = [slew for slew, limit in searched if limit is not None]
-    rerun = next(slew for slew, limit in searched if limit is None)
+    budget = LatticeBudget()
+    first_pass = [slew for slew, limit in searched if limit == budget.first_pass_nodes]
+    rerun = next(slew for slew, limit in searched if limit == budget.rerun_nodes)
     assert len(first_pass) >= 3 and rerun != first_pass[0]
     assert lattice._plane_reach(rerun) == max(lattice._plane_reach(s) for s in first_pass)
     assert classified[0] < 100_000
@@ -700,6 +701,32 @@ def test_the_lattice_tries_a_goal_pose_at_another_slew_when_none_leads_into_its_
     assert_valid_plan(planner, result, goal)
     aim = math.atan2(goal[1], goal[0])
     assert abs(math.remainder(result.joints[0] - aim, 2 * math.pi)) < math.radians(10)
+
+
+def test_a_side_the_line_cuts_off_stops_at_the_second_pass_node_limit_and_says_so():
+    """A start under a 132 kV line 9.3 m from the slewing axis, 16.8 m up (a random line
+    scene), whose clear region at its slew and the next turn is large and holds no chain to
+    the raised boom: the second pass searched both slews out (177 000 and 217 000 nodes, 4 s
+    of a failed plan, once more for the second goal pose).  It now stops once it has
+    classified :attr:`.LatticeBudget.rerun_nodes` for the side, for the plan, and the failure
+    says the search stopped at its node limit instead of claiming it was exhausted."""
+    scene = _line_scene([58.727, 15.366, 16.814], [-60.631, 2.972, 16.814], 132.0)
+    planner = Planner(CONFIG46, scene)
+    planner.warm_up()
+    classified = [0]
+    measure = planner.collision.obstacle_distances
+
+    def counting(q, horizon=None, points=None):
+        if horizon == 0.0:
+            classified[0] += len(np.atleast_2d(q))
+        return measure(q, horizon=horizon, points=points)
+
+    planner.collision.obstacle_distances = counting
+    start = np.deg2rad([-225.26, 9.146, 7.128, 156.875, 140.689, 48.357])
+    result = planner.plan(start, np.array([-0.2858, -2.1166, 0.1915]), seed=7)
+    assert not result.success
+    assert classified[0] < 2 * LatticeBudget().rerun_nodes
+    assert "the search stopped at its node limit, not exhausted" in result.message
 
 
 def test_the_other_slew_pose_is_the_best_alternative_far_enough_from_every_candidate():
