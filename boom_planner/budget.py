@@ -61,7 +61,7 @@ class LatticeBudget:
     #: Nodes a side's search at one slew may classify against the scene's obstacles in a
     #: first pass over its own slew and the turned ones (a goal under a power line at its own
     #: slew: 31 000 nodes, 360 ms; turned a quarter away: 1 600, 24 ms); the searches the limit
-    #: stopped run again without it when the first pass found no chain.
+    #: stopped run again in a second pass when the first found no chain ...
     first_pass_nodes: int = 3_000
     #: ... and each search the first pass stopped may classify this many in the second, which
     #: starts no more once it has (on random scenes the second passes that found a chain

@@ -289,8 +289,8 @@ class LatticePath:
         self._escapes: dict[bytes, np.ndarray | None] = {}
         # This plan's configurations whose second pass stopped at its node limit somewhere.
         self._capped: set[bytes] = set()
-        #: Nodes the lattice searches asked about so far (counted as their node limits count).
-        self.asked_nodes = 0
+        # Nodes the lattice searches asked about so far (counted as their node limits count).
+        self._asked_nodes = 0
         # How far the boom's plane is clear at each slew (:meth:`_plane_reach`; the scene's).
         self._reaches: dict[float, float] = {}
         #: Where the last :meth:`find` that found nothing was stopped: "start" or "goal" (no
@@ -538,13 +538,13 @@ class LatticePath:
         Each search is limited to :attr:`.LatticeBudget.first_pass_nodes` in a first pass over
         the slews; when that finds no chain, the searches the limit stopped (and only those: the
         others were exhausted) run again with :attr:`.LatticeBudget.rerun_nodes`, no more of
-        them once the second pass has asked about that many nodes, on the node verdicts of the
-        first
-        (:meth:`_verdicts_at`), the slews with the most room in the boom's plane first
-        (:meth:`_plane_reach`).  Among the hard scenes' slowest plans a goal side's
-        search at its own slew classified 8 000-70 000 nodes (100-410 ms, one of them to find no
-        chain) where the folded pose turned a quarter or half a turn needed 100-2 600 (1-30 ms):
-        a pose under a line or beside a building, turned away from it, unfolds in the open.
+        them once the second pass has asked about that many nodes (nor in a later call for the
+        same ``q`` in this plan), on the node verdicts of the first (:meth:`_verdicts_at`), the
+        slews with the most room in the boom's plane first (:meth:`_plane_reach`).  Among the
+        hard scenes' slowest plans a goal side's search at its own slew classified 8 000-70 000
+        nodes (100-410 ms, one of them to find no chain) where the folded pose turned a quarter
+        or half a turn needed 100-2 600 (1-30 ms): a pose under a line or beside a building,
+        turned away from it, unfolds in the open.
         """
         if own_slew:
             direct = self._to_hub_directly(lattice, q, check)
@@ -558,11 +558,11 @@ class LatticePath:
             order = opened + [slew for slew in order if slew not in opened]
         for second in (False, True):
             stopped: list[float | None] = []
-            began = self.asked_nodes
+            began = self._asked_nodes
             limit = self.budget.lattice.rerun_nodes if second else \
                 self.budget.lattice.first_pass_nodes
             for slew in order:
-                if second and self.asked_nodes - began >= limit:    # (the pass's own share)
+                if second and self._asked_nodes - began >= limit:    # (the pass's own share)
                     stopped.append(slew)
                     continue
                 if slew is not None:
@@ -929,7 +929,7 @@ class LatticePath:
                 new = np.union1d(new, ahead[~asked[ahead]][:self.budget.lattice.lookahead])
                 asked[new] = True
                 classified[0] += new.size
-                self.asked_nodes += new.size
+                self._asked_nodes += new.size
                 self._classify(lattice, new, slew)
             return self._classify(lattice, nodes, slew)
 
