@@ -463,19 +463,15 @@ class LatticePath:
         line), but the boom folds over the lattice into the goal's arms at the start's slew
         (2 915 and 8 591 nodes classified, 0.21 and 0.24 s with the breadth-first pass to that
         target, ~0.15 s) and turns low."""
-        if self.blocked not in ("start", "start_hub", "start_enclosed", "start_capped", "goal",
-                                "goal_hub", "goal_enclosed", "goal_capped"):
+        if self.blocked.endswith(("_walled", "_tangled")):     # (its own arms hold it)
             return None
         for slew in dict.fromkeys((float(start[0]), float(goal_q[0]))):
             turned_start, turned_goal = start.copy(), goal_q.copy()
             turned_start[0] = turned_goal[0] = slew
-            before = np.vstack((start, turned_start))
-            after = np.vstack((turned_goal, goal_q))
-            if not (same_pose(*before) or self.check.is_clear(before, check)) or not (
-                    same_pose(*after) or self.check.is_clear(after, check)):
+            if not (self._slew_clear(start, turned_start, check)
+                    and self._slew_clear(turned_goal, goal_q, check)):
                 continue
-            corners, into_goal = _into_cell(lattice, turned_goal)
-            for target in corners[~self.check.refused(into_goal)][:1]:
+            for target in self._entry_corners(lattice, turned_goal)[:1]:
                 if self._closed_without(lattice, turned_start, int(target)):
                     continue
                 try:
@@ -495,10 +491,19 @@ class LatticePath:
         a breadth-first pass to ``target`` (the transport pose under a 380 kV line: 98 nodes,
         ~5 ms)."""
         slew = float(q[0])
-        corners, into_cell = _into_cell(lattice, q)
-        return lattice.region(corners[~self.check.refused(into_cell)], target,
+        return lattice.region(self._entry_corners(lattice, q), target,
                               lambda origin, nodes: self._classify(lattice, nodes, slew),
                               self.budget.lattice.first_pass_nodes) is not None
+
+    def _entry_corners(self, lattice: PlanarLattice, q: np.ndarray) -> np.ndarray:
+        """The free corners of ``q``'s lattice cell (nearest first) whose straight leg from
+        ``q`` the coarse screen lets through: where a search out of (or into) ``q`` starts."""
+        corners, into_cell = _into_cell(lattice, q)
+        return corners[~self.check.refused(into_cell)]
+
+    def _slew_clear(self, a: np.ndarray, b: np.ndarray, check: LegCheck) -> bool:
+        """Whether the leg ``a -> b`` (a slew) is no motion at all or clear by ``check``."""
+        return same_pose(a, b) or self.check.is_clear(np.vstack((a, b)), check)
 
     def _turn_at_hub(self, a: np.ndarray, b: np.ndarray, check: LegCheck) -> np.ndarray | None:
         """The via-points between the hub at one slew ``a`` and at another ``b``: none when the
@@ -779,8 +784,7 @@ class LatticePath:
             return f"{side}_capped" if key in self._capped else side
         turned = np.tile(q, (len(slews), 1))
         turned[:, 0] = slews
-        reached = [t for t in turned if same_pose(t, q) or self.check.is_clear(
-            np.vstack((q, t)), LegCheck.SCREENED)]
+        reached = [t for t in turned if self._slew_clear(q, t, LegCheck.SCREENED)]
         enclosed = all(self._closed_without(lattice, t, lattice.hub) for t in reached)
         return f"{side}_enclosed" if enclosed else f"{side}_hub"
 
@@ -914,8 +918,7 @@ class LatticePath:
         """Clear waypoints from ``q`` over lattice nodes at ``q``'s slew to the node ``target``
         (the hub's search, :meth:`_to_hub`; the meeting's, :meth:`_met_in_plane`)."""
         slew = float(q[0])
-        corners, into_cell = _into_cell(lattice, q)
-        sources = corners[~self.check.refused(into_cell)]
+        sources = self._entry_corners(lattice, q)
         classified = [0]
         asked = np.zeros(lattice.size, dtype=bool)
 

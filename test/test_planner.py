@@ -409,6 +409,21 @@ def test_a_boom_curled_low_beside_a_tank_is_turned_a_little_away_before_it_unfol
     assert not Planner(CONFIG46, scene, budget=wide).plan(start, goal, seed=6).success
 
 
+def _count_classified(planner):
+    """A one-element list that counts from now on the lattice nodes ``planner``'s searches
+    classify against the scene's obstacles (the calls at horizon 0)."""
+    classified = [0]
+    measure = planner.collision.obstacle_distances
+
+    def counting(q, horizon=None, points=None):
+        if horizon == 0.0:
+            classified[0] += len(np.atleast_2d(q))
+        return measure(q, horizon=horizon, points=points)
+
+    planner.collision.obstacle_distances = counting
+    return classified
+
+
 def _lattice_path_and_classified(scene, budget, start, goal_q, probe=True):
     """The lattice path ``start -> goal_q`` of a fresh planner with ``budget`` and how many
     lattice nodes its searches classified against the scene's obstacles (``probe`` False: every
@@ -416,15 +431,7 @@ def _lattice_path_and_classified(scene, budget, start, goal_q, probe=True):
     planner = Planner(CONFIG46, scene, budget=budget)
     if not probe:
         planner.paths.lattice._opens_at = lambda lattice, q, slew: True
-    classified = [0]
-    measure = planner.collision.obstacle_distances
-
-    def counting(q, horizon=None, points=None):
-        if horizon == 0.0:                      # (the searches' node classification)
-            classified[0] += len(q)
-        return measure(q, horizon, points)
-
-    planner.collision.obstacle_distances = counting
+    classified = _count_classified(planner)
     path = planner.paths.lattice.path(start, goal_q, lambda: False, LegCheck.SCREENED)
     return planner, path, classified[0]
 
@@ -515,12 +522,18 @@ def test_searches_the_first_pass_limit_stopped_run_again_without_it():
     assert np.allclose(path[:, 0], goal_q[0])               # at its own slew throughout
 
 
+def _with_truck(*entries):
+    """A scene of the obstacle ``entries`` (scene-file mappings) with the hard scenes' truck and
+    ground."""
+    truck = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry").obstacles[1:]
+    scene = scene_from_mapping({"obstacles": list(entries)}, 0.5, "industry")
+    return replace(scene, obstacles=scene.obstacles + truck)
+
+
 def _line_scene(start, end, kv):
     """A power line (``start``, ``end`` in m, ``kv``) with the hard scenes' truck and ground."""
-    line = {"name": "line", "type": "power_line", "voltage_kv": kv, "start": start, "end": end}
-    truck = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry").obstacles[1:]
-    scene = scene_from_mapping({"obstacles": [line]}, 0.5, "industry")
-    return replace(scene, obstacles=scene.obstacles + truck)
+    return _with_truck({"name": "line", "type": "power_line", "voltage_kv": kv, "start": start,
+                        "end": end})
 
 
 def test_a_turn_the_raised_boom_cannot_make_under_a_line_is_made_upright():
@@ -611,15 +624,7 @@ def test_searches_the_first_pass_stopped_run_on_where_the_boom_plane_has_most_ro
         return search(lattice, q, cancelled, check, limit)
 
     monkeypatch.setattr(planner.paths.lattice, "_search_to_hub", recording)
-    classified = [0]
-    measure = planner.collision.obstacle_distances
-
-    def counting(q, horizon=None, points=None):
-        if horizon == 0.0:
-            classified[0] += len(np.atleast_2d(q))
-        return measure(q, horizon=horizon, points=points)
-
-    monkeypatch.setattr(planner.collision, "obstacle_distances", counting)
+    classified = _count_classified(planner)
     result = planner.plan(start, goal, seed=5)
     assert_valid_plan(planner, result, goal)
     lattice = planner.paths.lattice
@@ -713,15 +718,7 @@ def test_a_side_the_line_cuts_off_stops_at_the_second_pass_node_limit_and_says_s
     scene = _line_scene([58.727, 15.366, 16.814], [-60.631, 2.972, 16.814], 132.0)
     planner = Planner(CONFIG46, scene)
     planner.warm_up()
-    classified = [0]
-    measure = planner.collision.obstacle_distances
-
-    def counting(q, horizon=None, points=None):
-        if horizon == 0.0:
-            classified[0] += len(np.atleast_2d(q))
-        return measure(q, horizon=horizon, points=points)
-
-    planner.collision.obstacle_distances = counting
+    classified = _count_classified(planner)
     start = np.deg2rad([-225.26, 9.146, 7.128, 156.875, 140.689, 48.357])
     result = planner.plan(start, np.array([-0.2858, -2.1166, 0.1915]), seed=7)
     assert not result.success
@@ -955,9 +952,7 @@ def test_a_goal_no_first_random_pose_reaches_is_aimed_at_again():
                 "position": [0.0, -33.765, 4.085], "clearance": 1.0}
     line = {"name": "line_20kv", "type": "power_line", "voltage_kv": 20.0,
             "start": [-40.0, -21.899, 17.108], "end": [40.0, -21.899, 17.108]}
-    truck = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry").obstacles[1:]
-    scene = scene_from_mapping({"obstacles": [building, line]}, 0.5, "industry")
-    scene = replace(scene, obstacles=scene.obstacles + truck)
+    scene = _with_truck(building, line)
     goal, start = np.array([-8.933, -15.077, 28.1965]), CONFIG46.boom.transport_pose
     planner = Planner(CONFIG46, scene)
     fitness = planner.fitness(start, goal)
@@ -1010,9 +1005,7 @@ def test_a_goal_the_first_random_poses_reach_only_with_arms_crossing_is_planned(
     "no configuration reaching the goal keeps the clearances")."""
     tank = {"name": "tank", "type": "sphere", "radius": 7.2152, "clearance": 1.0,
             "position": [4.3096, 12.8533, 3.4152]}
-    truck = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry").obstacles[1:]
-    scene = scene_from_mapping({"obstacles": [tank]}, 0.5, "industry")
-    planner = Planner(CONFIG46, replace(scene, obstacles=scene.obstacles + truck))
+    planner = Planner(CONFIG46, _with_truck(tank))
     start = np.deg2rad([-245.171, 65.748, 170.972, 94.049, 77.6, 38.15])
     goal = np.array([-5.0861, 4.5748, 25.2653])
     assert_valid_plan(planner, planner.plan(start, goal, seed=15), goal)
