@@ -77,6 +77,7 @@ class PlanarLattice:
         self.shape = tuple(len(a) for a in axes)
         self.strides = np.array([int(np.prod(self.shape[d + 1:])) for d in range(len(axes))])
         self._offsets = np.concatenate((self.strides, -self.strides))   # one step up, down
+        self._last = np.array(self.shape) - 1
         self.free = free
         # Steps to a target from every node (:meth:`distances_to`), given when already known:
         # the hub's and those given kept, of the others the last :attr:`.LatticeBudget.
@@ -232,12 +233,13 @@ class PlanarLattice:
             def push(nodes: np.ndarray) -> None:
                 h = distance[nodes].astype(np.int64)
                 keys = (steps[nodes] + greed * h) * KEY_SPAN + h
-                for code in np.unique(keys).tolist():
+                for code in _distinct(keys):
                     key = divmod(code, KEY_SPAN)
                     if key not in groups:
                         groups[key] = []
                         heapq.heappush(heap, key)
-                    groups[key].append(nodes[keys == code])
+                    groups[key].append(nodes if code == keys[0] and (keys == code).all()
+                                       else nodes[keys == code])
 
             try:
                 push(sources)
@@ -250,9 +252,9 @@ class PlanarLattice:
                     parts: list[np.ndarray] = []
                     while heap and heap[0][0] == total and sum(map(len, parts)) < batch:
                         key = heapq.heappop(heap)
-                        nodes = np.concatenate(groups.pop(key))
+                        nodes = _joined(groups.pop(key))
                         parts.append(nodes[steps[nodes] == total - greed * key[1]])  # (fresh)
-                    nodes = np.concatenate(parts)
+                    nodes = _joined(parts)
                     if nodes.size > batch:            # the rest of the last group waits
                         groups[key] = [nodes[batch:]]
                         heapq.heappush(heap, key)
@@ -270,8 +272,9 @@ class PlanarLattice:
                     order = np.lexsort((depth[new], reached[new]))   # fewest steps first
                     reached, origin, depth = (reached[new][order], origin[new][order],
                                               depth[new][order])
-                    reached, first = np.unique(reached, return_index=True)
-                    origin, depth = origin[first], depth[first]
+                    first = np.ones(reached.size, dtype=bool)     # each node's first (fewest)
+                    np.not_equal(reached[1:], reached[:-1], out=first[1:])
+                    reached, origin, depth = reached[first], origin[first], depth[first]
                     steps[reached] = depth
                     parent[reached] = origin
                     touched.append(reached)
@@ -333,12 +336,13 @@ class PlanarLattice:
     def _step(self, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The free nodes one step of one joint from ``nodes``, and the node each came from."""
         coordinates = (nodes[:, None] // self.strides) % self.shape          # (n, joints)
-        inside = np.concatenate((coordinates + 1 < self.shape, coordinates > 0), axis=1)
-        reached = nodes[:, None] + self._offsets
-        origin = np.broadcast_to(nodes[:, None], reached.shape)[inside]
-        reached = reached[inside]
+        inside = np.empty((nodes.size, self._offsets.size), dtype=bool)     # up, then down
+        np.less(coordinates, self._last, out=inside[:, :len(self.axes)])
+        np.greater(coordinates, 0, out=inside[:, len(self.axes):])
+        rows, moves = np.nonzero(inside)            # (row-major: each node's steps in turn)
+        reached = nodes[rows] + self._offsets[moves]
         free = self.free[reached]
-        return reached[free], origin[free]
+        return reached[free], nodes[rows[free]]
 
     def distances_to(self, target: int) -> np.ndarray:
         """Steps from every free node to ``target`` over free nodes (-1: not connected),
@@ -369,6 +373,21 @@ class PlanarLattice:
             frontier = np.unique(reached[usable[reached] & (depth[reached] < 0)])
             depth[frontier] = step
         return depth
+
+
+#: Below this many keys :func:`_distinct` sorts a Python set, above it ``np.unique``.
+SMALL_BATCH = 64
+
+
+def _distinct(keys: np.ndarray) -> list[int]:
+    """The distinct values of ``keys`` in ascending order (``np.unique(keys).tolist()``; most
+    of the search's batches hold a few nodes, where a set is ~10x faster)."""
+    return sorted(set(keys.tolist())) if keys.size <= SMALL_BATCH else np.unique(keys).tolist()
+
+
+def _joined(parts: list[np.ndarray]) -> np.ndarray:
+    """``np.concatenate(parts)``, without the copy of a single part."""
+    return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
 
 def _without_loops(chain: list[int]) -> np.ndarray:
