@@ -45,6 +45,9 @@ from .trajectory import check_samples, joint_levers
 EDGE_MARGIN = 0.1
 #: Largest boom motion (m) of one extension of a tree.
 EXTEND_STEP = 4.0
+#: :meth:`RRTConnect.edge_free` looks at every this many samples first (0.4 m of boom motion
+#: apart at the shipped ``check_step``).
+PROBE_EVERY = 8
 
 
 class RRTConnect:
@@ -57,8 +60,15 @@ class RRTConnect:
         self.levers = joint_levers(boom)
 
     def edge_free(self, a: np.ndarray, b: np.ndarray) -> bool:
-        """True when the straight leg a -> b passes the coarse check."""
+        """True when the straight leg a -> b passes the coarse check.
+
+        Every :data:`PROBE_EVERY`-th sample is looked at first: a crossing or a clearance
+        broken there refuses the leg as the whole check would (it looks at those samples too),
+        for a fraction of its cost; most legs of a search that fails are refused so.
+        """
         samples = check_samples(self.boom, a, b, self.check_step)
+        if self._refused_at(samples[::PROBE_EVERY]):
+            return False
         if (self.collision.crossing_depth(samples) > 0).any():
             return False
         if not self.collision.has_obstacles:
@@ -70,6 +80,15 @@ class RRTConnect:
         if (distances < clearances).any():
             return False
         return self.collision.verify(samples).collision_free
+
+    def _refused_at(self, samples: np.ndarray) -> bool:
+        """Whether two arms cross at one of ``samples`` or one breaks an obstacle's clearance
+        (numpy layer)."""
+        if (self.collision.crossing_depth(samples) > 0).any():
+            return True
+        return self.collision.has_obstacles and bool(
+            (self.collision.obstacle_distances(samples, horizon=0.0)
+             < self.collision.clearances).any())
 
     def _steer(self, tree: np.ndarray, target: np.ndarray) -> tuple[int, np.ndarray]:
         """Nearest node of ``tree`` to ``target`` (boom-motion metric) and the step towards it."""
