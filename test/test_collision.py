@@ -253,6 +253,18 @@ def test_segment_gap_is_the_distance_between_two_segments():
     np.testing.assert_allclose(parallel, [np.sqrt(2.0), 1.0])
 
 
+def _sampled_minimum(box: Obstacle, start: np.ndarray, step: np.ndarray) -> np.ndarray:
+    """The smallest signed distance to ``box`` sampled along each segment ``start + s step``:
+    2 001 samples, then 2 001 more between the neighbours of the smallest (the signed distance to
+    a convex body is convex along a line, so its minimum lies there)."""
+    s = np.linspace(0.0, 1.0, 2001)
+    coarse = signed_distance(box, start[:, None, :] + s[None, :, None] * step[:, None, :])
+    centre = s[coarse.argmin(axis=1)]
+    fine = np.clip(centre[:, None] + np.linspace(-1e-3, 1e-3, 2001)[None, :], 0.0, 1.0)
+    points = start[:, None, :] + fine[:, :, None] * step[:, None, :]
+    return signed_distance(box, points).min(axis=1)
+
+
 def test_box_distance_is_the_smallest_signed_distance_along_the_segment():
     """Tilted boxes against densely sampled segments: outside, crossing a face, from inside,
     running parallel to a face; and the box's lower bound (its frame's bounding-box gap) never
@@ -268,14 +280,13 @@ def test_box_distance_is_the_smallest_signed_distance_along_the_segment():
         if trial % 3 == 0:                   # parallel to one of the box's faces
             step -= np.outer(step @ box.rotation[:, 0], box.rotation[:, 0])
         end = start + step
-        s = np.linspace(0.0, 1.0, 20001)
-        sampled = signed_distance(box, start[:, None, :] + s[None, :, None] * step[:, None, :])
+        sampled = _sampled_minimum(box, start, step)
         exact = segment_distance(box, start, end)
-        assert (exact <= sampled.min(axis=1) + 1e-9).all()
-        worst = max(worst, float((sampled.min(axis=1) - exact).max()))
+        assert (exact <= sampled + 1e-9).all()
+        worst = max(worst, float((sampled - exact).max()))
         bounds = CollisionModel(BOOM, Scene((box,)), CONFIG.collision).lower_bounds(start, end)
         assert (bounds[:, 0] <= np.maximum(exact, 0.0) - R + 1e-9).all()   # depth: not bounded
-    assert worst < 1e-3          # the samples lie 1.4 mm apart at most: exact is their minimum
+    assert worst < 1e-4          # the fine samples lie 42 um apart at most
     inside = segment_distance(Obstacle("b", "box", 0.5, size=np.array([4.0, 2.0, 6.0])),
                               np.array([[-5.0, 0.5, 0.0]]), np.array([[5.0, 0.5, 0.0]]))
     assert inside[0] == pytest.approx(-0.5)      # through the box, 0.5 m below its y face
