@@ -301,7 +301,7 @@ class PlanarLattice:
             return None
         chain = [int(sources[np.argmin(distance[sources])])]
         while chain[-1] != target:
-            reached, _ = self._step(np.array(chain[-1:]))
+            reached = self._moves(np.array(chain[-1:]))[0]
             chain.append(int(reached[np.argmax(distance[reached] == distance[chain[-1]] - 1)]))
         return np.array(chain, dtype=np.int64)
 
@@ -331,10 +331,16 @@ class PlanarLattice:
 
     def neighbours(self, nodes: np.ndarray) -> np.ndarray:
         """The free nodes one step of one joint from ``nodes``, each once, in node order."""
-        return np.unique(self._step(np.asarray(nodes, dtype=np.int64))[0])
+        return np.unique(self._moves(np.asarray(nodes, dtype=np.int64))[0])
 
     def _step(self, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The free nodes one step of one joint from ``nodes``, and the node each came from."""
+        reached, rows = self._moves(nodes)
+        return reached, nodes[rows]
+
+    def _moves(self, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The free nodes one step of one joint from ``nodes`` (each node's in turn) and the
+        index into ``nodes`` of the node each came from."""
         coordinates = (nodes[:, None] // self.strides) % self.shape          # (n, joints)
         inside = np.empty((nodes.size, self._offsets.size), dtype=bool)     # up, then down
         np.less(coordinates, self._last, out=inside[:, :len(self.axes)])
@@ -342,7 +348,7 @@ class PlanarLattice:
         rows, moves = np.nonzero(inside)            # (row-major: each node's steps in turn)
         reached = nodes[rows] + self._offsets[moves]
         free = self.free[reached]
-        return reached[free], nodes[rows[free]]
+        return reached[free], rows[free]
 
     def distances_to(self, target: int) -> np.ndarray:
         """Steps from every free node to ``target`` over free nodes (-1: not connected),
@@ -366,15 +372,19 @@ class PlanarLattice:
         depth = np.full(self.size, -1, dtype=np.int32)
         frontier = np.unique(sources)
         depth[frontier] = 0
+        marked = np.zeros(self.size, dtype=bool)
         step = 0
         while frontier.size:
             step += 1
-            reached, _ = self._step(frontier)
-            frontier = np.unique(reached[usable[reached] & (depth[reached] < 0)])
+            reached = self._moves(frontier)[0]
+            frontier = _distinct_nodes(reached[usable[reached] & (depth[reached] < 0)],
+                                       marked)
             depth[frontier] = step
         return depth
 
 
+#: :func:`_distinct_nodes` scans marks for more than a lattice's size / this many nodes.
+WIDE_WAVE = 128
 #: Below this many keys :func:`_distinct` sorts a Python set, above it ``np.unique``.
 SMALL_BATCH = 64
 
@@ -383,6 +393,17 @@ def _distinct(keys: np.ndarray) -> list[int]:
     """The distinct values of ``keys`` in ascending order (``np.unique(keys).tolist()``; most
     of the search's batches hold a few nodes, where a set is ~10x faster)."""
     return sorted(set(keys.tolist())) if keys.size <= SMALL_BATCH else np.unique(keys).tolist()
+
+
+def _distinct_nodes(nodes: np.ndarray, marked: np.ndarray) -> np.ndarray:
+    """``np.unique(nodes)``: for many nodes from a scan of ``marked`` (all False, the lattice's
+    size; left so), a tenth of the sort's time for a wide breadth-first wave."""
+    if nodes.size * WIDE_WAVE < marked.size:
+        return np.unique(nodes)
+    marked[nodes] = True
+    distinct = np.flatnonzero(marked)
+    marked[distinct] = False
+    return distinct
 
 
 def _joined(parts: list[np.ndarray]) -> np.ndarray:
