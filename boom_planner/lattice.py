@@ -57,7 +57,6 @@ import numpy as np
 from .budget import LatticeBudget
 from .collision import CROSSING_TOLERANCE, STACK_LAYER_DEPTH, CollisionModel
 from .config import BoomGeometry, CollisionSettings
-from .kinematics import planar_points
 from .scene import Scene
 
 #: More than any node's step distance (the keys of :meth:`PlanarLattice._guided`'s groups).
@@ -469,7 +468,10 @@ def build_lattice(boom: BoomGeometry, settings: CollisionSettings, floor: float,
     the terms its joint completes (the joints not yet fixed are set straight; no checked term
     depends on them).  Every node left is free and every node dropped is not: the same nodes as
     classifying whole configurations (checked node for node on the 46 m boom), in 0.32 instead
-    of 2.3 s with the scenes' ground and 0.75 instead of 2.5 s without one.
+    of 2.3 s with the scenes' ground and 0.75 instead of 2.5 s without one.  The prefixes' joint
+    points are carried from level to level, so each level computes its own joint's point only
+    (the same sums in the same order as :func:`.planar_points`, so the same nodes, bit for bit):
+    0.48 -> 0.37 s with the scenes' ground, 1.15 -> 0.86 s without one (interleaved runs).
     """
     axes = lattice_axes(boom, budget)
     crossings = CollisionModel(boom, Scene(), settings)
@@ -477,25 +479,52 @@ def build_lattice(boom: BoomGeometry, settings: CollisionSettings, floor: float,
     lowest = floor + budget.margin + boom.link_radius
     outer = crossings.arm_pairs()[:, 1]
     prefixes = np.zeros((1, 0), dtype=np.int64)       # lattice indices of the joints so far
+    # The prefixes' joint points 0 .. level - 1 before the pivot's height is added (the running
+    # sums :func:`.planar_points` takes) and the running sum of their bends.
+    sums, bent = np.zeros((1, 1, 2)), np.zeros(1)
     for level, axis in enumerate(axes, start=1):      # q[level] is fixed from here on
         pairs = np.flatnonzero(outer + 1 == level)    # pairs whose outer arm ends at point level
         points = [0, level] if level == 1 else [level]
         extended = np.hstack((np.repeat(prefixes, len(axis), axis=0),
                               np.tile(np.arange(len(axis)), len(prefixes))[:, None]))
         keep = np.zeros(len(extended), dtype=bool)
+        ends = np.empty((len(extended), 2))           # point ``level`` of each extended prefix
+        bends = np.empty(len(extended))
         for begin in range(0, len(extended), budget.build_batch):
             if cancelled is not None and cancelled():
                 return None
             rows = extended[begin:begin + budget.build_batch]
+            parent = np.arange(begin, begin + len(rows)) // len(axis)
             q = np.full((len(rows), boom.n_joints), math.pi)
             q[:, 0] = 0.0
             for d in range(level):
                 q[:, d + 1] = axes[d][rows[:, d]]
-            planar = planar_points(boom, q)
+            # planar_points(boom, q)[:, :level + 1], the same sums in the same order, from the
+            # prefix's points and this joint's arm alone
+            if level == 1:
+                bend = np.zeros(len(rows))
+                phi = q[:, 1]
+            else:
+                bend = q[:, level] - math.pi
+                if level > 2:
+                    bend = bent[parent] + bend
+                phi = q[:, 1] + bend
+            planar = np.empty((len(rows), level + 1, 2))
+            planar[:, :level] = sums[parent]
+            arm = boom.arm_lengths[level - 1]
+            planar[:, level, 0] = planar[:, level - 1, 0] + arm * np.cos(phi)
+            planar[:, level, 1] = planar[:, level - 1, 1] + arm * np.sin(phi)
+            ends[begin:begin + len(rows)] = planar[:, level]
+            bends[begin:begin + len(rows)] = bend
+            planar[..., 1] += boom.base_height
             ok = planar[:, points, 1].min(axis=1) >= lowest
             if pairs.size:
                 ok &= crossings.crossing_depth(q, planar=planar, pairs=pairs) <= 0.0
             keep[begin:begin + len(rows)] = ok
-        prefixes = extended[keep]
+        kept = np.flatnonzero(keep)
+        parent = kept // len(axis)
+        sums = np.concatenate((sums[parent], ends[kept][:, None, :]), axis=1)
+        bent = bends[kept]
+        prefixes = extended[kept]
     lattice.free[prefixes @ lattice.strides] = True
     return lattice
