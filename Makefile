@@ -12,6 +12,9 @@ $(STAMP): requirements.txt setup.py setup.cfg
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -r requirements.txt
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
+	# (an editable install compiles nothing; where PYTHONDONTWRITEBYTECODE is set, as here,
+	# every process would compile the package's sources again: ~60 ms of each cold start)
+	$(BIN)/python -m compileall -q boom_planner
 	touch $(STAMP)
 
 install: $(STAMP)
