@@ -232,13 +232,13 @@ class PlanarLattice:
             def push(nodes: np.ndarray) -> None:
                 h = distance[nodes].astype(np.int64)
                 keys = (steps[nodes] + greed * h) * KEY_SPAN + h
-                for code in _distinct(keys):
+                codes = _distinct(keys)
+                for code in codes:
                     key = divmod(code, KEY_SPAN)
                     if key not in groups:
                         groups[key] = []
                         heapq.heappush(heap, key)
-                    groups[key].append(nodes if code == keys[0] and (keys == code).all()
-                                       else nodes[keys == code])
+                    groups[key].append(nodes if len(codes) == 1 else nodes[keys == code])
 
             try:
                 push(sources)
@@ -390,13 +390,13 @@ SMALL_BATCH = 64
 
 def _distinct(keys: np.ndarray) -> list[int]:
     """The distinct values of ``keys`` in ascending order (``np.unique(keys).tolist()``; most
-    of the search's batches hold a few nodes, where a set is ~10x faster)."""
+    of the search's batches hold a few nodes, where sorting a set costs less than the call)."""
     return sorted(set(keys.tolist())) if keys.size <= SMALL_BATCH else np.unique(keys).tolist()
 
 
 def _distinct_nodes(nodes: np.ndarray, marked: np.ndarray) -> np.ndarray:
     """``np.unique(nodes)``: for many nodes from a scan of ``marked`` (all False, the lattice's
-    size; left so), a tenth of the sort's time for a wide breadth-first wave."""
+    size; left so) instead of a sort (a wide breadth-first wave reaches ~10 nodes a node)."""
     if nodes.size * WIDE_WAVE < marked.size:
         return np.unique(nodes)
     marked[nodes] = True
