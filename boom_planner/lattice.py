@@ -153,7 +153,7 @@ class PlanarLattice:
         """
         repairs = self.budget.repairs if repairs is None else repairs
         sources = np.asarray(sources, dtype=np.int64)
-        sources = np.unique(sources[self.free[sources] & (
+        sources = sorted_unique(sources[self.free[sources] & (
             self.distances_to(target)[sources] >= 0)])
         verdict = np.zeros(self.size, dtype=np.int8)    # admissible 1, refused or avoided -1
         verdict[np.array(sorted(avoid), dtype=np.int64)] = -1
@@ -314,7 +314,7 @@ class PlanarLattice:
         count past ``limit``: the region is closed all the same)."""
         seen = np.zeros(self.size, dtype=bool)
         sources = np.asarray(sources, dtype=np.int64)
-        frontier = np.unique(sources[self.free[sources]])
+        frontier = sorted_unique(sources[self.free[sources]])
         seen[frontier] = True
         count = frontier.size
         while frontier.size:
@@ -323,14 +323,15 @@ class PlanarLattice:
             reached, origin = self._step(frontier)
             fresh = ~seen[reached]
             reached, origin = reached[fresh], origin[fresh]
-            frontier = np.unique(reached[passable(origin, reached)]) if reached.size else reached
+            frontier = (sorted_unique(reached[passable(origin, reached)]) if reached.size
+                        else reached)
             seen[frontier] = True
             count += frontier.size
         return None if seen[target] else count
 
     def neighbours(self, nodes: np.ndarray) -> np.ndarray:
         """The free nodes one step of one joint from ``nodes``, each once, in node order."""
-        return np.unique(self._moves(np.asarray(nodes, dtype=np.int64))[0])
+        return sorted_unique(self._moves(np.asarray(nodes, dtype=np.int64))[0])
 
     def _step(self, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The free nodes one step of one joint from ``nodes``, and the node each came from."""
@@ -369,7 +370,7 @@ class PlanarLattice:
         """Breadth-first steps from ``sources`` to every ``usable`` node (-1: not reached), one
         numpy wave per step."""
         depth = np.full(self.size, -1, dtype=np.int32)
-        frontier = np.unique(sources)
+        frontier = sorted_unique(sources)
         depth[frontier] = 0
         marked = np.zeros(self.size, dtype=bool)
         step = 0
@@ -384,21 +385,35 @@ class PlanarLattice:
 
 #: :func:`_distinct_nodes` scans marks for more than a lattice's size / this many nodes.
 WIDE_WAVE = 128
-#: Below this many keys :func:`_distinct` sorts a Python set, above it ``np.unique``.
+#: Below this many keys :func:`_distinct` sorts a Python set, above it the array.
 SMALL_BATCH = 64
+
+
+def sorted_unique(values: np.ndarray) -> np.ndarray:
+    """``np.unique(values)`` of a 1-D array, by a sort: numpy 2.4's ``np.unique`` goes through
+    a hash table first, 3x slower for the hundred nodes of a search's batch and 12x for the
+    tens of thousands of a wide wave (measured on int64 nodes), and ``np.union1d`` twice that."""
+    ordered = np.sort(values)
+    if ordered.size < 2:
+        return ordered
+    first = np.empty(ordered.size, dtype=bool)
+    first[0] = True
+    np.not_equal(ordered[1:], ordered[:-1], out=first[1:])
+    return ordered[first]
 
 
 def _distinct(keys: np.ndarray) -> list[int]:
     """The distinct values of ``keys`` in ascending order (``np.unique(keys).tolist()``; most
     of the search's batches hold a few nodes, where sorting a set costs less than the call)."""
-    return sorted(set(keys.tolist())) if keys.size <= SMALL_BATCH else np.unique(keys).tolist()
+    return (sorted(set(keys.tolist())) if keys.size <= SMALL_BATCH
+            else sorted_unique(keys).tolist())
 
 
 def _distinct_nodes(nodes: np.ndarray, marked: np.ndarray) -> np.ndarray:
     """``np.unique(nodes)``: for many nodes from a scan of ``marked`` (all False, the lattice's
     size; left so) instead of a sort (a wide breadth-first wave reaches ~10 nodes a node)."""
     if nodes.size * WIDE_WAVE < marked.size:
-        return np.unique(nodes)
+        return sorted_unique(nodes)
     marked[nodes] = True
     distinct = np.flatnonzero(marked)
     marked[distinct] = False

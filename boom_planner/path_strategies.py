@@ -42,7 +42,7 @@ from .collision import CollisionModel, signed_distance
 from .config import BoomGeometry, CollisionSettings
 from .errors import PlanCancelled
 from .fine_escape import fine_escape
-from .lattice import PlanarLattice
+from .lattice import PlanarLattice, sorted_unique
 from .lattice_cache import LatticeStore
 from .path_check import Found, LegCheck, PathChecker
 from .rrt_connect import RRTConnect
@@ -929,7 +929,8 @@ class LatticePath:
             new = nodes[~asked[nodes]]
             if new.size:
                 ahead = lattice.neighbours(new)
-                new = np.union1d(new, ahead[~asked[ahead]][:self.budget.lattice.lookahead])
+                new = sorted_unique(np.concatenate(
+                    (new, ahead[~asked[ahead]][:self.budget.lattice.lookahead])))
                 asked[new] = True
                 classified[0] += new.size
                 self._asked_nodes += new.size
