@@ -13,7 +13,7 @@ $(STAMP): requirements.txt setup.py setup.cfg
 	$(BIN)/python -m pip install --quiet -r requirements.txt
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
 	# (an editable install compiles nothing; where PYTHONDONTWRITEBYTECODE is set, as here,
-	# every process would compile the package's sources again: ~60 ms of each cold start)
+	# every process would compile the package's sources again: ~0.1 s of each cold start)
 	$(BIN)/python -m compileall -q boom_planner
 	touch $(STAMP)
 
