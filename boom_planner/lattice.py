@@ -372,19 +372,15 @@ class PlanarLattice:
         depth = np.full(self.size, -1, dtype=np.int32)
         frontier = sorted_unique(sources)
         depth[frontier] = 0
-        marked = np.zeros(self.size, dtype=bool)
         step = 0
         while frontier.size:
             step += 1
             reached = self._moves(frontier)[0]
-            frontier = _distinct_nodes(reached[usable[reached] & (depth[reached] < 0)],
-                                       marked)
+            frontier = sorted_unique(reached[usable[reached] & (depth[reached] < 0)])
             depth[frontier] = step
         return depth
 
 
-#: :func:`_distinct_nodes` scans marks for more than a lattice's size / this many nodes.
-WIDE_WAVE = 128
 #: Below this many keys :func:`_distinct` sorts a Python set, above it the array.
 SMALL_BATCH = 64
 
@@ -407,17 +403,6 @@ def _distinct(keys: np.ndarray) -> list[int]:
     of the search's batches hold a few nodes, where sorting a set costs less than the call)."""
     return (sorted(set(keys.tolist())) if keys.size <= SMALL_BATCH
             else sorted_unique(keys).tolist())
-
-
-def _distinct_nodes(nodes: np.ndarray, marked: np.ndarray) -> np.ndarray:
-    """``np.unique(nodes)``: for many nodes from a scan of ``marked`` (all False, the lattice's
-    size; left so) instead of a sort (a wide breadth-first wave reaches ~10 nodes a node)."""
-    if nodes.size * WIDE_WAVE < marked.size:
-        return sorted_unique(nodes)
-    marked[nodes] = True
-    distinct = np.flatnonzero(marked)
-    marked[distinct] = False
-    return distinct
 
 
 def _joined(parts: list[np.ndarray]) -> np.ndarray:
