@@ -29,7 +29,8 @@ cheap before costly:
    (:class:`.LiftPaths`), which unfold nothing joint by joint;
 3. the alternative poses with a direct leg, then the best :attr:`.SearchBudget.alternative_cheap`
    of them with staged paths (same rule);
-4. the best :attr:`.SearchBudget.via_candidates` candidates with the lattice;
+4. the best :attr:`.SearchBudget.via_candidates` candidates with the lattice (of those more
+   than half a lattice step apart: :meth:`PathFinder.distinct`);
 5. staged paths for the candidates and alternatives left out in 2 and 3;
 6. the lattice for the best alternative pose at another slew than the candidates'
    (:meth:`PathFinder.other_slews`), when no chain led into those;
@@ -234,7 +235,7 @@ class PathFinder:
         third is reached (so plans that need no other poses draw none)."""
         yield Attempt(candidates, goals, self.direct)
         wound = self.staged.wound_in(start)
-        via = goals[:self.budget.via_candidates]
+        via = self.distinct(candidates, goals)[:self.budget.via_candidates]
         early = bool(wound) and self.lattice.prepared(start)
         if early:
             yield Attempt(candidates, via, self.lattice)
@@ -261,6 +262,22 @@ class PathFinder:
         yield Attempt(others_poses, self.other_slews(candidates, via, others_poses, clear),
                       self.lattice)
         yield Attempt(candidates, via, self.sampling)
+
+    def distinct(self, poses: GoalPoses, indices: list[int]) -> list[int]:
+        """``indices`` without the poses within half a lattice step
+        (:attr:`.LatticeBudget.step_deg`) in every joint, slew included, of one before them:
+        the poses the lattice and the sampling search are tried for.  Two such poses enter the
+        lattice through the same cell at the same slew, and its searches for the second repeat
+        the first's (a random line scene: the two best candidates of a goal 0.14 deg apart,
+        each goal side searched at three slews to the second pass's node limit, 1.0 s each,
+        before the lattice found a chain for a pose 180 deg away)."""
+        apart = math.radians(self.budget.lattice.step_deg) / 2.0
+        kept: list[int] = []
+        for i in indices:
+            gaps = np.abs(poses.configurations[kept] - poses.configurations[i])
+            if not (gaps < apart).all(axis=1).any():
+                kept.append(i)
+        return kept
 
     def other_slews(self, candidates: GoalPoses, via: list[int], others: GoalPoses,
                     clear: list[int]) -> list[int]:

@@ -348,6 +348,33 @@ def test_a_wound_in_start_leaves_the_staged_paths_until_after_the_lattice():
     assert any(indices for name, indices in tried[lattice_at:] if name == "staged")
 
 
+def test_the_lattice_and_the_sampling_search_skip_a_goal_pose_the_one_before_repeats():
+    """The lattice and RRT-Connect run for the best two goal poses; a second pose within half a
+    lattice step of the first in every joint (the swarm's candidates often settle so) would
+    enter the lattice through the same cell at the same slew and repeat every search, so the
+    next distinct pose takes its place."""
+    planner = Planner(CONFIG46, load_scene("config/scenes/power_line.yaml", 0.5, "industry"))
+    start = np.deg2rad((268.22, 43.7, 15.42, 120.67, 80.6, 106.37))
+    goal = np.array((-37.006, -1.018, 0.187))
+    fitness = planner.fitness(start, goal)
+    pose = np.deg2rad((126.44, 16.07, 178.0, 180.0, 116.34, 6.36))
+    step = math.radians(planner.budget.lattice.step_deg)
+    nearly = pose + np.array([1e-12, 0.4 * step, -0.4 * step, 0.0, 0.3 * step, 0.0])
+    apart = pose + np.array([0.0, 0.0, 0.0, 0.0, 0.6 * step, 0.0])   # (one joint, past half)
+    other = pose + np.array([math.pi / 3, 0.0, 0.0, 0.0, 0.0, 0.0])
+    configurations = np.vstack((pose, nearly, apart, other))
+    poses = planner.goal_poses.settle(fitness, configurations, start, goal)
+    poses = replace(poses, configurations=configurations)     # (the four as they are)
+    rng = np.random.default_rng(0)
+    tried = {a.strategy.name: list(a.indices) for a in planner.paths.attempts(
+        start, poses, [0, 1, 2, 3],
+        lambda: planner.goal_poses.alternatives(fitness, start, goal, rng))
+        if a.poses is poses and a.strategy.name in ("lattice", "sampling")}
+    assert tried == {"lattice": [0, 2], "sampling": [0, 2]}
+    # (the order decides: pose 2 is within half a step of pose 1 as well)
+    assert planner.paths.distinct(poses, [1, 0, 3, 2]) == [1, 3]
+
+
 def test_a_lattice_path_the_final_check_refuses_is_searched_again_on_verified_legs():
     """Lattice and shortcut legs are first taken on the numpy screen's verdict
     (``LegCheck.SCREENED``) and the path they make is verified; where that fails (here: the
