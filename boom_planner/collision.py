@@ -466,21 +466,29 @@ class CollisionModel:
 
     def obstacle_distances(self, q: np.ndarray, horizon: float | None = None,
                            points: np.ndarray | None = None) -> np.ndarray:
-        """Surface distance from the boom to each obstacle, ``(N, n_obstacles)`` (numpy layer).
-
-        Pairs whose lower bound is beyond ``clearance + horizon`` keep the bound (it is all the
-        objective needs there); the rest get :func:`segment_distance` (spheres, the ground and
-        the ground have theirs already, :meth:`lower_bounds`).  ``points``: the joint points of
-        ``q`` (:func:`.joint_points`) when the caller has them already.
+        """Surface distance from the boom to each obstacle, ``(N, n_obstacles)`` (numpy layer):
+        the least of its arms' (:meth:`segment_distances`, with ``horizon``).  ``points``: the
+        joint points of ``q`` (:func:`.joint_points`) when the caller has them already.
         """
         q = np.atleast_2d(q)
         n, n_arms = q.shape[0], self.boom.n_arms
         if not self.has_obstacles or n == 0:
             return np.zeros((n, len(self.scene.obstacles)))
         points = joint_points(self.boom, q) if points is None else points
-        start, end = points[:, :-1, :], points[:, 1:, :]
-        start = start.reshape(-1, 3)
-        end = end.reshape(-1, 3)
+        distance = self.segment_distances(points[:, :-1, :].reshape(-1, 3),
+                                          points[:, 1:, :].reshape(-1, 3), horizon)
+        return distance.reshape(n, n_arms, -1).min(axis=1)
+
+    def segment_distances(self, start: np.ndarray, end: np.ndarray,
+                          horizon: float | None = None) -> np.ndarray:
+        """Surface distance from each arm ``start -> end`` (``(M, 3)``, the arm's radius
+        included) to each obstacle, ``(M, n_obstacles)``.
+
+        Pairs whose lower bound is beyond ``clearance + horizon`` (default
+        :attr:`.CollisionSettings.influence_distance`) keep the bound (it is all the objective
+        needs there); the rest get :func:`segment_distance` (spheres and the ground have theirs
+        already, :meth:`lower_bounds`).
+        """
         horizon = self.settings.influence_distance if horizon is None else horizon
         box_frames = self._in_box_frames(start, end)
         distance = self._bounds(start, end, box_frames, self._enclosing_unboxed)
@@ -499,7 +507,7 @@ class CollisionModel:
                 distance[rows, self._boxes[box]] = (
                     box_segment_distance(local, along, self._box_halves[box])
                     - self.boom.link_radius)
-        return distance.reshape(n, n_arms, -1).min(axis=1)
+        return distance
 
     def arm_pairs(self) -> np.ndarray:
         """The non-adjacent arm pairs ``(i, j)``, ``i + 2 <= j``, that can cross, ``(P, 2)``."""

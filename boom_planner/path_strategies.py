@@ -47,6 +47,7 @@ from .lattice_cache import LatticeStore
 from .path_check import Found, LegCheck, PathChecker
 from .rrt_connect import RRTConnect
 from .scene import Scene
+from .slew_verdicts import SlewVerdicts
 
 #: Configurations whose joints all differ by at most this (rad) are one waypoint.
 SAME_POSE = 1e-9
@@ -282,7 +283,7 @@ class LatticePath:
         # This plan's verdicts of :meth:`held_by_its_arms`, by configuration.
         self._arms_hold: dict[bytes, str] = {}
         # This plan's node verdicts against the obstacles, by slew (:meth:`_verdicts_at`).
-        self._verdicts: dict[float, np.ndarray] = {}
+        self._verdicts: dict[float, SlewVerdicts] = {}
         # This plan's obstacle-free chains to the hub, by arm joints (:meth:`_opens_at`).
         self._free_chains: dict[bytes, np.ndarray | None] = {}
         # This plan's fine escapes out of configurations their arms hold (:meth:`_escape`).
@@ -351,13 +352,13 @@ class LatticePath:
         self._escapes.clear()
         self._capped.clear()
 
-    def _verdicts_at(self, lattice: PlanarLattice, slew: float) -> np.ndarray:
-        """This plan's verdicts of the lattice nodes against the scene's obstacles at ``slew``
-        (1 clear, -1 not, 0 not yet asked), shared by every search at that slew: a search the
-        node limit stopped runs on in the next pass (:meth:`_chain_to_hub`) without classifying
-        its nodes again, and the start turned to the goal's slew meets the goal side's nodes."""
+    def _verdicts_at(self, lattice: PlanarLattice, slew: float) -> SlewVerdicts:
+        """This plan's verdicts of the lattice nodes against the scene's obstacles at ``slew``,
+        shared by every search at that slew: a search the node limit stopped runs on in the
+        next pass (:meth:`_chain_to_hub`) without classifying its nodes again, and the start
+        turned to the goal's slew meets the goal side's nodes."""
         if slew not in self._verdicts:
-            self._verdicts[slew] = np.zeros(lattice.size, dtype=np.int8)
+            self._verdicts[slew] = SlewVerdicts(lattice, self.collision, slew)
         return self._verdicts[slew]
 
     def prepared(self, q: np.ndarray) -> bool:
@@ -807,13 +808,7 @@ class LatticePath:
     def _classify(self, lattice: PlanarLattice, nodes: np.ndarray, slew: float) -> np.ndarray:
         """Whether each of ``nodes`` keeps every obstacle's clearance at ``slew``: the verdicts
         of :meth:`_verdicts_at`, those not yet known found now in one numpy call."""
-        clear = self._verdicts_at(lattice, slew)
-        unknown = nodes[clear[nodes] == 0]
-        if unknown.size:
-            distances = self.collision.obstacle_distances(lattice.configurations(unknown, slew),
-                                                          horizon=0.0)
-            clear[unknown] = np.where((distances >= self.collision.clearances).all(axis=1), 1, -1)
-        return clear[nodes] > 0
+        return self._verdicts_at(lattice, slew).clear(nodes)
 
     def _to_hub_directly(self, lattice: PlanarLattice, q: np.ndarray,
                          check: LegCheck) -> np.ndarray | None:
