@@ -60,6 +60,10 @@ class SlewVerdicts:
             self._classify(sorted_unique(unknown))
         return self._nodes[nodes] == CLEAR
 
+    def known(self) -> int:
+        """How many nodes' verdicts are found so far."""
+        return int(np.count_nonzero(self._nodes))
+
     def _classify(self, nodes: np.ndarray) -> None:
         """Find the verdicts of ``nodes`` (distinct, ascending): the last arm's of every node
         not already refused by a known prefix, each other arm's once per new prefix, in one

@@ -437,18 +437,18 @@ def test_a_boom_curled_low_beside_a_tank_is_turned_a_little_away_before_it_unfol
 
 
 def _count_classified(planner):
-    """A one-element list that counts from now on the lattice nodes ``planner``'s searches
-    classify against the scene's obstacles (the calls at horizon 0)."""
-    classified = [0]
-    measure = planner.collision.obstacle_distances
+    """A function that says how many lattice nodes ``planner``'s searches have classified
+    against the scene's obstacles since this call (the verdicts found at every slew)."""
+    seen = {}
+    verdicts_at = planner.paths.lattice._verdicts_at
 
-    def counting(q, horizon=None, points=None):
-        if horizon == 0.0:
-            classified[0] += len(np.atleast_2d(q))
-        return measure(q, horizon=horizon, points=points)
+    def recording(lattice, slew):
+        verdicts = verdicts_at(lattice, slew)
+        seen.setdefault(id(verdicts), (verdicts, verdicts.known()))
+        return verdicts
 
-    planner.collision.obstacle_distances = counting
-    return classified
+    planner.paths.lattice._verdicts_at = recording
+    return lambda: sum(verdicts.known() - before for verdicts, before in seen.values())
 
 
 def _lattice_path_and_classified(scene, budget, start, goal_q, probe=True):
@@ -460,7 +460,7 @@ def _lattice_path_and_classified(scene, budget, start, goal_q, probe=True):
         planner.paths.lattice._opens_at = lambda lattice, q, slew: True
     classified = _count_classified(planner)
     path = planner.paths.lattice.path(start, goal_q, lambda: False, LegCheck.SCREENED)
-    return planner, path, classified[0]
+    return planner, path, classified()
 
 
 #: A goal pose beside a 220 kV line (bench/scenes/line_220kv.yaml, a hard goal from the transport
@@ -530,7 +530,7 @@ def test_a_limited_search_runs_the_same_course_with_the_verdicts_known_beforehan
         lattice_path._to_hub(lattice, goal_q, never, LegCheck.SCREENED, 2_000)
     lattice_path.new_plan()
     assert lattice_path._to_hub(lattice, goal_q, never, LegCheck.SCREENED) is not None
-    known = int((lattice_path._verdicts_at(lattice, float(goal_q[0])) != 0).sum())
+    known = lattice_path._verdicts_at(lattice, float(goal_q[0])).known()
     assert known > 20_000
     with pytest.raises(NodeLimitReached):
         lattice_path._to_hub(lattice, goal_q, never, LegCheck.SCREENED, 2_000)
@@ -660,7 +660,7 @@ def test_searches_the_first_pass_stopped_run_on_where_the_boom_plane_has_most_ro
     rerun = next(slew for slew, limit in searched if limit == budget.rerun_nodes)
     assert len(first_pass) >= 3 and rerun != first_pass[0]
     assert lattice._plane_reach(rerun) == max(lattice._plane_reach(s) for s in first_pass)
-    assert classified[0] < 100_000
+    assert 0 < classified() < 100_000
 
 
 def test_a_line_whose_clearance_holds_the_raised_boom_at_every_slew_is_named_as_the_reason():
@@ -749,7 +749,7 @@ def test_a_side_the_line_cuts_off_stops_at_the_second_pass_node_limit_and_says_s
     start = np.deg2rad([-225.26, 9.146, 7.128, 156.875, 140.689, 48.357])
     result = planner.plan(start, np.array([-0.2858, -2.1166, 0.1915]), seed=7)
     assert not result.success
-    assert classified[0] < 2 * LatticeBudget().rerun_nodes
+    assert LatticeBudget().rerun_nodes <= classified() < 2 * LatticeBudget().rerun_nodes
     assert "the search stopped at its node limit, not exhausted" in result.message
 
 
@@ -1072,13 +1072,13 @@ def test_the_lattice_classifies_the_nodes_one_step_ahead_in_the_same_call():
         planner = Planner(CONFIG46, scene, budget=budget)
         lattice = planner.paths.lattice
         counted = []
-        measure = planner.collision.obstacle_distances
+        measure = planner.collision.segment_distances
 
-        def obstacle_distances(q, *args, **kwargs):
-            counted.append(len(q))
-            return measure(q, *args, **kwargs)
+        def segment_distances(start, end, *args, **kwargs):
+            counted.append(len(start))
+            return measure(start, end, *args, **kwargs)
 
-        planner.collision.obstacle_distances = obstacle_distances
+        planner.collision.segment_distances = segment_distances
         chains.append(lattice.path(start, start, lambda: False, LegCheck.SCREENED))
         calls.append(len(counted))
     assert chains[0] is not None and len(chains[0]) > 10
