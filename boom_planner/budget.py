@@ -45,6 +45,11 @@ class LatticeBudget:
     greed: int = 2
     #: A search expands one node at a time at first, one more for every this many expanded.
     batch_growth: int = 8
+    #: Once a search has expanded this many nodes, a batch takes open nodes up to
+    #: :attr:`wide_window` beyond the least key (steps + greed x distance) too: a wide search's
+    #: least key holds ~3 nodes (a 100 000-node search: 7 500 numpy rounds).
+    wide_after: int = 5_000
+    wide_window: int = 2
     #: Nodes one step beyond those a search asks about that are classified against the
     #: scene's obstacles in the same numpy call, at most (a call costs ~150 us however few
     #: nodes it holds, ~5 us a node more): the nodes an expansion asks about next are mostly

@@ -39,10 +39,11 @@ screened in one batch per chain (the two-box goal walled in by both boxes: 1.4 -
 The *hub* is the boom stretched and raised (:attr:`.LatticeBudget.hub_elevation_deg`): from there
 it slews above what the scene holds near the truck and unfolds into most goals.  Built once per
 boom and ground (:meth:`.LatticeStore.get`, ~0.3 s and 2 MB for a five-arm boom, with 8 MB of
-distances to the hub and 15 MB for a search's steps and parents; each arm more multiplies all by
-~20) and kept by the store (:mod:`.lattice_cache`, in memory and on disk) for later plans.  Where
-the hub is out of reach for the obstacles, a search may go to another node (a goal pose's arms:
-:meth:`.LatticePath._met_in_plane`); its distances are computed then and the last few kept.
+distances to the hub and 17 MB for a search's steps, parents and marks; each arm more multiplies
+all by ~20) and kept by the store (:mod:`.lattice_cache`, in memory and on disk) for later
+plans.  Where the hub is out of reach for the obstacles, a search may go to another node (a goal
+pose's arms: :meth:`.LatticePath._met_in_plane`); its distances are computed then and the last
+few kept.
 """
 
 from __future__ import annotations
@@ -88,6 +89,7 @@ class PlanarLattice:
         # ~4 ms a search); one search at a time.
         self._steps = np.full(free.size, UNREACHED, dtype=np.int32)
         self._parent = np.zeros(free.size, dtype=np.int32)
+        self._closed = np.zeros(free.size, dtype=bool)
         self._scratch_lock = threading.Lock()
         hub = np.full(len(axes) + 1, math.pi)
         hub[1] = math.radians(budget.hub_elevation_deg)
@@ -214,6 +216,16 @@ class PlanarLattice:
         1; above it the distance weighs ``greed`` times (steps + greed x distance), which expands
         far fewer nodes where the scene's obstacles make the distance an underestimate and may
         return a chain a few steps longer than the fewest.
+
+        Each node is expanded once (weighted A* without reopening: a node reached later by
+        fewer steps keeps the chain it was expanded with), and once :attr:`.LatticeBudget.
+        wide_after` nodes were expanded a batch takes the open nodes up to :attr:`.LatticeBudget.
+        wide_window` beyond the least key too.  A wide search's least key holds ~3 nodes and
+        reopened nodes were expanded again and again: a random line start's second pass that
+        stopped at its node limit, 100 344 nodes, took 7 471 rounds and 191 056 expansions, now
+        854 and 68 910 (1.00 -> 0.51 s; three such searches 0.51-0.77 of their time,
+        ``bench/TUNING.md``).  The same nodes are reached, so a search exhausts as before; past
+        ``wide_after`` even a greed-1 search's chain may be a step or two longer than the fewest.
         """
         distance = self.distances_to(target)
         sources = sources[verdict[sources] >= 0]
@@ -221,7 +233,7 @@ class PlanarLattice:
         if (sources == target).any():
             return np.array([target], dtype=np.int64)
         with self._scratch_lock:
-            steps, parent = self._steps, self._parent
+            steps, parent, closed = self._steps, self._parent, self._closed
             touched = [sources]
             steps[sources] = 0
             groups: dict[tuple[int, int], list[np.ndarray]] = {}
@@ -247,27 +259,31 @@ class PlanarLattice:
                     if cancelled is not None and cancelled():
                         return None
                     total = heap[0][0]
+                    if expanded >= self.budget.wide_after:
+                        total += self.budget.wide_window
                     batch = 1 + expanded // self.budget.batch_growth
                     parts: list[np.ndarray] = []
-                    while heap and heap[0][0] == total and sum(map(len, parts)) < batch:
+                    while heap and heap[0][0] <= total and sum(map(len, parts)) < batch:
                         key = heapq.heappop(heap)
                         nodes = _joined(groups.pop(key))
-                        parts.append(nodes[steps[nodes] == total - greed * key[1]])  # (fresh)
+                        parts.append(nodes[steps[nodes] == key[0] - greed * key[1]])  # (fresh)
                     nodes = _joined(parts)
                     if nodes.size > batch:            # the rest of the last group waits
                         groups[key] = [nodes[batch:]]
                         heapq.heappush(heap, key)
                         nodes = nodes[:batch]
+                    nodes = nodes[~closed[nodes]]
                     if admissible is not None:      # asked about when expanded, not reached
                         unknown = nodes[verdict[nodes] == 0]
                         if unknown.size:
                             verdict[unknown] = np.where(admissible(unknown), 1, -1)
                         nodes = nodes[verdict[nodes] > 0]
+                    closed[nodes] = True
                     expanded += nodes.size
                     reached, origin = self._step(nodes)
                     depth = steps[origin] + 1
                     new = (distance[reached] >= 0) & (verdict[reached] >= 0) & (
-                        steps[reached] > depth)
+                        steps[reached] > depth) & ~closed[reached]
                     order = np.lexsort((depth[new], reached[new]))   # fewest steps first
                     reached, origin, depth = (reached[new][order], origin[new][order],
                                               depth[new][order])
@@ -286,7 +302,9 @@ class PlanarLattice:
                         push(reached)
                 return None
             finally:
-                steps[np.concatenate(touched)] = UNREACHED
+                touched = np.concatenate(touched)
+                steps[touched] = UNREACHED
+                closed[touched] = False
 
     def descent(self, sources: np.ndarray, target: int) -> np.ndarray | None:
         """A fewest-step chain over free nodes from the one of ``sources`` nearest ``target``

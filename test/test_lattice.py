@@ -245,6 +245,36 @@ def test_chains_have_the_fewest_steps_breadth_first_waves_find(lattice, walled):
             assert below_80(chain[1:]).all()
 
 
+def test_a_wide_search_expands_each_node_once_and_every_node_it_reaches(lattice):
+    """A search walled off from its target (arm 1 held in its two lowest lattice steps, arm 2 in
+    its eight lowest: the hub is out of reach) expands past :attr:`.LatticeBudget.wide_after`
+    nodes: each reachable admissible node exactly once (none reopened, none left out), so the
+    search ends exhausted, as breadth-first waves over those nodes would."""
+    index = [(np.arange(lattice.size) // lattice.strides[d]) % lattice.shape[d] for d in (0, 1)]
+    usable = lattice.free & (index[0] < 2) & (index[1] < 8)
+    expanded = []
+    stepped = lattice._step
+
+    def recorded(nodes):
+        expanded.append(nodes)
+        return stepped(nodes)
+
+    rng = np.random.default_rng(2)
+    source = rng.choice(np.flatnonzero(usable & (lattice.distances_to(lattice.hub) > 0)), 1)
+    lattice._step = recorded
+    try:
+        found = lattice.search(source, lattice.hub,
+                               admissible=lambda nodes: usable[nodes] | (nodes == lattice.hub))
+    finally:
+        del lattice._step
+    expanded = np.concatenate(expanded)
+    region = np.flatnonzero(lattice.waves(source, usable) >= 0)
+    assert found is None
+    assert expanded.size > lattice.budget.wide_after      # (wide: its batches span keys)
+    assert np.unique(expanded).size == expanded.size
+    assert np.array_equal(np.sort(expanded), region)
+
+
 def test_a_blocked_leg_is_searched_round_from_where_it_began(lattice):
     start = np.deg2rad([0, 40, 20, 120, 80, 110])
     sources = lattice.cell_corners(start)
