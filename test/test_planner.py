@@ -464,8 +464,8 @@ def _lattice_path_and_classified(scene, budget, start, goal_q, probe=True):
 
 
 #: A goal pose beside a 220 kV line (bench/scenes/line_220kv.yaml, a hard goal from the transport
-#: pose) whose lattice chain to the hub at its own slew costs ~31 000 classified nodes (360 ms);
-#: turned a quarter away the folded pose unfolds in ~1 600.
+#: pose) whose lattice chain to the hub at its own slew costs ~29 000 classified nodes (~31 000
+#: while the search reopened nodes); turned a quarter away the folded pose unfolds in ~1 600.
 LONG_SEARCH_GOAL_Q_DEG = [-39.161, 65.284, 43.176, 71.095, 149.487, 108.885]
 
 
