@@ -258,12 +258,12 @@ class PlanarLattice:
                 while heap:
                     if cancelled is not None and cancelled():
                         return None
-                    total = heap[0][0]
+                    upto = heap[0][0]                # the largest key this round takes
                     if expanded >= self.budget.wide_after:
-                        total += self.budget.wide_window
+                        upto += self.budget.wide_window
                     batch = 1 + expanded // self.budget.batch_growth
                     parts: list[np.ndarray] = []
-                    while heap and heap[0][0] <= total and sum(map(len, parts)) < batch:
+                    while heap and heap[0][0] <= upto and sum(map(len, parts)) < batch:
                         key = heapq.heappop(heap)
                         nodes = _joined(groups.pop(key))
                         parts.append(nodes[steps[nodes] == key[0] - greed * key[1]])  # (fresh)
@@ -287,8 +287,7 @@ class PlanarLattice:
                     order = np.lexsort((depth[new], reached[new]))   # fewest steps first
                     reached, origin, depth = (reached[new][order], origin[new][order],
                                               depth[new][order])
-                    first = np.ones(reached.size, dtype=bool)     # each node's first (fewest)
-                    np.not_equal(reached[1:], reached[:-1], out=first[1:])
+                    first = run_starts(reached)                  # each node's fewest steps
                     reached, origin, depth = reached[first], origin[first], depth[first]
                     steps[reached] = depth
                     parent[reached] = origin
@@ -408,12 +407,15 @@ def sorted_unique(values: np.ndarray) -> np.ndarray:
     a hash table first, 3x slower for the hundred nodes of a search's batch and 12x for the
     tens of thousands of a wide wave (measured on int64 nodes), and ``np.union1d`` twice that."""
     ordered = np.sort(values)
-    if ordered.size < 2:
-        return ordered
-    first = np.empty(ordered.size, dtype=bool)
-    first[0] = True
+    return ordered[run_starts(ordered)]
+
+
+def run_starts(ordered: np.ndarray) -> np.ndarray:
+    """Where each run of equal values of the sorted 1-D ``ordered`` begins (a mask): the first
+    occurrence of each value, and of the rows sorted with it."""
+    first = np.ones(ordered.size, dtype=bool)
     np.not_equal(ordered[1:], ordered[:-1], out=first[1:])
-    return ordered[first]
+    return first
 
 
 def _distinct(keys: np.ndarray) -> list[int]:

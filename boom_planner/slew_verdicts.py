@@ -32,7 +32,7 @@ import numpy as np
 
 from .collision import CollisionModel
 from .kinematics import joint_points
-from .lattice import PlanarLattice, sorted_unique
+from .lattice import PlanarLattice, run_starts, sorted_unique
 
 #: A verdict not yet found, clear, not clear (int8 arrays over nodes and joint prefixes).
 UNKNOWN, CLEAR, BLOCKED = 0, 1, -1
@@ -85,12 +85,7 @@ class SlewVerdicts:
         arm_rows, arms, new = [], [], []
         for arm, (prefix, verdict) in enumerate(zip(prefixes, known)):
             asked = np.flatnonzero(verdict[rows] == UNKNOWN)     # (ascending prefixes)
-            if asked.size > 1:
-                first = np.empty(asked.size, dtype=bool)
-                first[0] = True
-                ordered = prefix[rows[asked]]
-                np.not_equal(ordered[1:], ordered[:-1], out=first[1:])
-                asked = asked[first]
+            asked = asked[run_starts(prefix[rows[asked]])]
             arm_rows.append(asked)
             arms.append(np.full(asked.size, arm))
             new.append(prefix[rows[asked]])
