@@ -101,10 +101,14 @@ def refine_position(boom: BoomGeometry, q: np.ndarray, goal: np.ndarray,
 
 #: Finite-difference step (rad) of the secondary-objective gradient.
 GRADIENT_STEP = 1e-4
-#: Trial step lengths (rad, largest joint change) of the null-space line search.
-NULL_SPACE_STEPS = (0.16, 0.04, 0.01)
-#: Null-space descent iterations after the position is reached.
-NULL_SPACE_ITERATIONS = 12
+#: Trial step lengths (rad, largest joint change) of the null-space line search, and ...
+NULL_SPACE_STEPS = (0.48, 0.16, 0.04, 0.01)
+#: ... its iterations after the position is reached.  A fitness batch costs the same however
+#: few rows it holds, so a longer first trial is nearly free, and with it the descent gets as
+#: far in 6 iterations as (0.16, 0.04, 0.01) did in 12 (a third of the descents ran all 12):
+#: on 208 hard-scene plans, interleaved, median 51.5 -> 45.4 ms and the settled Eq. 14 lower
+#: (26 plans better by over 1 %, one worse; ``bench/TUNING.md``).
+NULL_SPACE_ITERATIONS = 6
 #: A null-space step must lower the cost by this much (Eq. 14 units) to be taken; smaller gains
 #: end the descent (1e-9 -> 1e-4: 1 ms less per plan, the same median Eq. 8 on 400 goals).
 DESCENT_GAIN = 1e-4
