@@ -1,0 +1,83 @@
+# Copyright 2026 boom_planner maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The shortcut of :class:`.PathChecker`: which via-points it keeps, and how many screens."""
+
+import math
+
+import numpy as np
+import pytest
+
+from boom_planner.budget import SearchBudget
+from boom_planner.collision import CollisionModel
+from boom_planner.config import load_config
+from boom_planner.path_check import SHORTCUT_PROBES, LegCheck, PathChecker
+from boom_planner.scene import scene_from_mapping
+
+CONFIG46 = load_config("config/boom_46m.yaml")
+#: A block 20-30 m out at 45 deg of slew, 8 m high: in the way of the low boom slewing from 0 to
+#: 90 deg, far below it raised.
+BLOCK = scene_from_mapping({"obstacles": [
+    {"name": "block", "type": "box", "size": [10.0, 10.0, 8.0],
+     "position": [25.0 * math.cos(math.pi / 4), 25.0 * math.sin(math.pi / 4), 0.0],
+     "clearance": 1.0},
+    {"name": "ground", "type": "ground", "z": -3.8}]}, 0.5, "industry")
+
+
+def _detour(points: int) -> np.ndarray:
+    """The stretched boom low at slew 0, raised to 80 deg, slewed to 90 deg and lowered again:
+    ``points`` waypoints a stretch, evenly spaced (a dense path, as a lattice chain is)."""
+    low, high = math.radians(12.0), math.radians(80.0)
+    corners = np.array([[0.0, low], [0.0, high], [math.pi / 2, high], [math.pi / 2, low]])
+    stretches = [a + np.linspace(0.0, 1.0, points, endpoint=False)[:, None] * (b - a)
+                 for a, b in zip(corners[:-1], corners[1:])]
+    slew_and_arm_1 = np.vstack(stretches + [corners[-1:]])
+    return np.hstack((slew_and_arm_1, np.full((len(slew_and_arm_1), 4), math.pi)))
+
+
+@pytest.fixture
+def checker():
+    collision = CollisionModel(CONFIG46.boom, BLOCK, CONFIG46.collision)
+    return PathChecker(collision, CONFIG46.trajectory.check_step, SearchBudget())
+
+
+@pytest.mark.parametrize("check", [LegCheck.SCREENED, LegCheck.VERIFIED])
+def test_the_shortcut_keeps_points_of_the_path_joined_by_clear_legs(checker, check):
+    path = _detour(15)
+    assert not checker.is_clear(path[[0, -1]], check)       # (straight through the block)
+    short = checker.shortcut(path, check)
+    kept = [int(np.flatnonzero((path == row).all(axis=1))[0]) for row in short]
+    assert kept[0] == 0 and kept[-1] == len(path) - 1 and kept == sorted(kept)
+    assert 2 < len(short) < len(path) // 3
+    for a, b in zip(short[:-1], short[1:]):
+        assert checker.is_clear(np.vstack((a, b)), check)
+    assert checker.verify(short).collision_free
+
+
+def test_the_shortcut_screens_several_legs_a_round(checker):
+    """From the start the farthest joinable point is narrowed down four legs a round, in one
+    screen each: at most log4 of the path's points rounds (bisection took 1 + log2: 9 rounds
+    here), then the end is joined from that point in one more."""
+    path = _detour(30)
+    batches = []
+    refused = checker.refused
+
+    def counted(paths):
+        batches.append(len(paths))
+        return refused(paths)
+    checker.refused = counted
+    short = checker.shortcut(path, LegCheck.SCREENED)
+    assert len(short) == 3
+    assert len(batches) <= math.ceil(math.log(len(path), SHORTCUT_PROBES)) + 1
+    assert max(batches) == SHORTCUT_PROBES
