@@ -110,8 +110,10 @@ NULL_SPACE_STEPS = (0.48, 0.16, 0.04, 0.01)
 #: (26 plans better by over 1 %, one worse; ``bench/TUNING.md``).
 NULL_SPACE_ITERATIONS = 6
 #: A null-space step must lower the cost by this much (Eq. 14 units) to be taken; smaller gains
-#: end the descent (1e-9 -> 1e-4: 1 ms less per plan, the same median Eq. 8 on 400 goals).
-DESCENT_GAIN = 1e-4
+#: end the descent (1e-9 -> 1e-4: 1 ms less per plan, the same median Eq. 8 on 400 goals;
+#: 1e-4 -> 1e-3, a plan's Eq. 14 being ~1.4: hard-scene median -3 %, free-space -6.6 %, the
+#: settled Eq. 14 within 1 % on all but 2 of 388 plans; 1e-2 was 15 plans worse).
+DESCENT_GAIN = 1e-3
 
 
 def descend_on_goal(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarray],
