@@ -519,8 +519,9 @@ def test_shipped_session_replays_equal_and_holds_invariants(session):
     r = run("replay", str(bag), "--check-invariants", timeout=240)
     elapsed = time.monotonic() - t0
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "outputs agree with the recording; invariants hold" in r.stdout, r.stdout
-    assert r.stdout.count("\n") == 1, r.stdout
+    lines = r.stdout.splitlines()
+    assert lines[-1].endswith("outputs agree with the recording; invariants hold"), lines
+    assert all(line.startswith("not compared: ") for line in lines[:-1]), lines
     recorded = run("replay", str(bag), "--recorded")
     assert recorded.returncode == 0 and "invariants hold" in recorded.stdout, recorded.stdout
     print(f"\n[{session}] replay + invariants in {elapsed:.1f} s")
@@ -587,7 +588,7 @@ def test_tampered_bag_names_topic_and_message(tmp_path):
     copy_bag(DATA / "obstacles", bag, edit)
     r = run("replay", str(bag), timeout=240)
     assert r.returncode == 1, r.stdout + r.stderr
-    lines = r.stdout.splitlines()
+    lines = [line for line in r.stdout.splitlines() if not line.startswith("not compared: ")]
     assert lines[0].startswith("/boom/joint_trajectory[1]: point 5 positions[2] "), lines
     assert "vs recorded" in lines[0] and "diff 0.01" in lines[0], lines
     assert len(lines) == 2 and "1 difference(s) from the recording" in lines[1], lines
@@ -656,7 +657,7 @@ def test_invariants_catch_limits_collisions_and_goal_misses(tmp_path):
         return None
 
     (line,) = edited("limit", over_limit)
-    assert line.startswith("/boom/joint_trajectory[0]: goal (36, 12, 6): point 3 arm_1_joint at "
+    assert line.startswith("/boom/joint_trajectory[0]: goal (33, 14, 4): point 3 arm_1_joint at "
                            "114.592 deg is outside its limits [0, 90]"), line
     lines = edited("collide", obstacle_on_path)
     assert lines and all("not collision-free" in line and "marker/site/1" in line

@@ -187,7 +187,7 @@ def section6(s: Session) -> None:
 def obstacles(s: Session) -> None:
     s.obstacles([obstacle("site", 1, Marker.CUBE, (30.0, 10.0, 4.0), (4.0, 4.0, 8.0)),
                  obstacle("site", 2, Marker.SPHERE, (32.0, -10.0, 16.0), (5.0, 5.0, 5.0))])
-    for goal in ((36.0, 12.0, 6.0), (38.0, 4.0, 12.0), (36.0, -4.0, 14.0)):
+    for goal in ((33.0, 14.0, 4.0), (38.0, 4.0, 12.0), (36.0, -4.0, 14.0)):
         s.go(goal)
 
 
