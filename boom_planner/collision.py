@@ -66,7 +66,7 @@ import numpy as np
 from .config import BoomGeometry, CollisionSettings
 from .kinematics import joint_points, planar_points
 from .scene import Obstacle, Scene
-from .trajectory import check_samples, joint_levers, unit_fractions
+from .trajectory import arm_levers, check_samples, joint_levers, unit_fractions
 
 #: Half extent of the FCL box that stands in for the ground half-space (m).
 GROUND_HALF_EXTENT = 1000.0
@@ -370,6 +370,7 @@ class CollisionModel:
         self._pinned: dict[tuple[bytes, bytes, float], float] = {}
         self._pinned_coarse: dict[tuple[bytes, bytes, float], bool] = {}
         self._plane_levers = joint_levers(boom).copy()
+        self._arm_levers = arm_levers(boom)
         self._plane_levers[0] = 0.0
         n = boom.n_arms
         self._pairs = np.array([(i, j) for i in range(n) for j in range(i + 2, n)],
@@ -598,9 +599,16 @@ class CollisionModel:
         the module docstring for why not FCL's signed distance).
         """
         q = np.atleast_2d(q)
-        n, n_arms = q.shape[0], self.boom.n_arms
         if not self.has_obstacles:
-            return np.zeros((n, 0))
+            return np.zeros((q.shape[0], 0))
+        return self._arm_fcl_distances(q, margin).min(axis=1)
+
+    def _arm_fcl_distances(self, q: np.ndarray, margin: float = 0.5,
+                           wanted: np.ndarray | None = None) -> np.ndarray:
+        """:meth:`fcl_distances` per arm, ``(N, n_arms, n_obstacles)``; ``wanted`` (bool, that
+        shape): only those pairs are measured by FCL, the others keep their numpy lower
+        bound."""
+        n, n_arms = q.shape[0], self.boom.n_arms
         start, end = arm_segments(self.boom, q)
         flat = self.lower_bounds(start.reshape(-1, 3), end.reshape(-1, 3))
         self._refine_lines(flat, start.reshape(-1, 3), end.reshape(-1, 3),
@@ -608,7 +616,8 @@ class CollisionModel:
         bounds = flat.reshape(n, n_arms, -1)
         rotations = _arm_rotations(start, end)
         centres = (start + end) / 2.0
-        todo = np.argwhere(bounds < self.clearances + margin)
+        near = bounds < self.clearances + margin
+        todo = np.argwhere(near if wanted is None else near & wanted)
         contacts = np.zeros(len(todo), dtype=bool)
         for row, (i, a, k) in enumerate(todo):
             arm = self._fcl_arms[a]
@@ -620,7 +629,7 @@ class CollisionModel:
             i, a = todo[contacts & (todo[:, 2] == k)][:, :2].T
             depth = segment_distance(self.scene.obstacles[k], start[i, a], end[i, a])
             bounds[i, a, k] = np.minimum(depth - self.boom.link_radius, 0.0)
-        return bounds.min(axis=1)
+        return bounds
 
     def verify_legs(self, waypoints: np.ndarray, check_step: float,
                     pin: bool = False) -> Verification:
@@ -641,12 +650,13 @@ class CollisionModel:
         Arm crossings are checked at samples no more than ``check_step`` of the arms' motion in
         the boom plane apart (:meth:`plane_samples`: the slew moves nothing a crossing depends
         on, and a slewing leg needs dozens of times fewer).
-        Obstacles by conservative advancement on FCL distances: no arm point moves further than
-        the leg's boom-motion metric (:func:`.trajectory.joint_levers`), so a sample whose
-        smallest slack (distance less clearance) is ``s`` keeps every configuration within ``s``
-        of motion clear; a stretch between two samples is proven clear when their slacks cover
-        it, or when it is no longer than ``check_step``; other stretches are halved until one of
-        the two holds.  Far from obstacles a leg needs a handful of FCL-checked samples where
+        Obstacles by conservative advancement on FCL distances: no point of an arm moves further
+        than the leg's motion metric of that arm (:func:`.trajectory.arm_levers`), so where an
+        arm's slack (distance less clearance) to an obstacle is ``s`` it keeps that clearance
+        within ``s`` of its motion; a stretch between two samples is proven clear when every arm
+        and obstacle's slacks at its ends cover it, or when it is no longer than ``check_step``
+        of boom motion; other stretches are halved until one of the two holds
+        (:meth:`_advance`).  Far from obstacles a leg needs a handful of FCL-checked samples where
         fixed steps needed thousands (a 46 m boom slewing half a turn moves ~150 m); close to
         one the samples are as dense as before.  ``first_violation`` indexes the samples of
         :func:`.trajectory.check_samples` at ``check_step`` (of :meth:`plane_samples` for a
@@ -780,24 +790,44 @@ class CollisionModel:
 
     def _advance(self, a: np.ndarray, b: np.ndarray, travel: float,
                  check_step: float) -> tuple[np.ndarray, np.ndarray]:
-        """Fractions along ``a -> b`` and FCL distances there, refined until every stretch is
-        covered by its ends' slacks or short (see :meth:`verify_legs`); stops at a violation."""
+        """Fractions along ``a -> b`` and FCL distances there, ``(S,)`` and ``(S, n_obstacles)``,
+        refined until every stretch is covered by its ends' slacks or short (see
+        :meth:`verify_legs`); stops at a violation.
+
+        Coverage is decided per arm and obstacle, each arm's motion bounded by its own levers
+        (:func:`.trajectory.arm_levers`): an arm that barely moves, or an obstacle far from the
+        arm that moves most, no longer halves a stretch because another pair's slack is small
+        at one end and another's at the other.  Where a stretch is halved, only its uncovered
+        pairs are measured at the middle; a covered pair takes the bound its ends give there
+        (``max(d_i, d_j) - length / 2``, still covering both halves), and is left out of the
+        distances returned (``inf``: those are measured values only).
+        """
+        arm_travel = np.abs(b - a) @ self._arm_levers.T          # (n_arms,)
         fractions = unit_fractions(max(2, min(ADVANCE_START_SAMPLES,
                                               int(np.ceil(travel / check_step)) + 1)))
-        distances = self.fcl_distances(a + fractions[:, None] * (b - a))
+        distances = self._arm_fcl_distances(a + fractions[:, None] * (b - a))
+        estimated = np.zeros(distances.shape, dtype=bool)
         while True:
-            slack = (distances - self.clearances).min(axis=1)
+            slack = distances - self.clearances                   # (S, n_arms, n_obstacles)
             if (slack < 0.0).any():
-                return fractions, distances
-            length = np.diff(fractions) * travel
-            open_ = (slack[:-1] + slack[1:] < length) & (length > check_step)
-            if not open_.any():
-                return fractions, distances
-            middle = (fractions[:-1][open_] + fractions[1:][open_]) / 2.0
-            new = self.fcl_distances(a + middle[:, None] * (b - a))
+                break
+            step = np.diff(fractions)
+            reach = step[:, None, None] * arm_travel[:, None]     # each arm's motion, a stretch
+            long = step * travel > check_step
+            uncovered = (slack[:-1] + slack[1:] < reach) & long[:, None, None]
+            open_ = np.flatnonzero(uncovered.any(axis=(1, 2)))
+            if not open_.size:
+                break
+            middle = (fractions[open_] + fractions[open_ + 1]) / 2.0
+            wanted = uncovered[open_]
+            new = self._arm_fcl_distances(a + middle[:, None] * (b - a), wanted=wanted)
+            bound = np.maximum(distances[open_], distances[open_ + 1]) - reach[open_] / 2.0
+            new = np.where(wanted, new, np.maximum(new, bound))
             order = np.argsort(np.concatenate((fractions, middle)), kind="stable")
             fractions = np.concatenate((fractions, middle))[order]
             distances = np.concatenate((distances, new))[order]
+            estimated = np.concatenate((estimated, ~wanted))[order]
+        return fractions, np.where(estimated, np.inf, distances).min(axis=1)
 
     def is_clear(self, q: np.ndarray) -> np.ndarray:
         """Whether each configuration is clear, ``(N,)`` bool: :meth:`verify`'s rules (no crossing,

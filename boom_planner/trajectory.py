@@ -169,6 +169,23 @@ def joint_levers(boom: BoomGeometry) -> np.ndarray:
     return np.concatenate(([boom.reach], beyond))
 
 
+def arm_levers(boom: BoomGeometry) -> np.ndarray:
+    """How far (m) a unit change of each joint can move any point of each arm, ``(n_arms, n)``.
+
+    The slew moves arm ``a``'s points up to the length of arms ``1..a`` from the axis (the arm-1
+    pivot is on it); arm joint ``k`` (at the end of arm ``k - 1``) moves arm ``a >= k`` by at
+    most the length of arms ``k..a`` and arms before it not at all.  The last arm's row is
+    :func:`joint_levers`; the others are smaller, so that a bound per arm is tighter.
+    """
+    lengths = np.asarray(boom.arm_lengths, dtype=float)
+    reach = np.cumsum(lengths)                              # arm a's end from the pivot
+    levers = np.zeros((boom.n_arms, boom.n_joints))
+    levers[:, 0] = reach
+    for k in range(boom.n_arms):                            # arm joint k: joint index k + 1
+        levers[k:, k + 1] = reach[k:] - (reach[k - 1] if k else 0.0)
+    return levers
+
+
 def check_samples(boom: BoomGeometry, q_a: np.ndarray, q_b: np.ndarray,
                   check_step: float) -> np.ndarray:
     """Configurations along ``q_a -> q_b`` no more than ``check_step`` of boom motion apart."""

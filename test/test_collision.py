@@ -28,7 +28,8 @@ from boom_planner.config import ConfigError, load_config
 from boom_planner.kinematics import joint_points
 from boom_planner.scene import (Obstacle, Scene, load_scene, power_line_clearance, rpy_to_matrix,
                                 scene_from_mapping)
-from boom_planner.trajectory import check_samples, unit_fractions
+from boom_planner.trajectory import (arm_levers, check_samples, joint_levers,
+                                     unit_fractions)
 
 CONFIG = load_config("config/boom_46m.yaml")
 BOOM = CONFIG.boom
@@ -192,6 +193,76 @@ def test_an_arm_swung_through_another_is_caught():
         (turned - free) / (len(swing) - 1), (len(swing) - 1, 6)), atol=1e-12)
     verdict = collision.verify_legs(np.vstack((free, turned)), 0.05)
     assert not verdict.collision_free and "cross" in verdict.reason
+
+
+def test_each_arms_levers_bound_its_motion_and_the_last_arms_are_the_booms():
+    """Along a straight joint-space leg no point of arm ``a`` travels further than ``|dq| @
+    arm_levers[a]`` (the per-arm advancement rests on it), and the bound is tight for the
+    outlet's arm alone: the arms nearer the pivot get smaller ones."""
+    levers = arm_levers(BOOM)
+    np.testing.assert_allclose(levers[-1], joint_levers(BOOM))
+    assert (levers[:-1] < levers[-1]).all(axis=1).any() and (levers <= levers[-1]).all()
+    rng = np.random.default_rng(3)
+    along = np.linspace(0.0, 1.0, 11)[:, None, None]          # points along each arm
+    for _ in range(200):
+        a = rng.uniform(BOOM.joint_min, BOOM.joint_max)
+        b = np.clip(a + rng.normal(0.0, 0.4, 6), BOOM.joint_min, BOOM.joint_max)
+        points = joint_points(BOOM, a + unit_fractions(400)[:, None] * (b - a))
+        arms = points[:, None, :-1] + along * (points[:, 1:] - points[:, :-1])[:, None]
+        travelled = np.linalg.norm(np.diff(arms, axis=0), axis=-1).sum(axis=0).max(axis=0)
+        assert (travelled <= np.abs(b - a) @ levers.T + 1e-9).all()
+
+
+#: Obstacles of several kinds round the boom's working space, for the advancement's checks.
+CLUTTER = (BOX_ABOVE, SPHERE_BESIDE, LINE_ABOVE, GROUND, POLE,
+           {"name": "wall", "type": "box", "size": [1.0, 30.0, 20.0], "position": [-25, 0, 5],
+            "rpy": [0.0, 0.0, 0.3]})
+
+
+def test_verify_legs_agrees_with_fcl_at_every_check_step():
+    """What conservative advancement proves clear is clear at samples ``check_step`` apart to
+    within half a step (the stretches it accepts unproven are no longer than one), and what it
+    refuses is inside a clearance there: on legs of every reach round obstacles of each kind."""
+    collision = model(*CLUTTER)
+    rng = np.random.default_rng(21)
+    starts = rng.uniform(BOOM.joint_min, BOOM.joint_max, (2000, 6))
+    starts = starts[collision.is_clear(starts)][:150]
+    step, verdicts = 0.05, []
+    for a in starts:
+        b = np.clip(a + rng.normal(0.0, 0.3, 6), BOOM.joint_min, BOOM.joint_max)
+        samples = check_samples(BOOM, a, b, step)
+        if collision.self_collisions(samples).any():
+            continue
+        slack = (collision.fcl_distances(samples) - collision.clearances).min()
+        verdict = collision.verify_legs(np.vstack((a, b)), step)
+        verdicts.append(verdict.collision_free)
+        assert slack >= -step / 2.0 if verdict.collision_free else slack < step / 2.0
+    assert 20 < sum(verdicts) < len(verdicts) - 20            # both verdicts occur, often
+
+
+def test_an_arm_that_does_not_move_is_not_measured_again_along_a_leg(monkeypatch):
+    """A leg that moves the last arm alone, arm 1 near a box: arm 1 stays where it is, so its
+    distance is measured at the leg's first samples only, however small its slack (one bound
+    for the whole boom halved the leg down to ``check_step`` for it, measuring every arm at
+    every sample)."""
+    near = {"name": "slab", "type": "box", "size": [4.0, 4.0, 2.0], "position": [5, 0, 1.9]}
+    collision = model(near)
+    a = np.deg2rad([0.0, 0.0, 180.0, 180.0, 180.0, 90.0])
+    b = np.deg2rad([0.0, 0.0, 180.0, 180.0, 180.0, 270.0])
+    assert collision.fcl_distances(a)[0, 0] - collision.clearances[0] < 0.1
+    import boom_planner.collision as module
+    measured, distance = [], module.fcl.distance
+    arms = {id(arm): k for k, arm in enumerate(collision._fcl_arms)}
+
+    def counted(arm, *args):
+        measured.append(arms[id(arm)])
+        return distance(arm, *args)
+
+    monkeypatch.setattr(module.fcl, "distance", counted)
+    verdict = collision.verify_legs(np.vstack((a, b)), 0.05)
+    assert verdict.collision_free
+    assert measured.count(0) <= 9                             # ADVANCE_START_SAMPLES
+    assert len(measured) < 30
 
 
 def test_power_line_clearance_rules():
