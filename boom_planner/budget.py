@@ -45,6 +45,12 @@ class LatticeBudget:
     greed: int = 2
     #: A search expands one node at a time at first, one more for every this many expanded.
     batch_growth: int = 8
+    #: A search expands this many nodes one at a time in plain Python before it goes on in
+    #: numpy batches (~15 us an expansion there, ~0.5 ms a numpy round) ...
+    single_expansions: int = 256
+    #: ... or fewer, once this many of them brought it no nearer the target (a wide search:
+    #: its nodes are asked about in large batches, the calls being what costs).
+    single_detour: int = 16
     #: Once a search has expanded this many nodes, a batch takes open nodes up to
     #: :attr:`wide_window` beyond the least key (steps + greed x distance) too: a wide search's
     #: least key holds ~3 nodes (a 100 000-node search: 7 500 numpy rounds).

@@ -31,7 +31,8 @@ step of one joint.  The lattice's edges are not checked (one step of an inner jo
 outer arms metres and can pass a thin crossing) and obstacles that depend on the slew are not in
 it, so the caller checks every leg of a chain, and the search goes round the node a blocked leg led
 to (:meth:`PlanarLattice.search`).  The search is A* on the lattice's own step distances to the hub
-(one breadth-first pass, kept), expanding nodes in numpy batches that grow with the search.  On the
+(one breadth-first pass, kept), expanding its first nodes one at a time in plain Python and the
+rest in numpy batches that grow with the search.  On the
 scenes' wound-in goals a plan's two queries took 0.3-1.5 s as plain breadth-first waves, 60-900 ms
 as A* one node at a time with each leg verified by FCL, and take 20-130 ms so, with the legs
 screened in one batch per chain (the two-box goal walled in by both boxes: 1.4 -> 0.35 s).
@@ -199,7 +200,8 @@ class PlanarLattice:
                 admissible: Callable[[np.ndarray], np.ndarray] | None,
                 cancelled: Callable[[], bool] | None = None) -> np.ndarray | None:
         """A* from ``sources`` to ``target`` over nodes whose ``verdict`` is not -1 (0: ask
-        ``admissible``, the answer kept in ``verdict``), in batches of nodes.
+        ``admissible``, the answer kept in ``verdict``), node by node at first
+        (:meth:`_expand_singly`), then in batches of nodes.
 
         The heuristic is the lattice's own step distance to ``target`` (:meth:`distances_to`: exact
         where nothing is refused, never too long where something is; consistent, so a node's steps
@@ -253,8 +255,11 @@ class PlanarLattice:
                     groups[key].append(nodes if len(codes) == 1 else nodes[keys == code])
 
             try:
-                push(sources)
-                expanded = 0
+                chain, expanded, frontier = self._expand_singly(
+                    sources, target, distance, verdict, admissible, cancelled, touched)
+                if chain is not None or frontier is None:
+                    return chain
+                push(frontier)
                 while heap:
                     if cancelled is not None and cancelled():
                         return None
@@ -304,6 +309,83 @@ class PlanarLattice:
                 touched = np.concatenate(touched)
                 steps[touched] = UNREACHED
                 closed[touched] = False
+
+    def _expand_singly(self, sources: np.ndarray, target: int, distance: np.ndarray,
+                       verdict: np.ndarray,
+                       admissible: Callable[[np.ndarray], np.ndarray] | None,
+                       cancelled: Callable[[], bool] | None, touched: list[np.ndarray]
+                       ) -> tuple[np.ndarray | None, int, np.ndarray | None]:
+        """:meth:`_guided`'s first :attr:`.LatticeBudget.single_expansions` expansions, one node
+        at a time in plain Python (the scratch arrays through memoryviews), fewer when more than
+        :attr:`.LatticeBudget.single_detour` of them brought the search no nearer the target (a
+        wide search, which numpy batches serve better): the chain when one is found then, else
+        the expansions made and the open nodes to go on from in numpy batches (None: nothing
+        left open, or ``cancelled``).
+
+        The same search (keys steps + greed x distance, then distance, first in first out;
+        ``admissible`` asked about a node when it is expanded), ~15 us an expansion where a
+        numpy round costs ~0.5 ms and takes one node at first: most searches are a dive of a
+        chain's length, and a chain repaired round a blocked leg is searched again from where
+        the leg began, a dozen or two times a search past a power line (12-20 ms each there).
+        The nodes reached go to ``touched``.
+        """
+        greed = self.budget.greed
+        steps, parent = memoryview(self._steps), memoryview(self._parent)
+        closed = memoryview(self._closed)
+        free, known, ruled = memoryview(self.free), memoryview(distance), memoryview(verdict)
+        axes = [(int(stride), size - 1) for stride, size in zip(self.strides, self.shape)]
+        heap = [(greed * known[node], known[node], order, node)
+                for order, node in enumerate(sources.tolist())]
+        heapq.heapify(heap)
+        counter, expanded, reached = len(heap), 0, []
+        nearest = start = min((entry[1] for entry in heap), default=0)
+        try:
+            while heap:
+                if (expanded >= self.budget.single_expansions
+                        or expanded - (start - nearest) > self.budget.single_detour):
+                    open_ = [entry[3] for entry in heap if not closed[entry[3]]]
+                    return None, expanded, sorted_unique(np.array(open_, dtype=np.int64))
+                if cancelled is not None and cancelled():
+                    return None, expanded, None
+                key, h, _, node = heapq.heappop(heap)
+                if closed[node] or steps[node] + greed * h != key:
+                    continue                                # (reached again by fewer steps)
+                if ruled[node] == 0 and admissible is not None:   # with open nodes up next
+                    asked = sorted_unique(np.array(
+                        [node] + [entry[3] for entry in heap[:SINGLE_ASKED]
+                                  if ruled[entry[3]] == 0], dtype=np.int64))
+                    verdict[asked] = np.where(admissible(asked), 1, -1)
+                if ruled[node] < 0:
+                    continue
+                closed[node] = True
+                expanded += 1
+                nearest = min(nearest, h)
+                depth = steps[node] + 1
+                for near in self._moves_of(node, axes):
+                    if (free[near] and known[near] >= 0 and ruled[near] >= 0
+                            and not closed[near] and steps[near] > depth):
+                        steps[near] = depth
+                        parent[near] = node
+                        reached.append(near)
+                        if near == target:
+                            chain = [target]
+                            while steps[chain[-1]] > 0:
+                                chain.append(parent[chain[-1]])
+                            return np.array(chain[::-1], dtype=np.int64), expanded, None
+                        heapq.heappush(heap, (depth + greed * known[near], known[near],
+                                              counter, near))
+                        counter += 1
+            return None, expanded, None
+        finally:
+            touched.append(np.array(reached, dtype=np.int64))
+
+    @staticmethod
+    def _moves_of(node: int, axes: list[tuple[int, int]]) -> list[int]:
+        """The nodes one step of one joint from ``node`` (free or not), in :meth:`_moves`' order:
+        up a step of each joint, then down; ``axes`` holds each joint's stride and last
+        index."""
+        return ([node + stride for stride, last in axes if node // stride % (last + 1) < last]
+                + [node - stride for stride, last in axes if node // stride % (last + 1)])
 
     def descent(self, sources: np.ndarray, target: int) -> np.ndarray | None:
         """A fewest-step chain over free nodes from the one of ``sources`` nearest ``target``
@@ -398,6 +480,11 @@ class PlanarLattice:
         return depth
 
 
+#: Open nodes at the top of the heap (the next to be expanded, mostly) that
+#: :meth:`PlanarLattice._expand_singly` asks ``admissible`` about with the node it expands: a
+#: call costs ~150 us however few nodes it holds, ~5 us a node more (asked one node at a time, a
+#: shipped power-line goal's searches made 2 200 calls instead of 700, 0.42 instead of 0.31 s).
+SINGLE_ASKED = 32
 #: Below this many keys :func:`_distinct` sorts a Python set, above it the array.
 SMALL_BATCH = 64
 

@@ -216,13 +216,17 @@ def test_a_region_is_closed_only_when_every_passable_step_out_was_followed(latti
     assert lattice.region(np.array([near]), lattice.hub, every, 10 ** 6) is None   # the hub
 
 
+@pytest.mark.parametrize("single", [0, BUDGET.single_expansions, 10 ** 6],
+                         ids=["batches", "both", "singly"])
 @pytest.mark.parametrize("walled", [False, True])
-def test_chains_have_the_fewest_steps_breadth_first_waves_find(lattice, walled):
-    """A* (greed 1) with the lattice distances, in batches, finds chains as short as
-    breadth-first waves over the admissible nodes; with arm 1 kept below 80 deg (the hub at 80)
-    the distances underestimate.  A greedier search's chains are no shorter."""
+def test_chains_have_the_fewest_steps_breadth_first_waves_find(lattice, walled, single):
+    """A* (greed 1) with the lattice distances, node by node first, then in batches (or all one
+    way), finds chains as short as breadth-first waves over the admissible nodes; with arm 1
+    kept below 80 deg (the hub at 80) the distances underestimate.  A greedier search's chains
+    are no shorter."""
     greedy = lattice
-    lattice = PlanarLattice(greedy.axes, greedy.free, replace(BUDGET, greed=1),
+    lattice = PlanarLattice(greedy.axes, greedy.free,
+                            replace(BUDGET, greed=1, single_expansions=single),
                             {greedy.hub: greedy.distances_to(greedy.hub)})
     arm1 = lattice.axes[0]
 
@@ -230,13 +234,24 @@ def test_chains_have_the_fewest_steps_breadth_first_waves_find(lattice, walled):
         low = arm1[(nodes // lattice.strides[0]) % lattice.shape[0]] < np.deg2rad(80.0) - 1e-9
         return low | (nodes == lattice.hub)
 
-    admissible = below_80 if walled else None
+    asked = []
+
+    def recorded(nodes):                            # what a search asks about, call by call
+        asked.append(nodes.copy())
+        return below_80(nodes)
+
+    admissible = recorded if walled else None
     usable = lattice.free & below_80(np.arange(lattice.size)) if walled else lattice.free
     rng = np.random.default_rng(9)
     connected = np.flatnonzero(lattice.distances_to(lattice.hub) > 0)
     for q in lattice.configurations(rng.choice(connected, 6, replace=False), 0.0):
         sources = lattice.cell_corners(q)
+        asked.clear()
         chain = lattice.search(sources, lattice.hub, admissible=admissible)
+        if walled:                    # each node asked about once, every one it goes through
+            every = np.concatenate(asked)
+            assert np.unique(every).size == every.size
+            assert np.isin(chain[1:], every).all()
         fewest = lattice.waves(sources, usable)[lattice.hub]
         assert fewest > 0 and len(chain) - 1 == fewest
         assert len(greedy.search(sources, lattice.hub, admissible=admissible)) - 1 >= fewest
@@ -253,20 +268,24 @@ def test_a_wide_search_expands_each_node_once_and_every_node_it_reaches(lattice)
     index = [(np.arange(lattice.size) // lattice.strides[d]) % lattice.shape[d] for d in (0, 1)]
     usable = lattice.free & (index[0] < 2) & (index[1] < 8)
     expanded = []
-    stepped = lattice._step
+    stepped, moved = lattice._step, lattice._moves_of
 
-    def recorded(nodes):
+    def recorded(nodes):                        # a numpy round's expansions
         expanded.append(nodes)
         return stepped(nodes)
 
+    def recorded_single(node, axes):            # one of the first, one node at a time
+        expanded.append(np.array([node]))
+        return moved(node, axes)
+
     rng = np.random.default_rng(2)
     source = rng.choice(np.flatnonzero(usable & (lattice.distances_to(lattice.hub) > 0)), 1)
-    lattice._step = recorded
+    lattice._step, lattice._moves_of = recorded, recorded_single
     try:
         found = lattice.search(source, lattice.hub,
                                admissible=lambda nodes: usable[nodes] | (nodes == lattice.hub))
     finally:
-        del lattice._step
+        del lattice._step, lattice._moves_of
     expanded = np.concatenate(expanded)
     region = np.flatnonzero(lattice.waves(source, usable) >= 0)
     assert found is None

@@ -777,7 +777,8 @@ def test_a_turn_only_the_folded_stack_can_make_past_a_line_is_made_folded():
     stretched boom, raised or upright, is inside the clearance there.  Folded into the stack
     standing on the axis it turns clear; the plan keeps every clearance (it failed: no chain
     "whose slew at the raised stretched boom, or raised upright, is clear"), and the turn past
-    the line is made with the arms folded."""
+    the line is made low: the boom, its outer arms folded, stays below the 16.6 m where the
+    clearance reaches the axis (turning there folded, or unfolding arm 2 on the way)."""
     scene = _line_scene([-39.336, 47.816, 19.268], [11.660, -60.809, 19.268], 380.0)
     planner = Planner(CONFIG46, scene)
     start = np.deg2rad([-256.822, 85.743, 105.124, 172.09, 158.294, 169.793])
@@ -788,7 +789,9 @@ def test_a_turn_only_the_folded_stack_can_make_past_a_line_is_made_folded():
     line_side = math.atan2(-6.5, -13.8) % (2 * math.pi)       # where the line is nearest
     for a, b in zip(waypoints[:-1], waypoints[1:]):
         if a[0] < line_side - 2 * math.pi < b[0]:             # this leg slews past the line
-            assert max(a[2:].max(), b[2:].max()) < math.radians(100)     # folded
+            assert max(a[3:].max(), b[3:].max()) < math.radians(100)     # outer arms folded
+            turning = joint_points(planner.boom, check_samples(planner.boom, a, b, 0.05))
+            assert turning[..., 2].max() < 16.6
             break
     else:
         raise AssertionError("no leg slews past the line")
