@@ -799,8 +799,9 @@ class CollisionModel:
         arm that moves most, no longer halves a stretch because another pair's slack is small
         at one end and another's at the other.  Where a stretch is halved, only its uncovered
         pairs are measured at the middle; a covered pair takes the bound its ends give there
-        (``max(d_i, d_j) - length / 2``, still covering both halves), and is left out of the
-        distances returned (``inf``: those are measured values only).
+        (``max(d_i, d_j) - length / 2``, still covering both halves) and is ``inf`` in the
+        distances returned, which hold measured values only (FCL's, or a numpy bound beyond the
+        margin as in :meth:`fcl_distances`).
         """
         arm_travel = np.abs(b - a) @ self._arm_levers.T          # (n_arms,)
         fractions = unit_fractions(max(2, min(ADVANCE_START_SAMPLES,
