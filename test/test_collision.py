@@ -18,6 +18,7 @@ the self-collision rule, scene validation and power-line clearances."""
 import subprocess
 import sys
 
+import fcl
 import numpy as np
 import pytest
 
@@ -195,10 +196,10 @@ def test_an_arm_swung_through_another_is_caught():
     assert not verdict.collision_free and "cross" in verdict.reason
 
 
-def test_each_arms_levers_bound_its_motion_and_the_last_arms_are_the_booms():
+def test_each_arms_levers_bound_its_motion_and_the_outlet_arms_are_the_booms():
     """Along a straight joint-space leg no point of arm ``a`` travels further than ``|dq| @
-    arm_levers[a]`` (the per-arm advancement rests on it), and the bound is tight for the
-    outlet's arm alone: the arms nearer the pivot get smaller ones."""
+    arm_levers[a]`` (the per-arm advancement rests on it); the outlet's arm has the whole boom's
+    levers (:func:`joint_levers`), the arms nearer the pivot smaller ones."""
     levers = arm_levers(BOOM)
     np.testing.assert_allclose(levers[-1], joint_levers(BOOM))
     assert (levers[:-1] < levers[-1]).all(axis=1).any() and (levers <= levers[-1]).all()
@@ -250,15 +251,14 @@ def test_an_arm_that_does_not_move_is_not_measured_again_along_a_leg(monkeypatch
     a = np.deg2rad([0.0, 0.0, 180.0, 180.0, 180.0, 90.0])
     b = np.deg2rad([0.0, 0.0, 180.0, 180.0, 180.0, 270.0])
     assert collision.fcl_distances(a)[0, 0] - collision.clearances[0] < 0.1
-    import boom_planner.collision as module
-    measured, distance = [], module.fcl.distance
+    measured, distance = [], fcl.distance
     arms = {id(arm): k for k, arm in enumerate(collision._fcl_arms)}
 
     def counted(arm, *args):
         measured.append(arms[id(arm)])
         return distance(arm, *args)
 
-    monkeypatch.setattr(module.fcl, "distance", counted)
+    monkeypatch.setattr(fcl, "distance", counted)
     verdict = collision.verify_legs(np.vstack((a, b)), 0.05)
     assert verdict.collision_free
     assert measured.count(0) <= 9                             # ADVANCE_START_SAMPLES
