@@ -52,7 +52,7 @@ from __future__ import annotations
 import heapq
 import math
 import threading
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -298,10 +298,7 @@ class PlanarLattice:
                     parent[reached] = origin
                     touched.append(reached)
                     if steps[target] != UNREACHED:
-                        chain = [target]
-                        while steps[chain[-1]] > 0:
-                            chain.append(int(parent[chain[-1]]))
-                        return np.array(chain[::-1], dtype=np.int64)
+                        return _traced(target, steps, parent)
                     if reached.size:
                         push(reached)
                 return None
@@ -368,10 +365,7 @@ class PlanarLattice:
                         parent[near] = node
                         reached.append(near)
                         if near == target:
-                            chain = [target]
-                            while steps[chain[-1]] > 0:
-                                chain.append(parent[chain[-1]])
-                            return np.array(chain[::-1], dtype=np.int64), expanded, None
+                            return _traced(target, steps, parent), expanded, None
                         heapq.heappush(heap, (depth + greed * known[near], known[near],
                                               counter, near))
                         counter += 1
@@ -510,6 +504,15 @@ def _distinct(keys: np.ndarray) -> list[int]:
     of the search's batches hold a few nodes, where sorting a set costs less than the call)."""
     return (sorted(set(keys.tolist())) if keys.size <= SMALL_BATCH
             else sorted_unique(keys).tolist())
+
+
+def _traced(target: int, steps: Sequence[int], parent: Sequence[int]) -> np.ndarray:
+    """The chain a search reached ``target`` by, from its source (0 steps) on, following
+    ``parent`` (the scratch arrays or their memoryviews)."""
+    chain = [target]
+    while steps[chain[-1]] > 0:
+        chain.append(int(parent[chain[-1]]))
+    return np.array(chain[::-1], dtype=np.int64)
 
 
 def _joined(parts: list[np.ndarray]) -> np.ndarray:

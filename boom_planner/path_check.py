@@ -80,11 +80,17 @@ class PathChecker:
         lets through is then verified, in order, up to the first that fails.
         """
         verified = check is LegCheck.VERIFIED
-        refused = self.refused(paths) if verified else self.screened(paths)
+        refused = self._screen_for(paths, check)
         for k, path in enumerate(paths):
             if refused[k] or (verified and not self.verify(path).collision_free):
                 return k
         return None
+
+    def _screen_for(self, paths: list[np.ndarray], check: LegCheck) -> np.ndarray:
+        """The numpy pass before ``check``: the coarse screen alone where FCL verifies what it
+        lets through (:attr:`LegCheck.VERIFIED`), with the arm crossings otherwise
+        (:meth:`screened`)."""
+        return self.refused(paths) if check is LegCheck.VERIFIED else self.screened(paths)
 
     def screened(self, paths: list[np.ndarray]) -> np.ndarray:
         """Which ``paths`` the coarse screen refuses or whose arms cross at
@@ -150,10 +156,8 @@ class PathChecker:
         in one batch; with ``VERIFIED`` the farthest screened-clear leg is verified first and
         the nearer ones only until one passes (nothing nearer matters to :meth:`shortcut`)."""
         legs = [np.vstack((path[i], path[j])) for j in targets]
-        verified = check is LegCheck.VERIFIED
-        refused = self.refused(legs) if verified else self.screened(legs)
-        clear = [not r for r in refused.tolist()]
-        if verified:
+        clear = [not r for r in self._screen_for(legs, check).tolist()]
+        if check is LegCheck.VERIFIED:
             for k in reversed(range(len(legs))):
                 if clear[k]:
                     if self.verify(legs[k]).collision_free:

@@ -177,13 +177,9 @@ def arm_levers(boom: BoomGeometry) -> np.ndarray:
     most the length of arms ``k..a`` and arms before it not at all.  The last arm's row is
     :func:`joint_levers`; the others are smaller, so that a bound per arm is tighter.
     """
-    lengths = np.asarray(boom.arm_lengths, dtype=float)
-    reach = np.cumsum(lengths)                              # arm a's end from the pivot
-    levers = np.zeros((boom.n_arms, boom.n_joints))
-    levers[:, 0] = reach
-    for k in range(boom.n_arms):                            # arm joint k: joint index k + 1
-        levers[k:, k + 1] = reach[k:] - (reach[k - 1] if k else 0.0)
-    return levers
+    reach = np.cumsum(np.asarray(boom.arm_lengths, dtype=float))    # arm a's end, from the pivot
+    pivots = np.concatenate(([0.0], reach[:-1]))                       # arm k's pivot, from it
+    return np.hstack((reach[:, None], np.tril(reach[:, None] - pivots[None, :])))
 
 
 def check_samples(boom: BoomGeometry, q_a: np.ndarray, q_b: np.ndarray,
