@@ -15,6 +15,7 @@
 """The whole plan: paper cases, warm starts, obstacles and via-points, trajectories, refusals."""
 
 import math
+import re
 from dataclasses import replace
 from types import SimpleNamespace
 
@@ -25,11 +26,12 @@ from boom_planner.budget import LatticeBudget, SearchBudget
 from boom_planner.collision import CollisionModel
 from boom_planner.config import load_config
 from boom_planner.errors import PlanCancelled
-from boom_planner.goal_pose import GoalPoseSearch, arc_poses
+from boom_planner.goal_pose import POLISH_COUNT, POLISH_EVERY, GoalPoseSearch, arc_poses
 from boom_planner.kinematics import in_limits, joint_points, outlet
 from boom_planner.path_check import LegCheck
 from boom_planner.path_strategies import NodeLimitReached
 from boom_planner.planner import Planner
+from boom_planner.pso import Polish, minimise
 from boom_planner.scene import load_scene, scene_from_mapping
 from boom_planner.trajectory import check_samples, joint_levers
 
@@ -568,8 +570,8 @@ def test_a_turn_the_raised_boom_cannot_make_under_a_line_is_made_upright():
     kind, not the bench's): the raised stretched boom (the lattice's hub, arm 1 at 80 deg)
     comes within the line's 6.1 m clearance on the line's side, so it cannot slew from the
     transport pose's side to the goal's.  Raised upright it keeps the 8.7 m and turns there;
-    with that turn the goal is planned and every clearance kept.  Turning at the hub only, it
-    failed."""
+    with that turn the goal is planned and every clearance kept.  Turning at the hub only, the
+    lattice finds no path to the same goal configuration, and says the turn stopped it."""
     scene = _line_scene([10.736, 59.675, 29.108], [-27.313, -54.133, 29.108], 132.0)
     start, goal = CONFIG46.boom.transport_pose, np.array([8.379, -4.673, 19.412])
     planner = Planner(CONFIG46, scene)
@@ -595,10 +597,9 @@ def test_a_turn_the_raised_boom_cannot_make_under_a_line_is_made_upright():
 
     lattice._turn_at_hub = at_the_hub_only
     lattice._turn_folded = lambda *args: None       # (the fallback after both: not this test's)
-    failed = planner.plan(start, goal, seed=1)
-    assert not failed.success
-    assert ("whose slew at the raised stretched boom, raised upright or folded into the stack "
-            "on the slewing axis, is clear") in failed.message
+    lattice.new_plan()
+    assert lattice.find(start, result.joints, np.random.default_rng(1), lambda: False) is None
+    assert lattice.blocked == "turn"
 
 
 def test_a_curled_start_under_a_line_is_lifted_over_before_the_lattice_is_searched(
@@ -804,6 +805,20 @@ WALLED_IN_START_DEG = [201.035, 84.932, 122.572, 147.203, 8.025, 29.984]
 WALLED_IN_GOAL = [-17.4014, 25.0386, 21.5673]
 
 
+def _walled_in_seed(planner: Planner) -> int:
+    """The first seed (1-10) whose plan from :data:`WALLED_IN_START_DEG` to
+    :data:`WALLED_IN_GOAL` tries the lattice for at least two goal poses, as the tests of how
+    often the start is searched need (how many poses a seed's swarm gives is not what they
+    test)."""
+    for seed in range(1, 11):
+        result = planner.plan(np.deg2rad(WALLED_IN_START_DEG), np.array(WALLED_IN_GOAL),
+                              seed=seed)
+        tried = re.search(r"the arm-joint lattice to (\d+) pose\(s\)", result.message)
+        if tried is not None and int(tried.group(1)) >= 2:
+            return seed
+    pytest.skip("no seed of 1-10 tries the lattice for two goal poses from the walled-in start")
+
+
 def test_a_failed_path_says_what_every_strategy_was_tried_on():
     """A start from which the lattice finds no chain (a goal that has a safe pose): the message
     names each strategy, how many goal poses it was tried for and where the lattice ran out,
@@ -833,12 +848,11 @@ def test_a_walled_in_start_is_searched_by_rrt_connect_once_not_per_goal_pose():
         searched.append(goal.copy())
         return search(start, goal, *args, **kwargs)
 
+    seed = _walled_in_seed(planner)
     rrt.search = counting
-    result = planner.plan(np.deg2rad(WALLED_IN_START_DEG), np.array(WALLED_IN_GOAL), seed=7)
-    if result.success:
-        pytest.skip("planned now: the rule needs another walled-in start")
+    result = planner.plan(np.deg2rad(WALLED_IN_START_DEG), np.array(WALLED_IN_GOAL), seed=seed)
+    assert not result.success
     assert "out of the start" in result.message
-    assert "arm-joint lattice to 2 pose(s)" in result.message
     assert len(searched) == 1
     assert "RRT-Connect (600 extensions each) to 1 pose(s) blocked" in result.message
 
@@ -865,10 +879,10 @@ def test_a_plan_searches_the_lattice_from_one_configuration_at_one_limit_once(mo
     scene = load_scene("bench/scenes/line_220kv.yaml", 0.5, "industry")
     planner = Planner(CONFIG46, scene)
     monkeypatch.setattr(planner.paths.lattice, "held_by_its_arms", lambda lattice, q, stop: "")
+    seed = _walled_in_seed(planner)
     starts = _lattice_search_starts(monkeypatch, planner)
-    result = planner.plan(np.deg2rad(WALLED_IN_START_DEG), np.array(WALLED_IN_GOAL), seed=7)
+    result = planner.plan(np.deg2rad(WALLED_IN_START_DEG), np.array(WALLED_IN_GOAL), seed=seed)
     assert not result.success
-    assert "arm-joint lattice to 2 pose(s)" in result.message
     searched = [q.tobytes() for q in starts]
     assert len(searched) >= 4                       # its own slew and the turns, at least
     assert len(set(searched)) == len(searched)
@@ -1012,6 +1026,50 @@ def test_a_goal_only_crossed_arms_reach_is_refused_with_what_was_measured():
     assert f"of {drawn} random poses aimed at it" in result.message
     reached = int(result.message.split(", ")[1].split(" reached")[0])
     assert reached > 0 and f"{reached} with arms crossing" in result.message
+
+
+def test_the_goal_swarm_takes_its_best_onto_the_goal_while_its_best_is_far():
+    """The swarm's polish: personal bests are taken onto the goal (0.1 mm) only while the best
+    of them ends :data:`.POLISH_DISTANCE` or more from it, and only those that do; once the
+    best is on the goal nothing moves."""
+    planner = Planner(CONFIG46)
+    search, goal = planner.goal_poses, np.array([20.0, 8.0, 12.0])
+    far = np.deg2rad([[10.0, 40.0, 120.0, 100.0, 90.0, 60.0],
+                      [-30.0, 60.0, 100.0, 120.0, 60.0, 30.0]])
+    near = search.aimed_while_far(far[:1].copy(), goal)            # (the first far one, aimed)
+    assert np.linalg.norm(outlet(planner.boom, near[0]) - goal) <= 1e-4
+    q = np.vstack((far[0], near, far[1]))
+    aimed = search.aimed_while_far(q, goal)
+    errors = np.linalg.norm(outlet(planner.boom, aimed) - goal, axis=-1)
+    assert (errors <= 1e-4).all()
+    np.testing.assert_array_equal(aimed[1], near[0])              # already on it: untouched
+    settled_first = np.vstack((near, far))
+    np.testing.assert_array_equal(search.aimed_while_far(settled_first, goal), settled_first)
+
+
+def test_a_swarm_whose_warm_start_is_boxed_in_ends_on_the_goal_sooner_with_its_polish():
+    """A start of the bench's ``boxes_side`` scene (hard case 5) whose warm start, aimed at the
+    goal, collides: without the polish the swarm's best crept towards the goal for over a
+    hundred iterations; taken onto it, a feasible best ends on the goal and the swarm stops
+    far sooner."""
+    planner = Planner(CONFIG46, load_scene("bench/scenes/boxes_side.yaml", 0.5, "industry"))
+    search = planner.goal_poses
+    start = np.deg2rad([138.422, 22.073, 140.786, 30.217, 169.929, 87.538])
+    goal = np.array([2.9141, 11.2174, 11.1251])
+    fitness = planner.fitness(start, goal)
+
+    def swarm(polish):
+        rng = np.random.default_rng(5)
+        initial = search.initial_swarm(start, goal, rng)
+        return minimise(fitness, planner.boom.joint_min, planner.boom.joint_max, CONFIG46.pso,
+                        rng, initial=initial, polish=polish)
+
+    plain = swarm(None)
+    polished = swarm(Polish(lambda q: search.aimed_while_far(q, goal), POLISH_EVERY,
+                            POLISH_COUNT))
+    assert fitness.evaluate(polished.x[None]).feasible[0]
+    assert np.linalg.norm(outlet(planner.boom, polished.x) - goal) <= 1e-4
+    assert polished.nit <= plain.nit / 2
 
 
 def test_a_goal_most_poses_reach_only_near_crossing_is_still_planned():
