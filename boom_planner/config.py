@@ -171,7 +171,7 @@ class PSOSettings:
     eq7_reading: str = "times_c"
     warm_start_fraction: float = 0.5
     warm_start_spread_deg: float = 10.0
-    stall_iterations: int = 10
+    stall_iterations: int = 3
     stall_tolerance: float = 1e-4
 
 

@@ -19,9 +19,7 @@
    turned towards the goal (the nearer way round within the slew range; for goals near the truck
    part of the swarm faces away from them, to reach back over the slewing axis) and taken a few
    damped-least-squares steps towards it, so a small jog of the remote controller gives a small
-   motion instead of a far-away solution (:meth:`GoalPoseSearch.initial_swarm`).  While the
-   swarm's best still ends far from the goal, its best personal bests are taken onto the goal
-   every few iterations (:meth:`GoalPoseSearch.aimed_while_far`, a memetic step).
+   motion instead of a far-away solution (:meth:`GoalPoseSearch.initial_swarm`).
 2. Damped least squares (:mod:`.refine`) takes the best few candidates to the goal (<= 1 mm);
    then every candidate *settles on the goal* (:meth:`GoalPoseSearch.settle`): it slides along
    the goal's redundancy set to lower Eq. 14's sub-objectives and tries leaving the joints that
@@ -44,23 +42,13 @@ from .collision import CollisionModel
 from .config import BoomGeometry, PSOSettings
 from .kinematics import outlet
 from .objectives import Evaluation, Fitness
-from .pso import Polish, PSOResult, minimise
+from .pso import PSOResult, minimise
 from .refine import descend_on_goal, hold_small_changes, refine_position
 
 #: A plan succeeds when the outlet ends within this distance of the goal (m).
 POSITION_TOLERANCE = 1e-3
 #: Candidates closer than this (rad, every joint) count as one.
 DUPLICATE_TOLERANCE = 1e-3
-#: The swarm's polish (:meth:`GoalPoseSearch.aimed_while_far`): every this many iterations ...
-POLISH_EVERY = 10
-#: ... the best this many personal bests are taken onto the goal, while the best of them ...
-POLISH_COUNT = 4
-#: ... ends at least this far from it (m).  The swarms that ran long (60-150 iterations) were
-#: those whose best stayed metres from the goal, falling steadily (``bench/TUNING.md``); taken
-#: onto the goal, a feasible one ends that.  Interleaved on the 550 hard and shipped plans:
-#: mean 59.4 -> 55.7 ms, p95 173 -> 162 ms, motion +0.2 %; only while the best is far, so that
-#: the swarms that stop after 10 iterations (the warm start already on the goal) run as before.
-POLISH_DISTANCE = 0.5
 
 
 @dataclass(frozen=True)
@@ -105,23 +93,8 @@ class GoalPoseSearch:
     def swarm(self, fitness: Fitness, start: np.ndarray, goal: np.ndarray,
               rng: np.random.Generator, cancelled: Callable[[], bool] | None) -> PSOResult:
         """The swarm over the joint limits from :meth:`initial_swarm`."""
-        polish = Polish(lambda q: self.aimed_while_far(q, goal), POLISH_EVERY, POLISH_COUNT)
         return minimise(fitness, self.boom.joint_min, self.boom.joint_max, self.pso, rng,
-                        initial=self.initial_swarm(start, goal, rng), cancelled=cancelled,
-                        polish=polish)
-
-    def aimed_while_far(self, q: np.ndarray, goal: np.ndarray) -> np.ndarray:
-        """The swarm's polish (:class:`.Polish`): when the best of the personal bests ``q``
-        (best first) still ends :data:`POLISH_DISTANCE` or more from the goal, those that do are
-        taken onto it by damped least squares (Eq. 13's error to 0.1 mm, the refinement's
-        rule); otherwise ``q`` as it is."""
-        far = np.linalg.norm(outlet(self.boom, q) - goal, axis=-1) >= POLISH_DISTANCE
-        if not far[0]:
-            return q
-        aimed = q.copy()
-        aimed[far] = refine_position(self.boom, q[far], goal,
-                                     tolerance=POSITION_TOLERANCE / 10.0)[0]
-        return aimed
+                        initial=self.initial_swarm(start, goal, rng), cancelled=cancelled)
 
     def candidates(self, fitness: Fitness, swarm: PSOResult, start: np.ndarray,
                    goal: np.ndarray, rng: np.random.Generator) -> GoalPoses:

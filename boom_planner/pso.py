@@ -61,10 +61,7 @@ goal's basin it does converge further, as Fig. 8 says: with Eq. 13 alone on 93 %
 any one of f1 .. f4 alone to Eq. 13 takes that lead away (40-56 %).
 
 Beyond the paper, a run stops early after ``stall_iterations`` iterations whose relative gain of
-the best fitness stays below ``stall_tolerance`` (the planner's refinement finishes the job), and
-a caller may add a local search of the best personal bests every few iterations
-(:class:`Polish`: the planner's goal swarm takes them onto the goal while its best is far from
-it); Fig. 8's runs (``bench/fig8.py``) use neither.
+the best fitness stays below ``stall_tolerance`` (the planner's refinement finishes the job).
 
 Both variants clip positions to the bounds (the joint limits) and stop a velocity component that
 runs into a bound.  Randomness comes only from the ``numpy.random.Generator`` passed in, so the
@@ -89,26 +86,12 @@ class PSOResult:
     x: np.ndarray                    # best position found
     fun: float                       # its fitness
     nit: int                         # iterations run
-    nfev: int                        # fitness evaluations: particles x (iterations + 1), and
-    #                                  the polish's (:class:`Polish`)
+    nfev: int                        # fitness evaluations (particles x iterations + initial)
     history: np.ndarray              # best fitness after each iteration, (nit + 1,)
     wall_time: float                 # s
     message: str
     personal_best: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 0)))
     personal_best_fitness: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
-
-
-@dataclass(frozen=True)
-class Polish:
-    """A local search inside the swarm (beyond the paper; a memetic PSO): every ``every``
-    iterations the ``count`` best personal bests, best first, go to ``move`` (``(count, D) ->
-    (count, D)``), and each moved one that is better replaces its particle's personal best.
-    The swarm's velocities, positions and random draws are untouched, so a move that never
-    improves leaves the run as without it, bit for bit."""
-
-    move: Callable[[np.ndarray], np.ndarray]
-    every: int
-    count: int
 
 
 def inertia(settings: PSOSettings, t: int) -> float:
@@ -156,14 +139,12 @@ def pulls(settings: PSOSettings, p: np.ndarray, g: np.ndarray, x: np.ndarray,
 def minimise(fun: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: np.ndarray,
              settings: PSOSettings, rng: np.random.Generator,
              initial: np.ndarray | None = None,
-             cancelled: Callable[[], bool] | None = None,
-             polish: Polish | None = None) -> PSOResult:
+             cancelled: Callable[[], bool] | None = None) -> PSOResult:
     """Minimise ``fun: (N, D) -> (N,)`` within ``[lower, upper]``.
 
     ``initial`` (``(N, D)``) sets the starting swarm (the planner warm-starts it around the
     current configuration); otherwise it is drawn uniformly within the bounds.  ``cancelled``
     is polled once per iteration; when it returns True the run stops (message ``cancelled``).
-    ``polish``: a local search of the best personal bests every few iterations (:class:`Polish`).
     """
     began = time.perf_counter()
     lower = np.asarray(lower, dtype=float)
@@ -184,7 +165,7 @@ def minimise(fun: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: 
     p, fp = x.copy(), fx.copy()
     best = int(np.argmin(fp))
     history = [float(fp[best])]
-    stall, nit, polished, message = 0, 0, 0, "reached the iteration limit"
+    stall, nit, message = 0, 0, "reached the iteration limit"
     improved = settings.algorithm == "improved"
     for t in range(settings.iterations):
         if cancelled is not None and cancelled():
@@ -206,8 +187,6 @@ def minimise(fun: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: 
         p[better] = x[better]
         fp[better] = fx[better]
         previous = history[-1]
-        if polish is not None and (t + 1) % polish.every == 0:
-            polished += _polished(fun, polish, p, fp, lower, upper)
         best = int(np.argmin(fp))
         history.append(float(fp[best]))
         nit = t + 1
@@ -216,28 +195,9 @@ def minimise(fun: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: 
         if settings.stall_iterations and stall >= settings.stall_iterations:
             message = f"no improvement in {stall} iterations"
             break
-    return PSOResult(x=p[best].copy(), fun=float(fp[best]), nit=nit,
-                     nfev=n * (nit + 1) + polished, history=np.asarray(history),
-                     wall_time=time.perf_counter() - began, message=message,
-                     personal_best=p, personal_best_fitness=fp)
-
-
-def _polished(fun: Callable[[np.ndarray], np.ndarray], polish: Polish, p: np.ndarray,
-              fp: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> int:
-    """Move the ``polish.count`` best personal bests ``p`` by ``polish.move`` and keep, in
-    place, each that the move made better (fitness ``fp``); the evaluations it took (rows the
-    move left as they were cost none)."""
-    chosen = np.argsort(fp, kind="stable")[:polish.count]
-    moved = np.asarray(polish.move(p[chosen]), dtype=float).clip(lower, upper)
-    changed = (moved != p[chosen]).any(axis=1)
-    if not changed.any():
-        return 0
-    chosen, moved = chosen[changed], moved[changed]
-    fitness = _checked(fun(moved), chosen.size)
-    better = fitness < fp[chosen]
-    p[chosen[better]] = moved[better]
-    fp[chosen[better]] = fitness[better]
-    return int(chosen.size)
+    return PSOResult(x=p[best].copy(), fun=float(fp[best]), nit=nit, nfev=n * (nit + 1),
+                     history=np.asarray(history), wall_time=time.perf_counter() - began,
+                     message=message, personal_best=p, personal_best_fitness=fp)
 
 
 def _checked(values: np.ndarray, n: int) -> np.ndarray:

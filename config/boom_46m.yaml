@@ -34,8 +34,11 @@
       # on 60 random 46 m goals: 1e-9/40 -> 1e-4/20 cut the median plan 35 -> 25 ms, same success
       # and median f1; 1e-3/15 (23 ms) lost the improved PSO's lead among Fig. 7's obstacles.
       # Since the warm start is taken onto the goal the swarm rarely improves on it: 20 -> 10
-      # (with 3 refined candidates) cut 400 random goals 25.5 -> 19 ms, same success and f1.
-      stall_iterations: 10
+      # (with 3 refined candidates) cut 400 random goals 25.5 -> 19 ms, same success and f1;
+      # 10 -> 3 (bench/TUNING.md): the 550 hard and shipped plans interleaved 0.84x (median
+      # ratio), p95 -24 %, motion +1.0 %; random seed 11 0.82x, motion -1.0 %; the 440
+      # free-space goals' Eq. 8 energy summed -0.05 %, the same plans solved everywhere.
+      stall_iterations: 3
       stall_tolerance: 1.0e-4
     weights:
       profile: balanced               # energy | tilt | balanced (Figs. 4-6)

@@ -26,12 +26,11 @@ from boom_planner.budget import LatticeBudget, SearchBudget
 from boom_planner.collision import CollisionModel
 from boom_planner.config import load_config
 from boom_planner.errors import PlanCancelled
-from boom_planner.goal_pose import POLISH_COUNT, POLISH_EVERY, GoalPoseSearch, arc_poses
+from boom_planner.goal_pose import GoalPoseSearch, arc_poses
 from boom_planner.kinematics import in_limits, joint_points, outlet
 from boom_planner.path_check import LegCheck
 from boom_planner.path_strategies import NodeLimitReached
 from boom_planner.planner import Planner
-from boom_planner.pso import Polish, minimise
 from boom_planner.scene import load_scene, scene_from_mapping
 from boom_planner.trajectory import check_samples, joint_levers
 
@@ -183,10 +182,11 @@ def test_a_plan_is_pre_empted_in_its_path_stage():
         return find(*args, **kwargs)
 
     planner.paths.find = watched
-    assert planner.plan(q_a, goal, seed=0).success         # it does reach the path stage
+    # A seed whose goal pose needs a via-point (the direct leg round the ball is not clear):
+    seed = next(s for s in range(10) if "via-point" in planner.plan(q_a, goal, seed=s).message)
     assert in_path_stage
     in_path_stage.clear()
-    result = planner.plan(q_a, goal, seed=0, cancelled=lambda: bool(in_path_stage))
+    result = planner.plan(q_a, goal, seed=seed, cancelled=lambda: bool(in_path_stage))
     assert in_path_stage and result.message == "cancelled"
     assert not result.success and result.trajectory is None
 
@@ -1026,50 +1026,6 @@ def test_a_goal_only_crossed_arms_reach_is_refused_with_what_was_measured():
     assert f"of {drawn} random poses aimed at it" in result.message
     reached = int(result.message.split(", ")[1].split(" reached")[0])
     assert reached > 0 and f"{reached} with arms crossing" in result.message
-
-
-def test_the_goal_swarm_takes_its_best_onto_the_goal_while_its_best_is_far():
-    """The swarm's polish: personal bests are taken onto the goal (0.1 mm) only while the best
-    of them ends :data:`.POLISH_DISTANCE` or more from it, and only those that do; once the
-    best is on the goal nothing moves."""
-    planner = Planner(CONFIG46)
-    search, goal = planner.goal_poses, np.array([20.0, 8.0, 12.0])
-    far = np.deg2rad([[10.0, 40.0, 120.0, 100.0, 90.0, 60.0],
-                      [-30.0, 60.0, 100.0, 120.0, 60.0, 30.0]])
-    near = search.aimed_while_far(far[:1].copy(), goal)            # (the first far one, aimed)
-    assert np.linalg.norm(outlet(planner.boom, near[0]) - goal) <= 1e-4
-    q = np.vstack((far[0], near, far[1]))
-    aimed = search.aimed_while_far(q, goal)
-    errors = np.linalg.norm(outlet(planner.boom, aimed) - goal, axis=-1)
-    assert (errors <= 1e-4).all()
-    np.testing.assert_array_equal(aimed[1], near[0])              # already on it: untouched
-    settled_first = np.vstack((near, far))
-    np.testing.assert_array_equal(search.aimed_while_far(settled_first, goal), settled_first)
-
-
-def test_a_swarm_whose_warm_start_is_boxed_in_ends_on_the_goal_sooner_with_its_polish():
-    """A start of the bench's ``boxes_side`` scene (hard case 5) whose warm start, aimed at the
-    goal, collides: without the polish the swarm's best crept towards the goal for over a
-    hundred iterations; taken onto it, a feasible best ends on the goal and the swarm stops
-    far sooner."""
-    planner = Planner(CONFIG46, load_scene("bench/scenes/boxes_side.yaml", 0.5, "industry"))
-    search = planner.goal_poses
-    start = np.deg2rad([138.422, 22.073, 140.786, 30.217, 169.929, 87.538])
-    goal = np.array([2.9141, 11.2174, 11.1251])
-    fitness = planner.fitness(start, goal)
-
-    def swarm(polish):
-        rng = np.random.default_rng(5)
-        initial = search.initial_swarm(start, goal, rng)
-        return minimise(fitness, planner.boom.joint_min, planner.boom.joint_max, CONFIG46.pso,
-                        rng, initial=initial, polish=polish)
-
-    plain = swarm(None)
-    polished = swarm(Polish(lambda q: search.aimed_while_far(q, goal), POLISH_EVERY,
-                            POLISH_COUNT))
-    assert fitness.evaluate(polished.x[None]).feasible[0]
-    assert np.linalg.norm(outlet(planner.boom, polished.x) - goal) <= 1e-4
-    assert polished.nit <= plain.nit / 2
 
 
 def test_a_goal_most_poses_reach_only_near_crossing_is_still_planned():

@@ -199,36 +199,3 @@ def test_on_one_basin_the_default_improved_pso_ends_lower_on_every_seed():
               for algorithm in ("improved", "standard")}
     assert np.all(finals["improved"] < finals["standard"])
     assert np.median(finals["improved"]) < 0.1 * np.median(finals["standard"])
-
-
-def test_a_polish_that_never_improves_leaves_the_run_bit_for_bit_and_is_counted():
-    """Polish (beyond the paper): a move that only worsens changes no personal best, so the run
-    is the one without it; its evaluations are counted."""
-    settings = PSOSettings(particles=12, iterations=40, stall_iterations=0)
-    away = pso.Polish(lambda q: q + 0.5, every=10, count=3)
-    plain = minimise(sphere, -np.ones(3), np.ones(3), settings, np.random.default_rng(4))
-    polished = minimise(sphere, -np.ones(3), np.ones(3), settings, np.random.default_rng(4),
-                        polish=away)
-    assert polished.x.tobytes() == plain.x.tobytes()
-    assert polished.history.tobytes() == plain.history.tobytes()
-    assert polished.nfev == plain.nfev + 4 * 3                   # iterations 10, 20, 30, 40
-
-
-def test_a_polish_that_finds_the_optimum_is_kept_at_its_iteration():
-    """A move onto the optimum: the best is there from the first polish (iteration ``every``)
-    on, the best personal bests moved and the others not; a move that leaves every row as it
-    was costs no evaluation."""
-    settings = PSOSettings(particles=12, iterations=30, stall_iterations=0)
-    moves = []
-
-    def onto_optimum(q):
-        moves.append(q.copy())
-        return np.full_like(q, 0.3)
-
-    result = minimise(sphere, -np.ones(3), np.ones(3), settings, np.random.default_rng(4),
-                      polish=pso.Polish(onto_optimum, every=7, count=2))
-    assert len(moves) == 4 and all(m.shape == (2, 3) for m in moves)
-    assert result.history[7] == 0.0 and result.history[6] > 0.0
-    np.testing.assert_array_equal(result.x, 0.3)
-    assert (result.personal_best == 0.3).all(axis=1).sum() == 2
-    assert result.nfev == 12 * 31 + 2            # the later moves changed nothing: not evaluated

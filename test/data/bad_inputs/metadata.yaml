@@ -3,20 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 9248299976
+    nanoseconds: 9342902385
   files:
   - duration:
-      nanoseconds: 9248299976
+      nanoseconds: 9342902385
     message_count: 121
     path: bad_inputs.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797519665260884491
+      nanoseconds_since_epoch: 1797534979044484615
   message_count: 121
   relative_file_paths:
   - bad_inputs.mcap
   ros_distro: jazzy
   starting_time:
-    nanoseconds_since_epoch: 1797519665260884491
+    nanoseconds_since_epoch: 1797534979044484615
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 87
