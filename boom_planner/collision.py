@@ -70,8 +70,12 @@ from .trajectory import arm_levers, check_samples, joint_levers, unit_fractions
 
 #: Half extent of the FCL box that stands in for the ground half-space (m).
 GROUND_HALF_EXTENT = 1000.0
-#: The refusing pass of :meth:`CollisionModel.verify_legs` samples this much coarser.
-COARSE_STEP_FACTOR = 20
+#: The refusing pass of :meth:`CollisionModel.verify_legs` (and every coarse screen of a leg,
+#: :meth:`CollisionModel.coarsely_refused`) samples this much coarser than the check step (4 m
+#: of boom motion at 0.05 m).  It only refuses early, on evidence; what it lets through is
+#: verified at the check step.  20 -> 40 -> 80, interleaved on the 550 hard and shipped plans:
+#: median ratio 0.966, 0.936, one path different; random seed 11 at 80: 0.928, none different.
+COARSE_STEP_FACTOR = 80
 #: Coarse verdicts of legs kept per collision model (:meth:`CollisionModel.coarsely_refused`);
 #: beyond this many (~6 MB; a hard plan screens ~1 500 distinct legs) they are forgotten.
 COARSE_CACHE_LEGS = 20_000
