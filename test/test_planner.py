@@ -183,7 +183,9 @@ def test_a_plan_is_pre_empted_in_its_path_stage():
 
     planner.paths.find = watched
     # A seed whose goal pose needs a via-point (the direct leg round the ball is not clear):
-    seed = next(s for s in range(10) if "via-point" in planner.plan(q_a, goal, seed=s).message)
+    seed = next((s for s in range(10)
+                 if "via-point" in planner.plan(q_a, goal, seed=s).message), None)
+    assert seed is not None, "no seed of 0-9 needs a via-point: the test needs another ball"
     assert in_path_stage
     in_path_stage.clear()
     result = planner.plan(q_a, goal, seed=seed, cancelled=lambda: bool(in_path_stage))
@@ -813,10 +815,15 @@ def _walled_in_seed(planner: Planner) -> int:
     for seed in range(1, 11):
         result = planner.plan(np.deg2rad(WALLED_IN_START_DEG), np.array(WALLED_IN_GOAL),
                               seed=seed)
-        tried = re.search(r"the arm-joint lattice to (\d+) pose\(s\)", result.message)
-        if tried is not None and int(tried.group(1)) >= 2:
+        if _lattice_poses(result.message) >= 2:
             return seed
     pytest.skip("no seed of 1-10 tries the lattice for two goal poses from the walled-in start")
+
+
+def _lattice_poses(message: str) -> int:
+    """How many goal poses a failed plan's message says the lattice was tried for (0: none)."""
+    tried = re.search(r"the arm-joint lattice to (\d+) pose\(s\)", message)
+    return 0 if tried is None else int(tried.group(1))
 
 
 def test_a_failed_path_says_what_every_strategy_was_tried_on():
@@ -853,6 +860,7 @@ def test_a_walled_in_start_is_searched_by_rrt_connect_once_not_per_goal_pose():
     result = planner.plan(np.deg2rad(WALLED_IN_START_DEG), np.array(WALLED_IN_GOAL), seed=seed)
     assert not result.success
     assert "out of the start" in result.message
+    assert _lattice_poses(result.message) >= 2
     assert len(searched) == 1
     assert "RRT-Connect (600 extensions each) to 1 pose(s) blocked" in result.message
 
@@ -882,7 +890,7 @@ def test_a_plan_searches_the_lattice_from_one_configuration_at_one_limit_once(mo
     seed = _walled_in_seed(planner)
     starts = _lattice_search_starts(monkeypatch, planner)
     result = planner.plan(np.deg2rad(WALLED_IN_START_DEG), np.array(WALLED_IN_GOAL), seed=seed)
-    assert not result.success
+    assert not result.success and _lattice_poses(result.message) >= 2
     searched = [q.tobytes() for q in starts]
     assert len(searched) >= 4                       # its own slew and the turns, at least
     assert len(set(searched)) == len(searched)
