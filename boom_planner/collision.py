@@ -373,9 +373,12 @@ class CollisionModel:
         # distance; coarse verdicts pinned by :meth:`pin_screened`.  :meth:`forget` keeps both.
         self._pinned: dict[tuple[bytes, bytes, float], float] = {}
         self._pinned_coarse: dict[tuple[bytes, bytes, float], bool] = {}
-        self._plane_levers = joint_levers(boom).copy()
+        # The boom-motion metric's levers (:func:`.joint_levers`, as :func:`.check_samples`
+        # counts a leg's samples), the same without the slew's (:meth:`plane_samples`), and
+        # each arm's own (:meth:`_advance`).
+        self._joint_levers = joint_levers(boom)
+        self._plane_levers = np.concatenate(([0.0], self._joint_levers[1:]))
         self._arm_levers = arm_levers(boom)
-        self._plane_levers[0] = 0.0
         n = boom.n_arms
         self._pairs = np.array([(i, j) for i in range(n) for j in range(i + 2, n)],
                                dtype=int).reshape(-1, 2)
@@ -692,11 +695,10 @@ class CollisionModel:
                 return Verification(False, None, index, "two arms cross each other")
         if not self.has_obstacles:
             return Verification(True, None, None, "")
-        levers = joint_levers(self.boom)
         min_clearance, offset = np.inf, 0
         smallest: list[float] = []
         for (a, b), known in zip(legs, pinned):
-            travel = float(np.abs(b - a) @ levers)
+            travel = float(np.abs(b - a) @ self._joint_levers)
             count = max(2, int(np.ceil(travel / check_step)) + 1)
             if known is not None:
                 min_clearance = min(min_clearance, known)
