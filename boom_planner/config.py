@@ -257,6 +257,17 @@ def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return flat
 
 
+#: libyaml's parser where PyYAML has it (PyPI's wheels and Debian's python3-yaml do), else the
+#: pure-Python one: the same documents, a boom's parameter file parsed in 3 instead of 25 ms, which
+#: every ``boom-plan`` process pays before its plan.
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def parse_yaml(text: str) -> Any:
+    """``text`` parsed as ``yaml.safe_load`` does (plain data only), with libyaml if present."""
+    return yaml.load(text, Loader=_SAFE_LOADER)
+
+
 def read_parameter_file(path: str | Path) -> dict[str, Any]:
     """Read a ROS 2 parameter file and return its parameters, flattened.
 
@@ -269,7 +280,7 @@ def read_parameter_file(path: str | Path) -> dict[str, Any]:
     except OSError as exc:
         raise ConfigError("--config", f"cannot read {path}: {exc.strerror}") from None
     try:
-        document = yaml.safe_load(text)
+        document = parse_yaml(text)
     except yaml.YAMLError as exc:
         raise ConfigError("--config", f"{path} is not valid YAML: {exc}".replace("\n", " ")) \
             from None

@@ -38,7 +38,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import yaml
 
-from .config import ConfigError
+from .config import ConfigError, parse_yaml
 
 #: Radius of an overhead conductor as the collision model sees it (m).
 POWER_LINE_RADIUS = 0.02
@@ -236,7 +236,7 @@ def load_scene(path: str | Path, default_clearance: float, power_line_rule: str)
     """Read a scene YAML file; errors name the file and the entry."""
     path = Path(path)
     try:
-        document = yaml.safe_load(path.read_text())
+        document = parse_yaml(path.read_text())
     except OSError as exc:
         raise ConfigError("--obstacles", f"cannot read {path}: {exc.strerror}") from None
     except yaml.YAMLError as exc:

@@ -150,6 +150,18 @@ def test_bad_arguments_give_one_line_and_exit_2(args, words):
     assert len(out.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.parametrize("option", ["--config", "--obstacles"])
+def test_malformed_yaml_names_the_file_and_line_and_exits_2(tmp_path, capsys, option):
+    # (the files are parsed with libyaml where PyYAML has it: its errors must stay as specific)
+    path = tmp_path / "broken.yaml"
+    path.write_text("/**:\n  ros__parameters:\n    boom: {arm_lengths: [10.0, 9.0\n")
+    args = ["--goal", "30", "0", "20", option, str(path)]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert f"{option}: {path} is not valid YAML" in err and "line 4" in err
+    assert len(err.strip().splitlines()) == 1
+
+
 def test_an_unreachable_goal_is_a_failed_goal_not_a_failed_run(capsys):
     assert main(["--config", "config/paper_sim.yaml", "--goal", "0", "0", "60", "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
