@@ -570,29 +570,35 @@ def _line_scene(start, end, kv):
 def test_a_turn_the_raised_boom_cannot_make_under_a_line_is_made_upright():
     """A 132 kV line 29 m up passing 8.7 m from the slewing axis (a random scene of the line
     kind, not the bench's): the raised stretched boom (the lattice's hub, arm 1 at 80 deg)
-    comes within the line's 6.1 m clearance on the line's side, so it cannot slew from the
-    transport pose's side to the goal's.  Raised upright it keeps the 8.7 m and turns there;
-    with that turn the goal is planned and every clearance kept.  Turning at the hub only, the
-    lattice finds no path to the same goal configuration, and says the turn stopped it."""
+    comes within the line's 6.1 m clearance wherever it faces the line's side, so it cannot
+    slew from the transport pose's side (slew 0) round to 240 deg.  Raised upright it keeps
+    the 8.7 m and turns there; with that turn the lattice joins a pose at 240 deg to the hub
+    at 0, every clearance kept.  Turning at the hub only, it finds no path and says the turn
+    stopped it.  (Between given poses, not the poses a plan picks: which turn a plan needs
+    depends on the goal pose its swarm settles on, which differs in the last bits of numpy's
+    vectorised sine from one CPU to another.)"""
     scene = _line_scene([10.736, 59.675, 29.108], [-27.313, -54.133, 29.108], 132.0)
-    start, goal = CONFIG46.boom.transport_pose, np.array([8.379, -4.673, 19.412])
     planner = Planner(CONFIG46, scene)
     lattice, check = planner.paths.lattice, planner.paths.check
-    turn, turns = lattice._turn_at_hub, []
-
-    def recording(a, b, leg_check):
-        turns.append(turn(a, b, leg_check))
-        return turns[-1]
-
-    lattice._turn_at_hub = recording
-    result = planner.plan(start, goal, seed=1)
-    assert_valid_plan(planner, result, goal)          # (its shortcut may cut the turn again)
-    upright = turns[-1]
+    hub = lattice.lattice().configurations(np.array([lattice.lattice().hub]), 0.0)[0]
+    far = hub.copy()
+    far[0] = np.deg2rad(240.0)
+    goal_q = far.copy()
+    goal_q[1] = np.deg2rad(70.0)                     # lowered a little at the far slew
+    assert planner.collision.is_clear(np.vstack((hub, far, goal_q))).all()
+    assert not check.is_clear(np.vstack((hub, far)), LegCheck.VERIFIED)   # (the plain slew)
+    upright = lattice._turn_at_hub(hub, far, LegCheck.VERIFIED)
     assert upright is not None and len(upright) == 2
     assert np.allclose(upright[:, 1], CONFIG46.boom.joint_max[1])
     assert np.allclose(upright[:, 2:], np.pi)                       # stretched, upright
-    assert abs(upright[1, 0] - upright[0, 0]) > np.deg2rad(30)      # and turned there
+    np.testing.assert_allclose(upright[:, 0], [0.0, far[0]])        # and turned there
     assert (planner.collision.fcl_distances(upright) >= planner.collision.clearances).all()
+    found = lattice.find(hub, goal_q, np.random.default_rng(1), lambda: False)
+    assert found is not None and found.verification.collision_free
+    assert np.isclose(found.waypoints[:, 1], CONFIG46.boom.joint_max[1]).any()
+    samples = np.vstack([check_samples(planner.boom, a, b, 0.02)
+                         for a, b in zip(found.waypoints[:-1], found.waypoints[1:])])
+    assert planner.collision.verify(samples).collision_free
 
     def at_the_hub_only(a, b, leg_check):
         return np.empty((0, a.size)) if check.is_clear(np.vstack((a, b)), leg_check) else None
@@ -600,7 +606,7 @@ def test_a_turn_the_raised_boom_cannot_make_under_a_line_is_made_upright():
     lattice._turn_at_hub = at_the_hub_only
     lattice._turn_folded = lambda *args: None       # (the fallback after both: not this test's)
     lattice.new_plan()
-    assert lattice.find(start, result.joints, np.random.default_rng(1), lambda: False) is None
+    assert lattice.find(hub, goal_q, np.random.default_rng(1), lambda: False) is None
     assert lattice.blocked == "turn"
 
 
