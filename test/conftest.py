@@ -23,6 +23,10 @@ The tests start the installed console scripts (``planner_node``, ``boom-bag``, .
 would; the scripts directory of the interpreter running pytest (``.venv/bin``) goes first on
 ``PATH`` so that ``python -m pytest`` finds them without an activated venv.
 
+Numerics: pinned to what an AVX2 CPU computes (:mod:`boom_planner.reproducible`), in this process
+and the nodes and tools it starts, so that the bags in ``test/data/`` replay equal to their
+recording on a CPU with AVX-512 and on one without.
+
 Fast DDS transport: UDPv4 only (``FASTDDS_BUILTIN_TRANSPORTS``, Fast DDS >= 2.13).  The
 dead-man tests SIGKILL nodes on purpose, and Fast DDS 2.14's shared-memory transport does not
 recover from that for the participants left alive: their shared-memory ports can keep losing
@@ -38,6 +42,9 @@ import random
 import sysconfig
 import time
 
+from boom_planner import reproducible
+
+reproducible.pin()      # (before anything imports numpy: the shipped bags replay bit for bit)
 os.environ["ROS_DOMAIN_ID"] = str(random.Random(os.getpid() ^ time.time_ns()).randint(1, 100))
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ["FASTDDS_BUILTIN_TRANSPORTS"] = "UDPv4"

@@ -24,8 +24,8 @@ directory as ``params.yaml``, where ``boom-bag replay`` finds it.
 Sessions:
 
 ``section6``
-    the paper's Section 6 goal (45.5, 0, 1.5) m from the folded transport pose (a 122 s
-    unfolding, 1221 trajectory points: the largest bag);
+    the paper's Section 6 goal (45.5, 0, 1.5) m from the folded transport pose (a 191 s
+    unfolding, 298 trajectory points);
 ``obstacles``
     from a deployed pose (``DEPLOYED``), two obstacles (a box and a sphere, ``boom/obstacles``
     markers with ``clearance=1.0``), then three goals around them (the first needs a
@@ -65,15 +65,19 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
-import rclpy
-import yaml
-from rclpy.duration import Duration
-from visualization_msgs.msg import Marker, MarkerArray
+from boom_planner import reproducible
 
-from boom_planner.bag.session import INPUTS, OUTPUTS, PARAMS_NAME
-from boom_planner.ros.topics import TOPICS
-from boom_planner.ros.processes import node_command, stop_process
-from boom_planner.nodes.remote_controller import RemoteController
+reproducible.pin()      # (before numpy, here and in the nodes: the bags replay on any x86-64)
+
+import rclpy  # noqa: E402
+import yaml  # noqa: E402
+from rclpy.duration import Duration  # noqa: E402
+from visualization_msgs.msg import Marker, MarkerArray  # noqa: E402
+
+from boom_planner.bag.session import INPUTS, OUTPUTS, PARAMS_NAME  # noqa: E402
+from boom_planner.ros.topics import TOPICS  # noqa: E402
+from boom_planner.ros.processes import node_command, stop_process  # noqa: E402
+from boom_planner.nodes.remote_controller import RemoteController  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 PAPER_GOAL = (45.5, 0.0, 1.5)
