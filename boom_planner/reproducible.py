@@ -19,9 +19,10 @@ numpy picks its vectorised loops (sine, cosine, exponential, ...) by the CPU's f
 is imported, and its bundled OpenBLAS picks its matrix kernels by the CPU model; the AVX-512
 loops and kernels round some last bits differently from the AVX2 ones.  The swarm (Eq. 5-7) and
 the searches after it turn such a bit into another goal pose or another via-point, so a plan made
-on one CPU need not be, bit for bit, the plan made on another: the shipped bags recorded on one
-machine of this project's kind replayed on another (an AMD EPYC without AVX-512) with 298
-trajectory points instead of 297 (``test/data/section6``).
+on one CPU need not be, bit for bit, the plan made on another: ``test/data/section6``, recorded on
+an earlier machine of this project's kind, replayed on an AMD EPYC without AVX-512 with 298
+trajectory points instead of 297 (the earlier machine's CPU is not known; AVX-512 dispatch is
+the likely difference).
 
 :func:`pin` sets the two environment variables that make every x86-64 CPU with AVX2 and FMA (all
 since 2013) take the AVX2 loops (``NPY_DISABLE_CPU_FEATURES``) and OpenBLAS's Haswell kernels
