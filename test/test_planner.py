@@ -575,8 +575,8 @@ def test_a_turn_the_raised_boom_cannot_make_under_a_line_is_made_upright():
     the 8.7 m and turns there; with that turn the lattice joins a pose at 240 deg to the hub
     at 0, every clearance kept.  Turning at the hub only, it finds no path and says the turn
     stopped it.  (Between given poses, not the poses a plan picks: which turn a plan needs
-    depends on the goal pose its swarm settles on, which differs in the last bits of numpy's
-    vectorised sine from one CPU to another.)"""
+    depends on the goal pose its swarm settles on, which the last bits of numpy's and
+    OpenBLAS's CPU-dispatched code can change from one CPU to another: reproducible.py.)"""
     scene = _line_scene([10.736, 59.675, 29.108], [-27.313, -54.133, 29.108], 132.0)
     planner = Planner(CONFIG46, scene)
     lattice, check = planner.paths.lattice, planner.paths.check
