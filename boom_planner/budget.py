@@ -82,6 +82,10 @@ class LatticeBudget:
     #: Nodes a search for the meeting in one plane may classify (:meth:`.LatticePath.
     #: _met_in_plane`, tried where no chain of one side reaches the hub).
     meeting_nodes: int = 20_000
+    #: A path on screened legs that fails the verification is searched again on verified legs
+    #: when its searches asked about fewer nodes than this, and mended round the legs that fail
+    #: when they asked about more (:meth:`.LatticePath.find`).
+    mend_after_nodes: int = 10_000
     #: Distance maps to other targets than the hub a lattice keeps (the last asked for; each
     #: ~8 MB, ~0.15 s a breadth-first pass on the five-arm boom).
     kept_maps: int = 2
@@ -139,5 +143,9 @@ class SearchBudget:
     #: Arm crossings of legs taken on the screen's verdict are checked this many
     #: ``check_step`` apart.
     screen_crossing_steps: int = 4
+    #: How far (deg) the midpoint of a leg the verification refuses may be moved in one arm
+    #: joint for the detour that mends it (:meth:`.PathChecker.mended`), the least first: up
+    #: to half a lattice step.
+    detour_deg: tuple[float, ...] = (1.0, 2.0, 5.0)
     #: The lattice.
     lattice: LatticeBudget = field(default_factory=LatticeBudget)

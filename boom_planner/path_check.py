@@ -117,6 +117,64 @@ class PathChecker:
             check = self.verify(short)
         return Found(short, check)
 
+    def mended(self, path: np.ndarray) -> Found | None:
+        """``path`` with each leg the verification refuses replaced by two legs through the
+        leg's midpoint moved one way or the other in one arm joint, verified; None when some
+        refused leg has no such detour.
+
+        A lattice path on screened legs that fails the verification mostly fails on a leg or
+        two that graze a clearance: a random building scene's path failed on three lattice
+        steps 1-5 cm inside (a 20 kV line's 6.1 m, the cab's 0.3 m; their nodes keep
+        :attr:`.LatticeBudget.margin` beyond).  The midpoints are tried the smallest move of
+        :attr:`.SearchBudget.detour_deg` first (the least swerve of the boom), among equal
+        moves by their numpy slack (the least distance less clearance), most first; those
+        inside a clearance, beyond a joint limit or with arms crossing left out, the first
+        :data:`DETOUR_TRIES` verified.  Each leg is verified alone and a path's verification
+        is its legs' (:meth:`.CollisionModel.verify_legs`), so the verdict is composed from
+        theirs.
+        """
+        kept, smallest = [path[0]], []
+        for a, b in zip(path[:-1], path[1:]):
+            leg = self.verify(np.vstack((a, b)))
+            if not leg.collision_free:
+                detour = self._detour(a, b)
+                if detour is None:
+                    return None
+                middle, leg = detour
+                kept.append(middle)
+            if leg.min_clearance is not None:
+                smallest.append(leg.min_clearance)
+            kept.append(b)
+        return Found(np.vstack(kept),
+                     Verification(True, min(smallest) if smallest else None, None, ""))
+
+    def _detour(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, Verification] | None:
+        """The midpoint of :meth:`mended`'s detour round the leg ``a -> b`` and the detour's
+        verification, or None."""
+        boom = self.collision.boom
+        joints = np.arange(1, a.size)
+        moves = []
+        for offset in np.radians(self.budget.detour_deg):
+            for sign in (1.0, -1.0):
+                move = np.zeros((joints.size, a.size))
+                move[joints - 1, joints] = sign * offset
+                moves.append(move)
+        middles = (a + b) / 2.0 + np.vstack(moves)
+        slack = (self.collision.obstacle_distances(middles, horizon=0.0)
+                 - self.collision.clearances).min(axis=1, initial=np.inf)
+        level = np.repeat(np.arange(len(self.budget.detour_deg)), 2 * joints.size)
+        usable = (np.all((middles >= boom.joint_min) & (middles <= boom.joint_max), axis=1)
+                  & ~self.collision.self_collisions(middles) & (slack > 0.0))
+        order = np.lexsort((-slack, level))
+        middles = middles[order[usable[order]]][:DETOUR_TRIES]
+        detours = [np.vstack((a, middle, b)) for middle in middles]
+        for middle, detour, refused in zip(middles, detours, self.refused(detours)):
+            if not refused:
+                verification = self.verify(detour)
+                if verification.collision_free:
+                    return middle, verification
+        return None
+
     def shortcut(self, path: np.ndarray, check: LegCheck) -> np.ndarray:
         """Drop via-points whose neighbours can be joined by one clear leg.
 
@@ -166,6 +224,8 @@ class PathChecker:
         return clear
 
 
+#: Detours round a refused leg :meth:`PathChecker.mended` verifies at most.
+DETOUR_TRIES = 6
 #: Legs :meth:`PathChecker.shortcut` screens a round when it narrows down the farthest joinable
 #: point (the first round's farthest is the path's end).
 SHORTCUT_PROBES = 4

@@ -373,18 +373,46 @@ class LatticePath:
 
     def find(self, start: np.ndarray, goal_q: np.ndarray, rng: np.random.Generator,
              cancelled: Cancelled) -> Found | None:
-        """Legs on the screen's verdict first, all of them verified if that path fails."""
+        """Legs on the screen's verdict first, all of them verified if that path fails.
+
+        The verified pass searches the lattice again at about the screened pass's cost in
+        nodes, for a chain of legs that keep the clearances, whose path mostly takes less time
+        than the screened one with the refused legs mended (:meth:`.PathChecker.mended`): of
+        five such plans on the bench's and random scenes, three 4-20 % more motion mended (up
+        to 10 s), one 5 % less.  Where the screened pass asked about
+        :attr:`.LatticeBudget.mend_after_nodes` or more, its path is mended instead (and
+        shortcut again where that verifies): a random building goal (seed 13, ``rbuilding_2``
+        6) whose screened pass asked about 20 000, 1.22 -> 0.76 s, its motion 179 -> 189 s
+        (``bench/TUNING.md``).
+        """
         self.blocked = ""
         for check in (LegCheck.SCREENED, LegCheck.VERIFIED):
+            asked = self._asked_nodes
             wound = self.path(start, goal_q, cancelled, check)
             if wound is None:
                 return None
             found = self.check.shortened(wound)
+            if (not found.verification.collision_free
+                    and self._asked_nodes - asked >= self.budget.lattice.mend_after_nodes):
+                found = self._mended(found)
             if found.verification.collision_free:
                 self.blocked = ""
                 return found
             self.blocked = "verification"
         return None
+
+    def _mended(self, found: Found) -> Found:
+        """``found`` (refused by the verification) mended (:meth:`.PathChecker.mended`) and
+        shortcut on screened legs where that verifies; ``found`` when it cannot be mended."""
+        mended = self.check.mended(found.waypoints)
+        if mended is None:
+            return found
+        short = self.check.shortcut(mended.waypoints, LegCheck.SCREENED)
+        if len(short) < len(mended.waypoints):
+            verification = self.check.verify(short)
+            if verification.collision_free:
+                return Found(short, verification)
+        return mended
 
     def path(self, start: np.ndarray, goal_q: np.ndarray, cancelled: Cancelled,
              check: LegCheck) -> np.ndarray | None:

@@ -81,3 +81,49 @@ def test_the_shortcut_screens_several_legs_a_round(checker):
     assert len(short) == 3
     assert len(batches) <= math.ceil(math.log(len(path), SHORTCUT_PROBES)) + 1
     assert max(batches) == SHORTCUT_PROBES
+
+
+def _over_the_block(elevation_deg: float) -> np.ndarray:
+    """The stretched boom at ``elevation_deg`` slewing from 20 to 70 deg: beside the block at
+    both ends, over it (at 16 deg: 0.2 m inside its 1 m clearance) midway."""
+    a = np.array([math.radians(20.0), math.radians(elevation_deg), *[math.pi] * 4])
+    b = a.copy()
+    b[0] = math.radians(70.0)
+    return np.vstack((a, b))
+
+
+def test_a_leg_that_grazes_a_clearance_is_mended_through_a_midpoint_moved_in_one_arm_joint(
+        checker):
+    leg = _over_the_block(16.0)
+    assert checker.verify(leg[:1]).collision_free and checker.verify(leg[1:]).collision_free
+    assert not checker.verify(leg).collision_free
+    mended = checker.mended(leg)
+    assert mended is not None and len(mended.waypoints) == 3
+    np.testing.assert_array_equal(mended.waypoints[[0, -1]], leg)
+    moved = mended.waypoints[1] - leg.mean(axis=0)
+    assert np.count_nonzero(np.abs(moved) > 1e-12) == 1
+    # Arm 1 raised by the least move (the other arm joints are at their upper limits):
+    assert moved[1] == pytest.approx(math.radians(min(checker.budget.detour_deg)))
+    whole = checker.verify(mended.waypoints)
+    assert mended.verification.collision_free and whole.collision_free
+    assert mended.verification.min_clearance == pytest.approx(whole.min_clearance)
+    assert whole.min_clearance > BLOCK.obstacles[0].clearance
+
+
+def test_only_the_refused_legs_of_a_path_are_mended(checker):
+    leg = _over_the_block(16.0)
+    before, after = leg[0].copy(), leg[1].copy()
+    before[1] = after[1] = math.radians(40.0)           # (raised well above the block)
+    path = np.vstack((before, leg, after))
+    assert checker.verify(path[:2]).collision_free and checker.verify(path[2:]).collision_free
+    mended = checker.mended(path)
+    assert mended is not None and mended.verification.collision_free
+    np.testing.assert_array_equal(mended.waypoints[[0, 1, 3, 4]], path)
+    assert checker.verify(mended.waypoints).collision_free
+
+
+def test_a_leg_deep_in_an_obstacle_is_not_mended(checker):
+    """Midway 1 m inside the block: a midpoint moved up to 5 deg in any arm joint is still in
+    its clearance."""
+    leg = _over_the_block(10.0)
+    assert checker.mended(leg) is None

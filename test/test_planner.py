@@ -847,6 +847,40 @@ def test_a_failed_path_says_what_every_strategy_was_tried_on():
         assert words in result.message
 
 
+@pytest.mark.parametrize("asked", [LatticeBudget().mend_after_nodes - 1,
+                                   LatticeBudget().mend_after_nodes])
+def test_a_screened_lattice_path_grazing_a_clearance_is_mended_after_a_costly_search(asked):
+    """A lattice path on screened legs that the verification refuses on one leg (the stretched
+    boom slewing low over a block, 0.2 m inside its 1 m clearance midway): searched again on
+    verified legs after a search that asked about fewer than ``mend_after_nodes`` nodes (here
+    the same leg again: no path), mended round that leg after a costlier one."""
+    block = {"name": "block", "type": "box", "size": [10.0, 10.0, 8.0],
+             "position": [25.0 * math.cos(math.pi / 4), 25.0 * math.sin(math.pi / 4), 0.0],
+             "clearance": 1.0}
+    planner = Planner(CONFIG46, scene_from_mapping({"obstacles": [block]}, 0.5, "industry"))
+    lattice = planner.paths.lattice
+    start = np.array([math.radians(20.0), math.radians(16.0), *[math.pi] * 4])
+    goal_q = start.copy()
+    goal_q[0] = math.radians(70.0)
+    assert not planner.verify_path(np.vstack((start, goal_q))).collision_free
+    searched = []
+
+    def path(start, goal_q, cancelled, check):      # (a search that asked about ``asked``)
+        searched.append(check)
+        lattice._asked_nodes += asked
+        return np.vstack((start, goal_q))
+    lattice.path = path
+    found = lattice.find(start, goal_q, np.random.default_rng(0), lambda: False)
+    if asked < LatticeBudget().mend_after_nodes:
+        assert searched == [LegCheck.SCREENED, LegCheck.VERIFIED]
+        assert found is None and lattice.blocked == "verification"
+        return
+    assert searched == [LegCheck.SCREENED]
+    assert found is not None and found.verification.collision_free and lattice.blocked == ""
+    assert len(found.waypoints) == 3 and found.waypoints[1, 1] > start[1]
+    assert planner.verify_path(found.waypoints).collision_free
+
+
 def test_a_walled_in_start_is_searched_by_rrt_connect_once_not_per_goal_pose():
     """The start of :data:`WALLED_IN_START_DEG` is walled in: the lattice exhausts every chain
     out of it, whatever the goal pose.  RRT-Connect then runs once, towards the best goal pose,
