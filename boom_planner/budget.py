@@ -63,7 +63,7 @@ class LatticeBudget:
     lookahead: int = 64
     #: Times a chain is searched again from where a blocked leg began (as many again from the
     #: sources) before the search gives up.
-    repairs: int = 12
+    repairs: int = 24
     #: Slew turns (deg) tried when no chain leaves a configuration at its own slew (after the
     #: other end's slew): the folded boom turned away from what blocks it, unfolded there.  The
     #: small ones last: a boom curled low beside a tank sweeps into it or the truck on a
