@@ -847,6 +847,35 @@ def test_a_failed_path_says_what_every_strategy_was_tried_on():
         assert words in result.message
 
 
+#: A 380 kV line 24 m up crossing the work area 8.7 m from the slewing axis, and the truck's cab
+#: and front outriggers (random seed 16's ``rline_3``, ``bench/random_scenes.py``).
+LOW_380KV_LINE = scene_from_mapping({"obstacles": [
+    {"name": "line_380kv", "type": "power_line", "voltage_kv": 380.0,
+     "start": [-59.8444, 9.7421, 24.0535], "end": [54.5845, -26.3968, 24.0535]},
+    {"name": "cab", "type": "box", "size": [2.4, 2.5, 3.0], "position": [7.5, 0.0, -2.3],
+     "clearance": 0.3},
+    {"name": "outrigger_front_left", "type": "box", "size": [0.6, 6.0, 0.8],
+     "position": [1.5, 3.5, -3.4], "clearance": 0.3},
+    {"name": "outrigger_front_right", "type": "box", "size": [0.6, 6.0, 0.8],
+     "position": [1.5, -3.5, -3.4], "clearance": 0.3},
+    {"name": "ground", "type": "ground", "z": -3.8}]}, 0.5, "industry")
+
+
+@pytest.mark.parametrize("seed, goal", [(10, (7.9305, 2.0526, 0.2570)),
+                                        (22, (1.3888, -6.0669, 4.3378))])
+def test_a_goal_beside_the_truck_under_a_380_kv_line_is_planned_from_the_transport_pose(
+        seed, goal):
+    """The line's 15.24 m clearance holds the raised stretched boom (the lattice's hub) at every
+    slew, so the boom unfolds from the transport pose into the goal pose's arms in one plane: a
+    search that creeps along a wall of arm crossings, one node a repair.  With 12 repairs both
+    goals failed (after 1.2-1.6 s); with :attr:`.LatticeBudget.repairs` (24) they are
+    planned."""
+    planner = Planner(CONFIG46, LOW_380KV_LINE)
+    assert planner.collision.clearances[0] == pytest.approx(15.24)
+    result = planner.plan(CONFIG46.boom.transport_pose, np.array(goal), seed=seed)
+    assert_valid_plan(planner, result, np.array(goal))
+
+
 @pytest.mark.parametrize("asked", [LatticeBudget().mend_after_nodes - 1,
                                    LatticeBudget().mend_after_nodes])
 def test_a_screened_lattice_path_grazing_a_clearance_is_mended_after_a_costly_search(asked):
