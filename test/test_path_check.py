@@ -102,7 +102,7 @@ def test_a_leg_that_grazes_a_clearance_is_mended_through_a_midpoint_moved_in_one
     np.testing.assert_array_equal(mended.waypoints[[0, -1]], leg)
     moved = mended.waypoints[1] - leg.mean(axis=0)
     assert np.count_nonzero(np.abs(moved) > 1e-12) == 1
-    # Arm 1 raised by the least move (the other arm joints are at their upper limits):
+    # Arm 1 raised by the least move (of the least moves, the one most clear of the block):
     assert moved[1] == pytest.approx(math.radians(min(checker.budget.detour_deg)))
     whole = checker.verify(mended.waypoints)
     assert mended.verification.collision_free and whole.collision_free
