@@ -17,6 +17,7 @@
 import math
 import re
 from dataclasses import replace
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -24,7 +25,7 @@ import pytest
 
 from boom_planner.budget import LatticeBudget, SearchBudget
 from boom_planner.collision import CollisionModel
-from boom_planner.config import load_config
+from boom_planner.config import load_config, parse_yaml
 from boom_planner.errors import PlanCancelled
 from boom_planner.goal_pose import GoalPoseSearch, arc_poses
 from boom_planner.kinematics import in_limits, joint_points, outlet
@@ -847,18 +848,14 @@ def test_a_failed_path_says_what_every_strategy_was_tried_on():
         assert words in result.message
 
 
-#: A 380 kV line 24 m up crossing the work area 8.7 m from the slewing axis, and the truck's cab
-#: and front outriggers (random seed 16's ``rline_3``, ``bench/random_scenes.py``).
-LOW_380KV_LINE = scene_from_mapping({"obstacles": [
-    {"name": "line_380kv", "type": "power_line", "voltage_kv": 380.0,
-     "start": [-59.8444, 9.7421, 24.0535], "end": [54.5845, -26.3968, 24.0535]},
-    {"name": "cab", "type": "box", "size": [2.4, 2.5, 3.0], "position": [7.5, 0.0, -2.3],
-     "clearance": 0.3},
-    {"name": "outrigger_front_left", "type": "box", "size": [0.6, 6.0, 0.8],
-     "position": [1.5, 3.5, -3.4], "clearance": 0.3},
-    {"name": "outrigger_front_right", "type": "box", "size": [0.6, 6.0, 0.8],
-     "position": [1.5, -3.5, -3.4], "clearance": 0.3},
-    {"name": "ground", "type": "ground", "z": -3.8}]}, 0.5, "industry")
+def _low_380kv_line():
+    """The bench's 380 kV line scene (its truck: cab, outriggers, ground) with the line moved to
+    random seed 16's ``rline_3``: 24 m up, crossing the work area 8.7 m from the slewing axis."""
+    mapping = parse_yaml(Path("bench/scenes/line_380kv.yaml").read_text())
+    line = mapping["obstacles"][0]
+    assert line["type"] == "power_line" and line["voltage_kv"] == 380.0
+    line["start"], line["end"] = [-59.8444, 9.7421, 24.0535], [54.5845, -26.3968, 24.0535]
+    return scene_from_mapping(mapping, 0.5, "industry")
 
 
 @pytest.mark.parametrize("seed, goal", [(10, (7.9305, 2.0526, 0.2570)),
@@ -870,7 +867,7 @@ def test_a_goal_beside_the_truck_under_a_380_kv_line_is_planned_from_the_transpo
     search that creeps along a wall of arm crossings, one node a repair.  With 12 repairs both
     goals failed (after 1.2-1.6 s); with :attr:`.LatticeBudget.repairs` (24) they are
     planned."""
-    planner = Planner(CONFIG46, LOW_380KV_LINE)
+    planner = Planner(CONFIG46, _low_380kv_line())
     assert planner.collision.clearances[0] == pytest.approx(15.24)
     result = planner.plan(CONFIG46.boom.transport_pose, np.array(goal), seed=seed)
     assert_valid_plan(planner, result, np.array(goal))
