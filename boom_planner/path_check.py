@@ -37,6 +37,7 @@ import numpy as np
 
 from .budget import SearchBudget
 from .collision import CollisionModel, Verification
+from .kinematics import in_limits
 
 
 class LegCheck(enum.Enum):
@@ -163,8 +164,8 @@ class PathChecker:
         slack = (self.collision.obstacle_distances(middles, horizon=0.0)
                  - self.collision.clearances).min(axis=1, initial=np.inf)
         level = np.repeat(np.arange(len(self.budget.detour_deg)), 2 * joints.size)
-        usable = (np.all((middles >= boom.joint_min) & (middles <= boom.joint_max), axis=1)
-                  & ~self.collision.self_collisions(middles) & (slack > 0.0))
+        usable = (in_limits(boom, middles) & ~self.collision.self_collisions(middles)
+                  & (slack > 0.0))
         order = np.lexsort((-slack, level))
         middles = middles[order[usable[order]]][:DETOUR_TRIES]
         detours = [np.vstack((a, middle, b)) for middle in middles]
