@@ -23,18 +23,21 @@ Both nodes read ``params_file`` (default: the installed ``share/boom_planner/con
 boom_46m.yaml``), as ``boom-plan --config`` does.  A ``params_file`` that is not a readable
 parameter file, or an ``obstacles_file`` that is not a valid scene, stops the launch with one
 message before any node starts (:mod:`boom_planner.launch_checks`); when either node exits, the
-launch shuts the other down (a sim must not run on without its planner, nor the reverse).
+launch shuts the other down (a sim must not run on without its planner, nor the reverse).  The two
+nodes start together, so they announce themselves for 2 s (``config/fastdds_discovery.xml``, see
+:mod:`boom_planner.ros.discovery_profile`) unless a Fast DDS profile of the integrator's is set.
 Drive it with ``ros2 run boom_planner remote_controller --goal 45.5 0 1.5``.
 """
 
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, OpaqueFunction, Shutdown
+from launch.actions import DeclareLaunchArgument, LogInfo, OpaqueFunction, Shutdown
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from launch_ros.substitutions import FindPackageShare
 
 from boom_planner.launch_checks import check_obstacles_file, check_params_file
+from boom_planner.ros import discovery_profile
 
 
 def nodes(context, *args, **kwargs) -> list:
@@ -43,6 +46,7 @@ def nodes(context, *args, **kwargs) -> list:
     obstacles_file = LaunchConfiguration("obstacles_file").perform(context)
     check_obstacles_file(obstacles_file)
     return [
+        LogInfo(msg=discovery_profile.apply(context.environment)),
         Node(
             package="boom_planner",
             executable="planner_node",

@@ -72,3 +72,13 @@ def test_the_launch_file_checks_first_and_shuts_down_when_a_node_exits():
         on_exit = [k.value for k in call.keywords if k.arg == "on_exit"]
         assert on_exit and getattr(on_exit[0].func, "id", "") == "Shutdown"
     assert "OpaqueFunction" in names
+
+
+def test_the_launch_sets_the_discovery_profile_before_the_nodes_start():
+    tree = ast.parse(LAUNCH.read_text())
+    nodes_fn = next(f for f in tree.body if isinstance(f, ast.FunctionDef) and f.name == "nodes")
+    calls = [n for n in ast.walk(nodes_fn) if isinstance(n, ast.Call)]
+    applied = [c for c in calls if getattr(c.func, "attr", "") == "apply"]
+    started = [c for c in calls if getattr(c.func, "id", "") == "Node"]
+    assert [ast.unparse(c) for c in applied] == ["discovery_profile.apply(context.environment)"]
+    assert applied[0].lineno < min(c.lineno for c in started)

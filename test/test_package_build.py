@@ -83,8 +83,10 @@ def test_colcon_install_tree(install):
         assert executable.is_file() and os.access(executable, os.X_OK), script
     share = prefix / "share" / "boom_planner"
     assert (share / "package.xml").is_file()
-    configs = sorted(p.name for p in (share / "config").glob("*.yaml"))
-    assert configs == sorted(p.name for p in (ROOT / "config").glob("*.yaml"))
+    for pattern in ("*.yaml", "*.xml"):
+        configs = sorted(p.name for p in (share / "config").glob(pattern))
+        assert configs == sorted(p.name for p in (ROOT / "config").glob(pattern)), pattern
+    assert (share / "config" / "fastdds_discovery.xml").is_file()
     assert (share / "config" / "scenes" / "building.yaml").is_file()
     assert (share / "launch" / "boom.launch.py").is_file()
     assert (prefix / "share" / "ament_index" / "resource_index" / "packages" /

@@ -17,7 +17,9 @@
 Starts ``planner_node`` and ``boom_sim_node`` as separate processes with the same parameter file
 (``--ros-args --params-file``; the sim with ``time_scale`` so the ~2 min unfolding from the
 transport pose takes ~12 s), waits until the planner says it is ready, then drives the boom as an
-operator does on a pour:
+operator does on a pour.  The three participants start within a second, so the demo and its nodes
+announce themselves for 2 s (:mod:`boom_planner.ros.discovery_profile`) unless a Fast DDS profile
+of the user's is set:
 
 1. a first goal, ``--first`` (30, 10, 20) m, from the folded transport pose;
 2. while the boom unfolds, after ``--retarget-after`` s, the paper's goal (45.5, 0, 1.5) m: the
@@ -47,6 +49,7 @@ from typing import Sequence
 
 import rclpy
 
+from boom_planner.ros import discovery_profile
 from boom_planner.ros.parameters import StartupError, default_params_file
 from boom_planner.ros.processes import node_command, stop_process
 
@@ -87,7 +90,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     began = time.monotonic()
     print(f"boom-demo: parameters {params}, sim time x{args.time_scale:g}, "
-          f"ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0')}")
+          f"ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0')}; "
+          f"{discovery_profile.apply(os.environ)}")
     processes = [
         subprocess.Popen(node_command("planner_node", params)),
         subprocess.Popen(node_command("boom_sim_node", params, "-p",
