@@ -20,8 +20,9 @@ Each run is what ``boom-demo`` does: a process creates a remote (``RemoteControl
 starts ``planner_node`` and ``boom_sim_node``, and waits until the remote says they are ready
 (:meth:`RemoteController.wait_ready`: the planner's latched state, its goal subscription, the
 sim's outlet and every answer topic matched).  Runs alternate between Fast DDS's defaults and
-``config/fastdds_discovery.xml`` (:mod:`boom_planner.ros.discovery_profile`), each on a ROS
-domain of its own, so both see the same machine.
+``config/fastdds_discovery.xml`` (:mod:`boom_planner.ros.discovery_profile`), over Fast DDS's
+builtin transports and over UDPv4 alone, each on a ROS domain of its own, so all four see the
+same machine.
 """
 
 from __future__ import annotations
@@ -61,6 +62,12 @@ def one_run() -> None:
     print(f"{ready:.3f}" if not missing else f"not ready: {missing}")
 
 
+def _label(variant: tuple[str, Path | None]) -> str:
+    transports, profile = variant
+    return (f"{'UDPv4 only' if transports else 'UDPv4 + shared memory'}, "
+            f"{profile.name if profile else 'Fast DDS defaults'}")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=10, help="runs per variant (default 10)")
@@ -70,28 +77,34 @@ def main() -> int:
         one_run()
         return 0
     profile = HERE.parent / "config" / "fastdds_discovery.xml"
-    domains = random.Random(os.getpid()).sample(range(101, 201), 2 * args.runs)
-    times: dict[str, list[float]] = {"Fast DDS defaults": [], "fastdds_discovery.xml": []}
-    failures: dict[str, int] = {name: 0 for name in times}
+    # (transports, profile file or None): Fast DDS's builtin transports (UDPv4 and shared
+    # memory), and UDPv4 alone as the README advises for a truck where a node may be killed.
+    variants = [(transports, chosen) for transports in ("", "UDPv4")
+                for chosen in (None, profile)]
+    domains = random.Random(os.getpid()).sample(range(101, 201), len(variants) * args.runs)
+    times: dict[tuple, list[float]] = {variant: [] for variant in variants}
+    failures: dict[tuple, int] = {variant: 0 for variant in variants}
     scripts = str(Path(sys.executable).parent)
-    for run in range(2 * args.runs):
-        variant = list(times)[run % 2]
+    for run, domain in enumerate(domains):
+        variant = variants[run % len(variants)]
         env = {key: value for key, value in os.environ.items()
-               if key not in (PROFILE_VARIABLE, "FASTDDS_DEFAULT_PROFILES_FILE")}
-        env.update(ROS_DOMAIN_ID=str(domains[run]),
-                   PATH=scripts + os.pathsep + env.get("PATH", ""))
-        if variant == "fastdds_discovery.xml":
-            env[PROFILE_VARIABLE] = str(profile)
+               if key not in (PROFILE_VARIABLE, "FASTDDS_DEFAULT_PROFILES_FILE",
+                              "FASTDDS_BUILTIN_TRANSPORTS")}
+        env.update(ROS_DOMAIN_ID=str(domain), PATH=scripts + os.pathsep + env.get("PATH", ""))
+        if variant[0]:
+            env["FASTDDS_BUILTIN_TRANSPORTS"] = variant[0]
+        if variant[1] is not None:
+            env[PROFILE_VARIABLE] = str(variant[1])
         out = subprocess.run([sys.executable, __file__, "--one"], env=env, text=True,
                              capture_output=True, timeout=60).stdout.strip().splitlines()
         line = out[-1] if out else "no output"
-        print(f"{variant}: {line}", flush=True)
+        print(f"{_label(variant)}: {line}", flush=True)
         try:
             times[variant].append(float(line))
         except ValueError:
             failures[variant] += 1
     lines = ["# Nodes ready for a remote started with them (`bench/discovery_bench.py`)", "",
-             f"{args.runs} runs per variant, interleaved, each on a ROS domain of its own "
+             f"{args.runs} runs per row, interleaved, each on a ROS domain of its own "
              f"({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}).", "",
              "| Fast DDS participants | ready after (s), each run | median | slowest | over 2 s |",
              "|---|---|---|---|---|"]
@@ -100,8 +113,8 @@ def main() -> int:
         median = ordered[len(ordered) // 2] if ordered else float("nan")
         slowest = ordered[-1] if ordered else float("nan")
         over = sum(value > 2.0 for value in values) + failures[variant]
-        lines.append(f"| {variant} | {' '.join(f'{v:.2f}' for v in values)} | {median:.2f} | "
-                     f"{slowest:.2f} | {over} of {args.runs} |")
+        lines.append(f"| {_label(variant)} | {' '.join(f'{v:.2f}' for v in values)} | "
+                     f"{median:.2f} | {slowest:.2f} | {over} of {args.runs} |")
     (HERE / "discovery.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0

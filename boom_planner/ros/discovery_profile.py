@@ -17,10 +17,10 @@
 Fast DDS 2.14 (Jazzy's) announces a new participant 5 times, 100 ms apart, and then every 3 s.
 When ``boom-demo`` starts the planner, the sim and its own remote within the same second, a
 participant that was up before another one often learns of it only at its next 3 s
-announcement: the demo's remote was ready after 3.6-3.9 s in 9 of 10 starts here, 0.84 s in the
-other (``bench/discovery_bench.py``, ``bench/discovery.md``).  The shipped profile
-``config/fastdds_discovery.xml`` announces 20 times in the first 2 s: all 10 starts were ready in
-0.77-1.28 s, median 0.93 s.
+announcement: a remote started with the planner and the sim was ready after 3.6-3.9 s in 8 of
+10 starts here, 9 of 10 over UDPv4 alone, else in 0.7-0.9 s (``bench/discovery_bench.py``,
+``bench/discovery.md``).  The shipped profile ``config/fastdds_discovery.xml`` announces 20 times
+in the first 2 s: all 20 starts, over either transport, were ready in 0.72-1.18 s.
 
 :func:`apply` sets ``FASTRTPS_DEFAULT_PROFILES_FILE`` to that profile in an environment, for the
 process (before ``rclpy.init``) and the nodes it starts.  An integrator's own profile
