@@ -61,7 +61,7 @@
       # 300 points keep a trajectory message near 50 KB, one datagram.
       max_points: 300
       check_step: 0.05                # m: the most any arm point moves between two checked samples
-      path_search_extensions: 600     # RRT-Connect budget when direct, staged, hub and lift legs collide
+      path_search_extensions: 300     # RRT-Connect budget when direct, staged, hub and lift legs collide (bench/TUNING.md)
       max_velocity_deg: [6.0, 4.0, 5.0, 6.0, 8.0, 10.0]        # deg/s
       max_acceleration_deg: [3.0, 2.0, 3.0, 4.0, 5.0, 6.0]     # deg/s^2
     hydraulics:

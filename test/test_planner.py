@@ -928,7 +928,8 @@ def test_a_walled_in_start_is_searched_by_rrt_connect_once_not_per_goal_pose():
     assert "out of the start" in result.message
     assert _lattice_poses(result.message) >= 2
     assert len(searched) == 1
-    assert "RRT-Connect (600 extensions each) to 1 pose(s) blocked" in result.message
+    extensions = CONFIG46.trajectory.path_search_extensions
+    assert f"RRT-Connect ({extensions} extensions each) to 1 pose(s) blocked" in result.message
 
 
 def _lattice_search_starts(monkeypatch, planner):
