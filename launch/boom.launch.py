@@ -29,6 +29,8 @@ nodes start together, so they announce themselves for 2 s (``config/fastdds_disc
 Drive it with ``ros2 run boom_planner remote_controller --goal 45.5 0 1.5``.
 """
 
+import os
+
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, LogInfo, OpaqueFunction, Shutdown
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
@@ -46,7 +48,9 @@ def nodes(context, *args, **kwargs) -> list:
     obstacles_file = LaunchConfiguration("obstacles_file").perform(context)
     check_obstacles_file(obstacles_file)
     return [
-        LogInfo(msg=discovery_profile.apply(context.environment)),
+        # (context.environment: the nodes' environment since Humble, ros2/launch#601; before it
+        # os.environ)
+        LogInfo(msg=discovery_profile.apply(getattr(context, "environment", os.environ))),
         Node(
             package="boom_planner",
             executable="planner_node",

@@ -80,5 +80,6 @@ def test_the_launch_sets_the_discovery_profile_before_the_nodes_start():
     calls = [n for n in ast.walk(nodes_fn) if isinstance(n, ast.Call)]
     applied = [c for c in calls if getattr(c.func, "attr", "") == "apply"]
     started = [c for c in calls if getattr(c.func, "id", "") == "Node"]
-    assert [ast.unparse(c) for c in applied] == ["discovery_profile.apply(context.environment)"]
+    assert [ast.unparse(c) for c in applied] == [
+        "discovery_profile.apply(getattr(context, 'environment', os.environ))"]
     assert applied[0].lineno < min(c.lineno for c in started)
