@@ -18,6 +18,7 @@ goal re-targeted while the boom moves, then a tip jog (on the session's own ROS 
 from __future__ import annotations
 
 import math
+import os
 import re
 import shutil
 import subprocess
@@ -26,6 +27,7 @@ from pathlib import Path
 import pytest
 
 from boom_planner.nodes.demo import PAPER_GOAL
+from boom_planner.ros.discovery_profile import PROFILE_VARIABLES
 
 ROOT = Path(__file__).resolve().parents[1]
 NUMBER = r"(-?\d+\.\d+)"
@@ -38,7 +40,8 @@ pytestmark = pytest.mark.ros
 def demo() -> subprocess.CompletedProcess:
     exe = shutil.which("boom-demo")
     assert exe, "boom-demo is not installed"
-    return subprocess.run([exe], capture_output=True, text=True, timeout=240)
+    env = {key: value for key, value in os.environ.items() if key not in PROFILE_VARIABLES}
+    return subprocess.run([exe], capture_output=True, text=True, timeout=240, env=env)
 
 
 def test_the_demo_reaches_the_re_targeted_goal_from_the_moving_boom(demo):
