@@ -35,8 +35,10 @@ import sys
 import time
 from pathlib import Path
 
+from boom_planner.config import default_config_path
+from boom_planner.ros.discovery_profile import PROFILE_NAME, PROFILE_VARIABLES
+
 HERE = Path(__file__).resolve().parent
-PROFILE_VARIABLE = "FASTRTPS_DEFAULT_PROFILES_FILE"
 
 
 def one_run() -> None:
@@ -76,7 +78,7 @@ def main() -> int:
     if args.one:
         one_run()
         return 0
-    profile = HERE.parent / "config" / "fastdds_discovery.xml"
+    profile = default_config_path(PROFILE_NAME)
     # (transports, profile file or None): Fast DDS's builtin transports (UDPv4 and shared
     # memory), and UDPv4 alone as the README advises for a truck where a node may be killed.
     variants = [(transports, chosen) for transports in ("", "UDPv4")
@@ -88,13 +90,12 @@ def main() -> int:
     for run, domain in enumerate(domains):
         variant = variants[run % len(variants)]
         env = {key: value for key, value in os.environ.items()
-               if key not in (PROFILE_VARIABLE, "FASTDDS_DEFAULT_PROFILES_FILE",
-                              "FASTDDS_BUILTIN_TRANSPORTS")}
+               if key not in (*PROFILE_VARIABLES, "FASTDDS_BUILTIN_TRANSPORTS")}
         env.update(ROS_DOMAIN_ID=str(domain), PATH=scripts + os.pathsep + env.get("PATH", ""))
         if variant[0]:
             env["FASTDDS_BUILTIN_TRANSPORTS"] = variant[0]
         if variant[1] is not None:
-            env[PROFILE_VARIABLE] = str(variant[1])
+            env[PROFILE_VARIABLES[0]] = str(variant[1])
         out = subprocess.run([sys.executable, __file__, "--one"], env=env, text=True,
                              capture_output=True, timeout=60).stdout.strip().splitlines()
         line = out[-1] if out else "no output"
