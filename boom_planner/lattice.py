@@ -78,7 +78,6 @@ class PlanarLattice:
         self.shape = tuple(len(a) for a in axes)
         self.strides = np.array([int(np.prod(self.shape[d + 1:])) for d in range(len(axes))])
         self._offsets = np.concatenate((self.strides, -self.strides))   # one step up, down
-        self._last = np.array(self.shape) - 1
         self.free = free
         # Steps to a target from every node (:meth:`distances_to`), given when already known:
         # the hub's and those given kept, of the others the last :attr:`.LatticeBudget.
@@ -92,6 +91,7 @@ class PlanarLattice:
         self._parent = np.zeros(free.size, dtype=np.int32)
         self._closed = np.zeros(free.size, dtype=bool)
         self._scratch_lock = threading.Lock()
+        self._movable: np.ndarray | None = None     # (:meth:`movable`, made on first use)
         hub = np.full(len(axes) + 1, math.pi)
         hub[1] = math.radians(budget.hub_elevation_deg)
         self.hub = self.nearest(hub)
@@ -434,14 +434,27 @@ class PlanarLattice:
     def _moves(self, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The free nodes one step of one joint from ``nodes`` (each node's in turn) and the
         index into ``nodes`` of the node each came from."""
-        coordinates = (nodes[:, None] // self.strides) % self.shape          # (n, joints)
-        inside = np.empty((nodes.size, self._offsets.size), dtype=bool)     # up, then down
-        np.less(coordinates, self._last, out=inside[:, :len(self.axes)])
-        np.greater(coordinates, 0, out=inside[:, len(self.axes):])
-        rows, moves = np.nonzero(inside)            # (row-major: each node's steps in turn)
-        reached = nodes[rows] + self._offsets[moves]
-        free = self.free[reached]
-        return reached[free], rows[free]
+        rows, moves = np.nonzero(self.movable()[nodes])     # (row-major: each node's in turn)
+        return nodes[rows] + self._offsets[moves], rows
+
+    def movable(self) -> np.ndarray:
+        """Which steps lead from each node to a free node, ``(size, 2 x joints)`` (a step up
+        each joint, then down, the order of ``_offsets``), made on first use from :attr:`free`
+        (fixed from then on) by shifted views of the lattice, ~20 ms and 19 MB on the five-arm
+        boom.  Read where the search used to compute each node's joint indices (five integer
+        divisions and remainders a node) and the free ones among its neighbours: a step of
+        a thousand nodes 207 -> 96 us, a search's first single node 10.5 -> 3.8 us."""
+        if self._movable is None:       # (two threads may both make it: the same table)
+            joints = len(self.shape)
+            free = self.free.reshape(self.shape)
+            table = np.zeros(self.shape + (2 * joints,), dtype=bool)
+            for d in range(joints):
+                below, above = [slice(None)] * joints, [slice(None)] * joints
+                below[d], above[d] = slice(0, -1), slice(1, None)
+                table[tuple(below) + (d,)] = free[tuple(above)]
+                table[tuple(above) + (joints + d,)] = free[tuple(below)]
+            self._movable = table.reshape(self.size, 2 * joints)
+        return self._movable
 
     def distances_to(self, target: int) -> np.ndarray:
         """Steps from every free node to ``target`` over free nodes (-1: not connected),
@@ -461,15 +474,21 @@ class PlanarLattice:
 
     def waves(self, sources: np.ndarray, usable: np.ndarray) -> np.ndarray:
         """Breadth-first steps from ``sources`` to every ``usable`` node (-1: not reached), one
-        numpy wave per step."""
+        numpy wave per step.  A wave's nodes are made distinct by marks, not sorted: its depths
+        do not depend on their order (the hub's map on the five-arm boom, 104 -> 66-86 ms with
+        :meth:`movable`)."""
         depth = np.full(self.size, -1, dtype=np.int32)
+        mark = np.zeros(self.size, dtype=np.int32)
         frontier = sorted_unique(sources)
         depth[frontier] = 0
         step = 0
         while frontier.size:
             step += 1
             reached = self._moves(frontier)[0]
-            frontier = sorted_unique(reached[usable[reached] & (depth[reached] < 0)])
+            reached = reached[usable[reached] & (depth[reached] < 0)]
+            order = np.arange(reached.size, dtype=np.int32)
+            mark[reached] = order                   # (the last of a node's copies kept)
+            frontier = reached[mark[reached] == order]
             depth[frontier] = step
         return depth
 
