@@ -40,11 +40,11 @@ screened in one batch per chain (the two-box goal walled in by both boxes: 1.4 -
 The *hub* is the boom stretched and raised (:attr:`.LatticeBudget.hub_elevation_deg`): from there
 it slews above what the scene holds near the truck and unfolds into most goals.  Built once per
 boom and ground (:meth:`.LatticeStore.get`, ~0.3 s and 2 MB for a five-arm boom, with 8 MB of
-distances to the hub and 17 MB for a search's steps, parents and marks; each arm more multiplies
-all by ~20) and kept by the store (:mod:`.lattice_cache`, in memory and on disk) for later
-plans.  Where the hub is out of reach for the obstacles, a search may go to another node (a goal
-pose's arms: :meth:`.LatticePath._met_in_plane`); its distances are computed then and the last
-few kept.
+distances to the hub, 19 MB of the steps to free neighbours and 17 MB for a search's steps,
+parents and marks; each arm more multiplies all by ~20) and kept by the store
+(:mod:`.lattice_cache`, in memory and on disk) for later plans.  Where the hub is out of reach
+for the obstacles, a search may go to another node (a goal pose's arms:
+:meth:`.LatticePath._met_in_plane`); its distances are computed then and the last few kept.
 """
 
 from __future__ import annotations

@@ -385,3 +385,37 @@ def test_a_corrupt_or_foreign_cache_file_is_rebuilt_with_a_log_line(tmp_path, ca
         assert LatticeStore(tmp_path).get(BOOM, CONFIG46.collision, POWER_LINE, COARSE,
                                           cancelled=lambda: True) is None   # not taken
     assert "another boom or ground" in caplog.text
+
+
+def test_steps_and_breadth_first_distances_are_those_of_the_free_grid():
+    """A random lattice of three joints (4, 5 and 6 values, 60 % free): each node's steps
+    (:meth:`.PlanarLattice.neighbours`, read from :meth:`~.PlanarLattice.movable`) are the free
+    nodes one index of one joint away inside the grid, and the distance map is a plain
+    breadth-first search's over them."""
+    rng = np.random.default_rng(7)
+    axes = [np.linspace(0.0, 1.0, n) for n in (4, 5, 6)]
+    free = rng.random(4 * 5 * 6) < 0.6
+    lattice = PlanarLattice(axes, free.copy())
+    shape = (4, 5, 6)
+
+    def grid_steps(node: int) -> list[int]:
+        index = np.array(np.unravel_index(node, shape))
+        steps = []
+        for d in range(3):
+            for move in (1, -1):
+                other = index.copy()
+                other[d] += move
+                if 0 <= other[d] < shape[d] and free[np.ravel_multi_index(other, shape)]:
+                    steps.append(int(np.ravel_multi_index(other, shape)))
+        return sorted(steps)
+    for node in range(free.size):
+        assert lattice.neighbours(np.array([node])).tolist() == grid_steps(node)
+    target = int(np.flatnonzero(free)[0])
+    expected = np.full(free.size, -1)
+    expected[target], queue = 0, [target]
+    for node in queue:
+        for other in grid_steps(node):
+            if expected[other] < 0:
+                expected[other] = expected[node] + 1
+                queue.append(other)
+    np.testing.assert_array_equal(lattice.distances_to(target), expected)
