@@ -35,8 +35,8 @@ cheap before costly:
 6. the lattice for the best alternative pose at another slew than the candidates'
    (:meth:`PathFinder.other_slews`), when no chain led into those;
 7. the best :attr:`.SearchBudget.via_candidates` candidates with the sampling search (the best
-   one alone when the lattice found the start walled in, none when every lattice search out of
-   the start stopped at its node limit: :meth:`PathFinder.to_goal`).
+   one alone when the lattice found the start walled in, none when its searches out of the
+   start found no chain and stopped at their node limit: :meth:`PathFinder.to_goal`).
 
 The first path found wins.
 """
@@ -205,11 +205,12 @@ class PathFinder:
         among them the second search cost 110-190 ms of a plan that failed either way (timed
         alone: 490 -> 380 ms and 840 -> 660 ms).
 
-        Once every lattice search out of the start stopped at its node limit (each side
-        ``"start_capped"``: the start's clear region at its slew and at the turns holds more
-        than :attr:`.LatticeBudget.rerun_nodes` lattice configurations, and no chain from them
-        to the raised stretched boom nor into the goal pose's arms), the sampling search is not
-        tried: its extensions explore a few hundred configurations of that region.  Measured
+        Once the lattice found no way out of the start for every goal pose it tried with a
+        search that stopped at its node limit (each side ``"start_capped"``: the hub clear at
+        some slew, no chain to it at the start's slew or the turns nor into the goal pose's
+        arms, and the start's clear region at one of those slews larger than
+        :attr:`.LatticeBudget.rerun_nodes` configurations), the sampling search is not tried:
+        its extensions explore a few hundred configurations of that region.  Measured
         on random seeds 11-18 (3 200 plans): it ran after such starts in four plans, found
         nothing and cost 0.31-0.51 s of failures of 0.85-1.8 s; the three paths it found came
         after a start walled in by its own arms and after a search exhausted below its limit.

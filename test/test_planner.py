@@ -763,12 +763,13 @@ def test_a_side_the_line_cuts_off_stops_at_the_second_pass_node_limit_and_says_s
     assert "the search stopped at its node limit, not exhausted" in result.message
 
 
-def test_no_sampling_search_follows_searches_out_of_the_start_that_all_stopped_at_their_limit():
-    """The start under the 132 kV line of the test above: every lattice search out of it
-    stopped at the second pass's node limit, its clear region larger than that.  RRT-Connect's
-    extensions would explore a few hundred configurations of it (on random seeds 11-18 it ran
-    after such starts four times, found nothing and cost 0.3-0.5 s of each failure), so the
-    plan ends without it, and its message does not claim it was tried."""
+def test_no_sampling_search_follows_searches_out_of_the_start_stopped_at_their_limit():
+    """The start under the 132 kV line of the test above: the lattice's searches out of it
+    found no chain, stopping at the second pass's node limit (its clear region is larger than
+    that), for each goal pose.  RRT-Connect's extensions would explore a few hundred
+    configurations of it (on random seeds 11-18 it ran after such starts four times, found
+    nothing and cost 0.3-0.5 s of each failure), so the plan ends without it, and its message
+    does not claim it was tried."""
     scene = _line_scene([58.727, 15.366, 16.814], [-60.631, 2.972, 16.814], 132.0)
     planner = Planner(CONFIG46, scene)
     planner.warm_up()
