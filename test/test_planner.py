@@ -751,34 +751,22 @@ def test_a_side_the_line_cuts_off_stops_at_the_second_pass_node_limit_and_says_s
     the raised boom: the second pass searched both slews out (177 000 and 217 000 nodes, 4 s
     of a failed plan, once more for the second goal pose).  It now stops once it has
     classified :attr:`.LatticeBudget.rerun_nodes` for the side, for the plan, and the failure
-    says the search stopped at its node limit instead of claiming it was exhausted."""
+    says the search stopped at its node limit instead of claiming it was exhausted.
+
+    No RRT-Connect search follows: its extensions would explore a few hundred configurations
+    of that region (on random seeds 11-18 it ran after such starts four times, found nothing
+    and cost 0.3-0.5 s of each failure), and the message does not claim it was tried."""
     scene = _line_scene([58.727, 15.366, 16.814], [-60.631, 2.972, 16.814], 132.0)
     planner = Planner(CONFIG46, scene)
     planner.warm_up()
     classified = _count_classified(planner)
-    start = np.deg2rad([-225.26, 9.146, 7.128, 156.875, 140.689, 48.357])
-    result = planner.plan(start, np.array([-0.2858, -2.1166, 0.1915]), seed=7)
-    assert not result.success
-    assert LatticeBudget().rerun_nodes <= classified() < 2 * LatticeBudget().rerun_nodes
-    assert "the search stopped at its node limit, not exhausted" in result.message
-
-
-def test_no_sampling_search_follows_searches_out_of_the_start_stopped_at_their_limit():
-    """The start under the 132 kV line of the test above: the lattice's searches out of it
-    found no chain, stopping at the second pass's node limit (its clear region is larger than
-    that), for each goal pose.  RRT-Connect's extensions would explore a few hundred
-    configurations of it (on random seeds 11-18 it ran after such starts four times, found
-    nothing and cost 0.3-0.5 s of each failure), so the plan ends without it, and its message
-    does not claim it was tried."""
-    scene = _line_scene([58.727, 15.366, 16.814], [-60.631, 2.972, 16.814], 132.0)
-    planner = Planner(CONFIG46, scene)
-    planner.warm_up()
     sampled = []
     find = planner.paths.sampling.find
     planner.paths.sampling.find = lambda *args: sampled.append(args) or find(*args)
     start = np.deg2rad([-225.26, 9.146, 7.128, 156.875, 140.689, 48.357])
     result = planner.plan(start, np.array([-0.2858, -2.1166, 0.1915]), seed=7)
     assert not result.success
+    assert LatticeBudget().rerun_nodes <= classified() < 2 * LatticeBudget().rerun_nodes
     assert "the search stopped at its node limit, not exhausted" in result.message
     assert sampled == [] and "RRT-Connect" not in result.message
 
