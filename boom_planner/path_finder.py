@@ -222,10 +222,10 @@ class PathFinder:
             name = attempt.strategy.name
             indices = attempt.indices
             sides = set(outcome.lattice_blocked)
-            if attempt.strategy is self.sampling and sides == {"start_capped"}:
-                continue
-            walled_in = bool(sides) and all(side.startswith("start") for side in sides)
-            if attempt.strategy is self.sampling and walled_in:
+            if attempt.strategy is self.sampling and sides and all(
+                    side.startswith("start") for side in sides):     # (no way out of the start)
+                if sides == {"start_capped"}:
+                    continue
                 indices = indices[:1]
             if attempt.strategy is self.lattice and attempt.poses is not candidates and not any(
                     side.startswith("goal") for side in outcome.lattice_blocked):
