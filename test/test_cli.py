@@ -12,7 +12,10 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""``boom-plan`` as a user runs it: the installed console script, its JSON and its errors."""
+"""``boom-plan`` as a user runs it: the installed console script, its JSON and its errors.
+
+The error paths call ``main`` in this process (what the console script runs, and the exit code it
+returns): a subprocess each would only add 0.2 s of imports to every case."""
 
 import json
 import shutil
@@ -32,6 +35,12 @@ BOOM_PLAN = shutil.which("boom-plan") or str(Path(sys.executable).parent / "boom
 def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     return subprocess.run([BOOM_PLAN, *args], capture_output=True, text=True, timeout=120,
                           cwd=cwd)
+
+
+def run_main(args: list[str], capsys) -> tuple[int, str]:
+    """``main``'s exit code and what it wrote to stderr."""
+    code = main(args)
+    return code, capsys.readouterr().err
 
 
 def test_section6_json_has_every_field_and_reaches_the_goal():
@@ -90,15 +99,16 @@ def test_batch_keeps_going_past_bad_rows(tmp_path):
     assert "outside its limits" in results[5]["message"]
 
 
-def test_the_batch_header_follows_the_arm_count(tmp_path):
+def test_the_batch_header_follows_the_arm_count(tmp_path, capsys):
     """One start column per joint of the configured boom: a four-arm boom's file has five."""
     four_arms = tmp_path / "four.csv"
     four_arms.write_text("s0,s1,s2,s3,s4,gx,gy,gz\n0,60,150,150,162,30,0,20\n")
     assert [row for _, row in batch_rows(four_arms, 5)] == [
         ["0", "60", "150", "150", "162", "30", "0", "20"]]
-    out = run("--config", "config/paper_sim.yaml", "--batch", str(four_arms), "--json-lines")
-    assert out.returncode == 2
-    assert "must start with the header s0,s1,s2,s3,s4,s5,gx,gy,gz" in out.stderr
+    code, err = run_main(["--config", "config/paper_sim.yaml", "--batch", str(four_arms),
+                          "--json-lines"], capsys)
+    assert code == 2
+    assert "must start with the header s0,s1,s2,s3,s4,s5,gx,gy,gz" in err
 
 
 def _broken_config(tmp_path, key_path, value):
@@ -126,12 +136,12 @@ def _broken_config(tmp_path, key_path, value):
     ("pso.particles", 0, "pso.particles"),
     ("boom.link_radius", float("inf"), "boom.link_radius: must be finite"),
 ])
-def test_config_errors_name_the_key_and_exit_2(tmp_path, key, value, words):
+def test_config_errors_name_the_key_and_exit_2(tmp_path, capsys, key, value, words):
     path = _broken_config(tmp_path, key, value)
-    out = run("--config", str(path), "--goal", "30", "0", "20")
-    assert out.returncode == 2
-    assert words in out.stderr
-    assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
+    code, err = run_main(["--config", str(path), "--goal", "30", "0", "20"], capsys)
+    assert code == 2
+    assert words in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
 
 
 @pytest.mark.parametrize("args, words", [
@@ -143,11 +153,11 @@ def test_config_errors_name_the_key_and_exit_2(tmp_path, key, value, words):
     (["--goal", "30", "0", "20", "--profile", "fast"], "weights.profile"),
     (["--goal", "30", "0", "20", "--obstacles", "nope.yaml"], "nope.yaml"),
 ])
-def test_bad_arguments_give_one_line_and_exit_2(args, words):
-    out = run(*args)
-    assert out.returncode == 2
-    assert words in out.stderr
-    assert len(out.stderr.strip().splitlines()) == 1
+def test_bad_arguments_give_one_line_and_exit_2(capsys, args, words):
+    code, err = run_main(args, capsys)
+    assert code == 2
+    assert words in err
+    assert len(err.strip().splitlines()) == 1
 
 
 @pytest.mark.parametrize("option", ["--config", "--obstacles"])
@@ -155,9 +165,8 @@ def test_malformed_yaml_names_the_file_and_line_and_exits_2(tmp_path, capsys, op
     # (the files are parsed with libyaml where PyYAML has it: its errors must stay as specific)
     path = tmp_path / "broken.yaml"
     path.write_text("/**:\n  ros__parameters:\n    boom: {arm_lengths: [10.0, 9.0\n")
-    args = ["--goal", "30", "0", "20", option, str(path)]
-    assert main(args) == 2
-    err = capsys.readouterr().err
+    code, err = run_main(["--goal", "30", "0", "20", option, str(path)], capsys)
+    assert code == 2
     assert f"{option}: {path} is not valid YAML" in err and "line 4" in err
     assert len(err.strip().splitlines()) == 1
 

@@ -40,9 +40,13 @@ def test_flake8_at_99_columns():
 
 
 def test_docstrings_as_configured():
-    out = subprocess.run([sys.executable, "-m", "pydocstyle", *sources()], cwd=ROOT,
-                         capture_output=True, text=True)
-    assert out.returncode == 0, out.stdout + out.stderr
+    """pydocstyle on both halves of the sources at once (it uses one core: 3.7 s alone here)."""
+    files = sources()
+    runs = [subprocess.Popen([sys.executable, "-m", "pydocstyle", *half], cwd=ROOT,
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            for half in (files[0::2], files[1::2])]
+    reports = [run.communicate()[0] for run in runs]
+    assert [run.returncode for run in runs] == [0, 0], "".join(reports)
 
 
 def test_every_source_file_carries_the_licence_header():
