@@ -25,8 +25,9 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q test
 
+# the core tier on both cores (pytest-xdist): 34 s here, 49 s on one
 test-fast: $(STAMP)
-	$(BIN)/python -m pytest -q -m "not ros" test
+	$(BIN)/python -m pytest -q -n 2 -m "not ros" test
 
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -r bench/requirements.txt
