@@ -456,6 +456,12 @@ class PlanarLattice:
             self._movable = table.reshape(self.size, 2 * joints)
         return self._movable
 
+    def keep(self, target: int) -> None:
+        """Keep ``target``'s distances for good once computed, as the hub's
+        (:meth:`distances_to`)."""
+        with self._maps_lock:
+            self._kept.add(target)
+
     def distances_to(self, target: int) -> np.ndarray:
         """Steps from every free node to ``target`` over free nodes (-1: not connected),
         computed on first use (one breadth-first pass, ~0.15 s) and kept: for good the hub's

@@ -106,6 +106,8 @@ class PathOutcome:
                 if set(sides) & IN_PLANE_TRIED:
                     part += (", nor one from the start into the goal pose's arms at the start's "
                              "or the pose's slew")
+                if set(sides) & STACK_TRIED:
+                    part += ", nor one through the boom folded into the stack on the slewing axis"
             parts.append(part)
         return "; ".join(parts) or "no goal pose had a leg the screen let through"
 
@@ -113,6 +115,9 @@ class PathOutcome:
 #: The sides after which the lattice tried the meeting in one plane
 #: (:meth:`.LatticePath._met_in_plane`).
 IN_PLANE_TRIED = {"start", "start_hub", "start_capped", "goal", "goal_hub", "goal_capped"}
+#: The sides after which the lattice tried the meeting at the stack on the slewing axis
+#: (:meth:`.LatticePath._met_at_stack`).
+STACK_TRIED = {"start_hub", "goal_hub"}
 #: What a lattice failure side means, for :meth:`PathOutcome.explanation`.
 LATTICE_SIDES = {"start": "out of the start to the raised stretched boom, at the start's slew "
                           "and at each slew it could turn to",

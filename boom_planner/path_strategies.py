@@ -258,8 +258,9 @@ class LatticePath:
     """Out of the start to the hub on the arm-joint lattice, slew there, and in to the goal (a
     side that a straight or staged motion takes to the hub needs no lattice search); where a
     side has no chain to the hub, the start's arms into the goal pose's in one plane
-    (:meth:`_met_in_plane`), and where the hub cannot slew, the turn folded
-    (:meth:`_turn_folded`)."""
+    (:meth:`_met_in_plane`) or, where the hub is inside a clearance, both sides folded into the
+    stack on the slewing axis (:meth:`_met_at_stack`), and where the hub cannot slew, the turn
+    folded (:meth:`_turn_folded`)."""
 
     name = "lattice"
 
@@ -432,11 +433,11 @@ class LatticePath:
             out = self._chain_to_hub(lattice, start, goal_q[0], cancelled, check)
         if out is None:
             self.blocked = self._side_blocked("start", lattice, start, float(goal_q[0]))
-            return self._met_in_plane(lattice, start, goal_q, cancelled, check)
+            return self._met_off_hub(lattice, start, goal_q, cancelled, check)
         into = self._chain_to_hub(lattice, goal_q, start[0], cancelled, check)
         if into is None:
             self.blocked = self._side_blocked("goal", lattice, goal_q, float(start[0]))
-            return self._met_in_plane(lattice, start, goal_q, cancelled, check)
+            return self._met_off_hub(lattice, start, goal_q, cancelled, check)
         turn = self._turn_at_hub(out[-1], into[-1], check)
         if turn is None:
             turn = self._turn_folded(lattice, out[-1], into[-1], cancelled, check)
@@ -456,10 +457,8 @@ class LatticePath:
         random line scene, a 380 kV line 19 m up and 15.3 m from the axis (its clearance reaches
         the axis above 16.6 m), that the stretched boom, raised or upright, must face on the
         only way the slewing limits leave from one side to the other."""
-        folded = np.array(self.boom.joint_min)
-        folded[1] = self.boom.joint_max[1]
-        node = lattice.nearest(folded)
-        if not lattice.free[node]:
+        node = self._stack(lattice)
+        if node is None:
             return None
         ends = lattice.configurations(np.array([node, node]), 0.0)
         ends[:, 0] = a[0], b[0]
@@ -476,6 +475,59 @@ class LatticePath:
                 return None
             chains.append(chain)
         return _without_repeats(np.vstack((chains[0][::-1][1:], chains[1][:-1])))
+
+    def _stack(self, lattice: PlanarLattice) -> int | None:
+        """The lattice node of the stack standing on the slewing axis (arm 1 at its upper
+        limit, every interior angle at its lower), its distances kept for good; None when it
+        is not a free node."""
+        folded = np.array(self.boom.joint_min)
+        folded[1] = self.boom.joint_max[1]
+        node = lattice.nearest(folded)
+        if not lattice.free[node]:
+            return None
+        lattice.keep(node)
+        return node
+
+    def _met_off_hub(self, lattice: PlanarLattice, start: np.ndarray, goal_q: np.ndarray,
+                     cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:
+        """Where a side has no chain to the hub (:attr:`blocked`): the meeting in one plane
+        (:meth:`_met_in_plane`), else, where the hub itself is inside a clearance, the meeting
+        at the stack (:meth:`_met_at_stack`)."""
+        met = self._met_in_plane(lattice, start, goal_q, cancelled, check)
+        if met is None and self.blocked.endswith("_hub"):
+            met = self._met_at_stack(lattice, start, goal_q, cancelled, check)
+        return met
+
+    def _met_at_stack(self, lattice: PlanarLattice, start: np.ndarray, goal_q: np.ndarray,
+                      cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:
+        """The start folded over the lattice into the stack on the slewing axis at its own
+        slew, turned there, and unfolded into the goal pose at the pose's slew: the waypoints,
+        or None (a search found no chain within :attr:`.LatticeBudget.meeting_nodes`, or the
+        folded turn is not clear).  For sides whose hub is inside a clearance at every slew
+        they could turn to (``*_hub``), where the meeting in one plane found nothing.
+
+        Found on a random line scene (seed 16's ``rline_3``): a 380 kV line 24 m up, 8.7 m from
+        the slewing axis, whose 15.2 m clearance holds the raised boom at every slew.  An opened
+        start at -240 deg has no meeting with its goal pose (turning either at the other's arms
+        sweeps the line), but folds into the stack in 60 lattice steps; the stack slews clear,
+        and the goal pose unfolds out of it in 64 (the searches ~0.2 s, the stack's distances
+        kept)."""
+        node = self._stack(lattice)
+        if node is None:
+            return None
+        chains = []
+        for q in (start, goal_q):       # (both to the stack: its distances serve either side)
+            try:
+                chain = self._search_chain(lattice, q, node, cancelled, check,
+                                           self.budget.lattice.meeting_nodes)
+            except NodeLimitReached:
+                return None
+            if chain is None:
+                return None
+            chains.append(chain)
+        if not self._slew_clear(chains[0][-1], chains[1][-1], check):
+            return None
+        return _without_repeats(np.vstack((chains[0], chains[1][::-1])))
 
     def _met_in_plane(self, lattice: PlanarLattice, start: np.ndarray, goal_q: np.ndarray,
                       cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:

@@ -704,6 +704,48 @@ def test_a_line_whose_clearance_holds_the_raised_boom_at_every_slew_is_named_as_
             "entering an obstacle's clearance") in result.message
 
 
+def test_sides_the_line_keeps_off_the_hub_and_out_of_one_plane_meet_at_the_stack(monkeypatch):
+    """A 380 kV line (15.24 m clearance) 24 m up and 8.7 m from the slewing axis (random line
+    scene seed 16's ``rline_3``): the raised stretched boom is inside its clearance at every
+    slew, and an opened start at -240 deg cannot meet its goal pose at 50 deg in one plane
+    (turning either at the other's arms sweeps the line).  The start folds into the stack on
+    the slewing axis, the stack slews, and the goal pose unfolds out of it: the path keeps
+    every clearance (it was a failure).  Between given poses (see the test above of the
+    upright turn)."""
+    scene = _line_scene([-59.844, 9.742, 24.054], [54.585, -26.397, 24.054], 380.0)
+    planner = Planner(CONFIG46, scene)
+    paths = planner.paths.lattice
+    start = np.deg2rad([-240.301, 79.402, 114.562, 159.02, 152.345, 69.026])
+    goal_q = np.deg2rad([50.104, 79.402, 125.254, 165.491, 165.866, 70.486])
+    assert planner.collision.verify(np.vstack((start, goal_q))).collision_free
+    met_in_plane = []
+    in_plane = paths._met_in_plane
+
+    def recording(*args):
+        met_in_plane.append(in_plane(*args))
+        return met_in_plane[-1]
+
+    monkeypatch.setattr(paths, "_met_in_plane", recording)
+    found = paths.find(start, goal_q, np.random.default_rng(0), lambda: False)
+    assert met_in_plane and all(met is None for met in met_in_plane)
+    lattice = paths.lattice()
+    hub = lattice.configurations(np.full(36, lattice.hub), 0.0)
+    hub[:, 0] = np.deg2rad(np.arange(-180, 180, 10))
+    assert (planner.collision.fcl_distances(hub)[:, 0] < scene.obstacles[0].clearance).all()
+    assert found is not None and found.verification.collision_free
+    waypoints = found.waypoints
+    np.testing.assert_allclose(waypoints[[0, -1]], [start, goal_q], atol=1e-12)
+    samples = np.vstack([check_samples(planner.boom, a, b, 0.02)
+                         for a, b in zip(waypoints[:-1], waypoints[1:])])
+    verdict = CollisionModel(planner.boom, scene, planner.config.collision).verify(samples)
+    assert verdict.collision_free, verdict.reason
+    # the turn is made folded: wherever the slew moves, arm 1 stands at its upper limit
+    turning = np.flatnonzero(np.abs(np.diff(waypoints[:, 0])) > 1e-9)
+    assert turning.size
+    assert np.allclose(waypoints[turning][:, 1], CONFIG46.boom.joint_max[1])
+    assert np.allclose(waypoints[turning + 1][:, 1], CONFIG46.boom.joint_max[1])
+
+
 #: A 132 kV line (6.1 m clearance) 16.3 m up, passing 6.3 m from the slewing axis (a random
 #: line scene): the raised stretched boom is inside its clearance at the slews facing it.
 LINE_NEAR_THE_AXIS = ([18.710, 57.353, 16.251], [-30.174, -52.239, 16.251], 132.0)
