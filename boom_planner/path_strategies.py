@@ -291,6 +291,8 @@ class LatticePath:
         self._escapes: dict[bytes, np.ndarray | None] = {}
         # This plan's configurations whose second pass stopped at its node limit somewhere.
         self._capped: set[bytes] = set()
+        # The slews at which a search of this plan's second pass stopped at its node limit.
+        self._capped_slews: list[float] = []
         # Nodes the lattice searches asked about so far (counted as their node limits count).
         self._asked_nodes = 0
         # How far the boom's plane is clear at each slew (:meth:`_plane_reach`; the scene's).
@@ -352,6 +354,7 @@ class LatticePath:
         self._free_chains.clear()
         self._escapes.clear()
         self._capped.clear()
+        self._capped_slews.clear()
 
     def _verdicts_at(self, lattice: PlanarLattice, slew: float) -> SlewVerdicts:
         """This plan's verdicts of the lattice nodes against the scene's obstacles at ``slew``,
@@ -625,12 +628,17 @@ class LatticePath:
         the slews; when that finds no chain, the searches the limit stopped (and only those: the
         others were exhausted) run again with :attr:`.LatticeBudget.rerun_nodes`, no more of
         them once the second pass has asked about that many nodes (nor in a later call for the
-        same ``q`` in this plan), on the node verdicts of the first (:meth:`_verdicts_at`), the
-        slews with the most room in the boom's plane first (:meth:`_plane_reach`).  Among the
-        hard scenes' slowest plans a goal side's search at its own slew classified 8 000-70 000
-        nodes (100-410 ms, one of them to find no chain) where the folded pose turned a quarter
-        or half a turn needed 100-2 600 (1-30 ms): a pose under a line or beside a building,
-        turned away from it, unfolds in the open.
+        same ``q`` in this plan, nor within half a lattice step of a slew where one of this
+        plan's second-pass searches stopped at the limit: :meth:`_capped_near`), on the node
+        verdicts of the first (:meth:`_verdicts_at`), the slews with the most room in the boom's
+        plane first (:meth:`_plane_reach`).  (Random seed 9's ``rbuilding_2`` 5: the goal's two
+        best poses share their slew and each second pass stopped at 100 000 nodes, 0.42 s
+        each, before a pose at another slew was reached in 20 ms; 1.32 -> 0.87 s, and seed 11's
+        ``rline_0`` 5 1.06 -> 0.82 s, interleaved on seeds 9, 11 and 16 with no path changed.)
+        Among the hard scenes' slowest plans a goal side's search at its own slew classified
+        8 000-70 000 nodes (100-410 ms, one of them to find no chain) where the folded pose
+        turned a quarter or half a turn needed 100-2 600 (1-30 ms): a pose under a line or
+        beside a building, turned away from it, unfolds in the open.
         """
         if own_slew:
             direct = self._to_hub_directly(lattice, q, check)
@@ -648,9 +656,12 @@ class LatticePath:
             limit = self.budget.lattice.rerun_nodes if second else \
                 self.budget.lattice.first_pass_nodes
             for slew in order:
-                if second and self._asked_nodes - began >= limit:    # (the pass's own share)
+                at = float(q[0]) if slew is None else slew
+                if second and (self._asked_nodes - began >= limit     # (the pass's own share)
+                               or self._capped_near(at)):
                     stopped.append(slew)
                     continue
+                were_stopped = len(stopped)
                 if slew is not None:
                     chain = self._slewed_to_hub(lattice, q, [slew], cancelled, check, limit,
                                                 stopped)
@@ -667,6 +678,8 @@ class LatticePath:
                                                         check)
                 if chain is not None:
                     return chain
+                if second and len(stopped) > were_stopped:
+                    self._capped_slews.append(at)
                 if stopped and self.held_by_its_arms(lattice, q, cancelled):
                     # (asked once a search runs long: kept)
                     return self._escaped_to_hub(lattice, q, other_slew, cancelled, check)
@@ -676,6 +689,12 @@ class LatticePath:
                 float(q[0]) if slew is None else slew))
         self._capped.add(q.tobytes())
         return None
+
+    def _capped_near(self, slew: float) -> bool:
+        """Whether a search of this plan's second pass stopped at its node limit within half a
+        lattice step of ``slew`` (:meth:`_chain_to_hub` runs none there again)."""
+        half = math.radians(self.budget.lattice.step_deg) / 2.0
+        return any(abs(slew - capped) < half for capped in self._capped_slews)
 
     def held_by_its_arms(self, lattice: PlanarLattice, q: np.ndarray,
                          cancelled: Cancelled | None = None) -> str:

@@ -746,6 +746,40 @@ def test_sides_the_line_keeps_off_the_hub_and_out_of_one_plane_meet_at_the_stack
     assert np.allclose(waypoints[turning + 1][:, 1], CONFIG46.boom.joint_max[1])
 
 
+def test_a_second_goal_pose_is_not_searched_to_the_node_limit_where_the_first_stopped_at_it():
+    """A building face 10.8 m from the slewing axis with a 20 kV line along it (random building
+    scene seed 9's ``rbuilding_2``): the goal's two best poses, at the same slew, 8 deg apart in
+    arm 1, lie where no chain reaches the hub within the first pass; the first pose's second
+    pass stops at its node limit, and the second pose's would too (0.42 s each at 100 000
+    nodes, before a staged path to a pose at another slew was found in 20 ms).  The second
+    pose gets its first pass only, and says the search was not exhausted."""
+    scene = _with_truck(
+        {"name": "building", "type": "box", "size": [40.0, 20.0, 13.939],
+         "position": [0.0, 20.82, 3.169], "clearance": 1.0},
+        {"name": "line", "type": "power_line", "voltage_kv": 20.0,
+         "start": [-40.0, 8.447, 14.352], "end": [40.0, 8.447, 14.352]})
+    budget = LatticeBudget(rerun_nodes=20_000)
+    planner = Planner(CONFIG46, scene, budget=SearchBudget(lattice=budget))
+    paths = planner.paths.lattice
+    start = np.deg2rad([-116.247, 44.627, 36.917, 84.917, 73.275, 161.852])
+    poses = np.deg2rad([[24.264, 55.881, 68.786, 64.719, 148.372, 171.29],
+                        [24.264, 47.643, 70.164, 62.555, 155.429, 174.658]])
+    limits = []                         # (pose, node limit) of each goal side search
+    search = paths._search_to_hub
+
+    def recording(lattice, q, cancelled, check, limit):
+        limits.extend((k, limit) for k, pose in enumerate(poses) if np.allclose(q[1:], pose[1:]))
+        return search(lattice, q, cancelled, check, limit)
+
+    paths._search_to_hub = recording
+    paths.new_plan()
+    for pose in poses:
+        assert paths.path(start, pose, lambda: False, LegCheck.SCREENED) is None
+        assert paths.blocked == "goal_capped"
+    assert (0, budget.rerun_nodes) in limits and (1, budget.first_pass_nodes) in limits
+    assert (1, budget.rerun_nodes) not in limits
+
+
 #: A 132 kV line (6.1 m clearance) 16.3 m up, passing 6.3 m from the slewing axis (a random
 #: line scene): the raised stretched boom is inside its clearance at the slews facing it.
 LINE_NEAR_THE_AXIS = ([18.710, 57.353, 16.251], [-30.174, -52.239, 16.251], 132.0)
