@@ -74,8 +74,8 @@ class LatticeBudget:
     #: slew: 31 000 nodes, 360 ms; turned a quarter away: 1 600, 24 ms); the searches the limit
     #: stopped run again in a second pass when the first found no chain ...
     first_pass_nodes: int = 3_000
-    #: ... and each search the first pass stopped may classify this many in the second, which
-    #: starts no more once it has (on random scenes the second passes that found a chain
+    #: ... and the searches the first pass stopped may classify this many in the second, all
+    #: of a side's slews together (on random scenes the second passes that found a chain
     #: classified up to 78 500 nodes, those that found none exhausted 177 000-303 000, 1.1-1.9
     #: s each, up to two a side).
     rerun_nodes: int = 100_000

@@ -626,8 +626,10 @@ class LatticePath:
 
         Each search is limited to :attr:`.LatticeBudget.first_pass_nodes` in a first pass over
         the slews; when that finds no chain, the searches the limit stopped (and only those: the
-        others were exhausted) run again with :attr:`.LatticeBudget.rerun_nodes`, no more of
-        them once the second pass has asked about that many nodes (nor in a later call for the
+        others were exhausted) run again, together asking about at most
+        :attr:`.LatticeBudget.rerun_nodes` (each search limited to what those before it left:
+        random seed 9's ``rline_0`` 11 exhausted 87 000 nodes at one slew and then searched
+        98 000 at the next, 1.37 -> 0.93 s; no second pass in a later call for the
         same ``q`` in this plan, nor within half a lattice step of a slew where one of this
         plan's second-pass searches stopped at the limit: :meth:`_capped_near`), on the node
         verdicts of the first (:meth:`_verdicts_at`), the slews with the most room in the boom's
@@ -657,17 +659,17 @@ class LatticePath:
                 self.budget.lattice.first_pass_nodes
             for slew in order:
                 at = float(q[0]) if slew is None else slew
-                if second and (self._asked_nodes - began >= limit     # (the pass's own share)
-                               or self._capped_near(at)):
+                share = limit - (self._asked_nodes - began) if second else limit
+                if second and (share <= 0 or self._capped_near(at)):   # (the pass's share)
                     stopped.append(slew)
                     continue
                 were_stopped = len(stopped)
                 if slew is not None:
-                    chain = self._slewed_to_hub(lattice, q, [slew], cancelled, check, limit,
+                    chain = self._slewed_to_hub(lattice, q, [slew], cancelled, check, share,
                                                 stopped)
                 else:
                     try:
-                        chain = self._to_hub(lattice, q, cancelled, check, limit)
+                        chain = self._to_hub(lattice, q, cancelled, check, share)
                     except NodeLimitReached:
                         chain = None
                         stopped.append(None)

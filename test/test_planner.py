@@ -780,6 +780,37 @@ def test_a_second_goal_pose_is_not_searched_to_the_node_limit_where_the_first_st
     assert (1, budget.rerun_nodes) not in limits
 
 
+def test_a_second_pass_asks_its_share_of_nodes_over_all_its_slews_together():
+    """A goal 17 m above the truck under a 380 kV line 15.4 m up (random line scene seed 9's
+    ``rline_0``): the goal pose's first pass stops at its node limit at two turned slews; the
+    second pass exhausted the first after 87 000 nodes and ran the next to its own 98 000
+    (0.85 s, before a staged path to another pose took 51 ms).  Now the passes' searches
+    together ask about at most the pass's share (a search stops within a batch of nodes past
+    its limit: ~2 000 at most here)."""
+    scene = _line_scene([47.975, -39.982, 15.408], [-19.281, 59.4, 15.408], 380.0)
+    budget = LatticeBudget()
+    planner = Planner(CONFIG46, scene)
+    paths = planner.paths.lattice
+    pose = np.deg2rad([67.786, 71.683, 18.823, 86.489, 107.131, 126.979])
+    second_pass = []                    # nodes asked by each of the second pass's searches
+    search = paths._search_to_hub
+
+    def recording(lattice, q, cancelled, check, limit):
+        asked = paths._asked_nodes
+        try:
+            return search(lattice, q, cancelled, check, limit)
+        finally:
+            if limit != budget.first_pass_nodes:
+                second_pass.append(paths._asked_nodes - asked)
+
+    paths._search_to_hub = recording
+    paths.new_plan()
+    lattice = paths.lattice()
+    assert paths._chain_to_hub(lattice, pose, 0.0, lambda: False, LegCheck.SCREENED) is None
+    assert len(second_pass) >= 2 and sum(second_pass) < budget.rerun_nodes + 3_000
+    assert paths._side_blocked("goal", lattice, pose, 0.0) == "goal_capped"
+
+
 #: A 132 kV line (6.1 m clearance) 16.3 m up, passing 6.3 m from the slewing axis (a random
 #: line scene): the raised stretched boom is inside its clearance at the slews facing it.
 LINE_NEAR_THE_AXIS = ([18.710, 57.353, 16.251], [-30.174, -52.239, 16.251], 132.0)
