@@ -467,17 +467,27 @@ class LatticePath:
         ends[:, 0] = a[0], b[0]
         if not self.check.is_clear(ends, check):
             return None
+        # (searched from the stack, to the hub: the hub's distances serve)
+        chains = self._meeting_chains(lattice, ends, lattice.hub, cancelled, check)
+        if chains is None:
+            return None
+        return _without_repeats(np.vstack((chains[0][::-1][1:], chains[1][:-1])))
+
+    def _meeting_chains(self, lattice: PlanarLattice, configurations: np.ndarray, target: int,
+                        cancelled: Cancelled, check: LegCheck) -> list[np.ndarray] | None:
+        """Each of ``configurations``' chain to the node ``target`` at its own slew (at most
+        :attr:`.LatticeBudget.meeting_nodes` classified a search), or None when one has none."""
         chains = []
-        for end in ends:      # searched from the stack, to the hub: the hub's distances serve
+        for q in configurations:
             try:
-                chain = self._search_chain(lattice, end, lattice.hub, cancelled, check,
+                chain = self._search_chain(lattice, q, target, cancelled, check,
                                            self.budget.lattice.meeting_nodes)
             except NodeLimitReached:
                 return None
             if chain is None:
                 return None
             chains.append(chain)
-        return _without_repeats(np.vstack((chains[0][::-1][1:], chains[1][:-1])))
+        return chains
 
     def _stack(self, lattice: PlanarLattice) -> int | None:
         """The lattice node of the stack standing on the slewing axis (arm 1 at its upper
@@ -518,17 +528,9 @@ class LatticePath:
         node = self._stack(lattice)
         if node is None:
             return None
-        chains = []
-        for q in (start, goal_q):       # (both to the stack: its distances serve either side)
-            try:
-                chain = self._search_chain(lattice, q, node, cancelled, check,
-                                           self.budget.lattice.meeting_nodes)
-            except NodeLimitReached:
-                return None
-            if chain is None:
-                return None
-            chains.append(chain)
-        if not self._slew_clear(chains[0][-1], chains[1][-1], check):
+        # (both to the stack: its distances serve either side)
+        chains = self._meeting_chains(lattice, np.vstack((start, goal_q)), node, cancelled, check)
+        if chains is None or not self._slew_clear(chains[0][-1], chains[1][-1], check):
             return None
         return _without_repeats(np.vstack((chains[0], chains[1][::-1])))
 
