@@ -25,7 +25,7 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q test
 
-# the core tier on both cores (pytest-xdist): 34 s here, 49 s on one
+# the core tier on both cores (pytest-xdist): 32-34 s here, 49-56 s on one
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -q -n 2 -m "not ros" test
 
