@@ -19,8 +19,8 @@ NEW are checkouts (e.g. ``git worktree add /tmp/old 5ef110e``; with ``--random-s
 sets on random scenes of the four kinds, :mod:`random_scenes`, drawn by this checkout).  Each
 runs in its own worker process (this file with ``--worker``, importing that checkout's
 ``boom_planner`` and ``bench``), and the plans alternate between them: each plan by OLD, then
-by NEW, twice, the faster of each kept (the
-collision caches forgotten before each, after ``Planner.warm_up``, as :func:`run.timed`).  The
+by NEW, twice, the faster of each kept (what earlier plans left forgotten before each,
+after ``Planner.warm_up``, as :func:`run.timed`: ``Planner.forget``).  The
 machine's speed drifts by 5-15 % over minutes (``bench/results.md``); two separate benchmark
 runs compare that drift, this compares the code.  Prints solved, median / p95 / slowest, the
 plans over 150 ms and the total motion time of each, and how many paths differ; writes
@@ -70,7 +70,9 @@ def worker(tree: Path, seed: int, random_scenes: str | None) -> None:
             planners[i] = Planner(config, scene)
             planners[i].warm_up()
         planner, case = planners[i], sets[i].cases[j]
-        planner.collision.forget()
+        # (each plan from the same state; checkouts before Planner.forget forget the leg
+        # verdicts only, and their second run of a plan finds its meeting maps kept)
+        getattr(planner, "forget", planner.collision.forget)()
         began = time.perf_counter()
         result = planner.plan(case.start, case.goal, seed=case.seed)
         elapsed = time.perf_counter() - began

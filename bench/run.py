@@ -139,7 +139,7 @@ def timed(solve: Callable[[Planner, goals.Case], solvers.Record], planner: Plann
     for _ in range(TIMED_RUNS):
         runs = []
         for case in cases:
-            planner.collision.forget()
+            planner.forget()
             runs.append(solve(planner, case))
         passes.append(runs)
     records = []

@@ -462,6 +462,13 @@ class PlanarLattice:
         with self._maps_lock:
             self._kept.add(target)
 
+    def forget_maps(self) -> None:
+        """Drop the distances to targets not kept for good (the meetings'): a benchmark times
+        each plan from the same state, not with the maps its last run built."""
+        with self._maps_lock:
+            for target in [node for node in self._distances if node not in self._kept]:
+                del self._distances[target]
+
     def distances_to(self, target: int) -> np.ndarray:
         """Steps from every free node to ``target`` over free nodes (-1: not connected),
         computed on first use (one breadth-first pass, ~0.15 s) and kept: for good the hub's
@@ -482,20 +489,28 @@ class PlanarLattice:
         """Breadth-first steps from ``sources`` to every ``usable`` node (-1: not reached), one
         numpy wave per step.  A wave's nodes are made distinct by marks, not sorted: its depths
         do not depend on their order (the hub's map on the five-arm boom, 104 -> 66-86 ms with
-        :meth:`movable`)."""
+        :meth:`movable`).  Each wave steps its frontier one direction at a time, through a
+        column of :meth:`movable` (a strided view): one compress a direction instead of one
+        ``np.nonzero`` over the frontier's rows, whose two index arrays took half a wave
+        (maps to random targets 63-74 -> 33-39 ms, the same depths)."""
         depth = np.full(self.size, -1, dtype=np.int32)
         mark = np.zeros(self.size, dtype=np.int32)
+        open_ = usable.copy()                   # (usable and not reached yet)
+        movable = self.movable()
+        steps = [(movable[:, d], offset) for d, offset in enumerate(self._offsets)]
         frontier = sorted_unique(sources)
         depth[frontier] = 0
+        open_[frontier] = False
         step = 0
         while frontier.size:
             step += 1
-            reached = self._moves(frontier)[0]
-            reached = reached[usable[reached] & (depth[reached] < 0)]
+            reached = np.concatenate([frontier[can[frontier]] + offset for can, offset in steps])
+            reached = reached[open_[reached]]
             order = np.arange(reached.size, dtype=np.int32)
             mark[reached] = order                   # (the last of a node's copies kept)
             frontier = reached[mark[reached] == order]
             depth[frontier] = step
+            open_[frontier] = False
         return depth
 
 

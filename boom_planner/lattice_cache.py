@@ -95,6 +95,13 @@ class LatticeStore:
         with self._lock:
             return self._lattices.setdefault(memory_key, lattice)
 
+    def forget_maps(self) -> None:
+        """:meth:`.PlanarLattice.forget_maps` of every lattice kept in memory."""
+        with self._lock:
+            lattices = list(self._lattices.values())
+        for lattice in lattices:
+            lattice.forget_maps()
+
     def path(self, key: tuple) -> Path | None:
         """The file a lattice of ``key`` is kept in (None without a directory)."""
         if self.directory is None:

@@ -153,6 +153,15 @@ class Planner:
         lattice.distances_to(lattice.hub)
         return self.paths.lattice.prepare(self.boom.transport_pose, cancelled)
 
+    def forget(self) -> None:
+        """Drop what earlier plans left that a later plan may use: the coarse leg verdicts
+        (:meth:`.CollisionModel.forget`) and the distances to meeting targets of every lattice
+        the store holds in memory (:meth:`.PlanarLattice.forget_maps`); the warm-up's pinned
+        verdicts and chain and the maps kept for good stay.  For benchmarks, which time each
+        plan from the same state: planning never needs it."""
+        self.collision.forget()
+        self.lattices.forget_maps()
+
     def fitness(self, start: np.ndarray, goal: np.ndarray) -> Fitness:
         """Eq. 14 from ``start`` to ``goal`` for this boom in this scene (Eq. 8 energy)."""
         return Fitness(self.boom, self.collision, self.config.weights, start, goal)

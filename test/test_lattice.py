@@ -168,14 +168,17 @@ def test_distances_to_the_hub_are_breadth_first_steps(lattice, rng=np.random.def
 def test_distance_maps_to_other_targets_are_kept_only_for_the_last_few(
         rng=np.random.default_rng(6)):
     """A meeting point's distance map (~8 MB each) is computed for it, correct, and only the
-    last :attr:`.LatticeBudget.kept_maps` of them stay with the lattice; the hub's stays."""
+    last :attr:`.LatticeBudget.kept_maps` of them stay with the lattice; the hub's stays, and
+    those kept for good stay when the others are forgotten."""
     shared = STORE.get(BOOM, CONFIG46.collision, POWER_LINE)
     lattice = PlanarLattice(shared.axes, shared.free, BUDGET)
     hub = lattice.distances_to(lattice.hub)
     targets = [int(t) for t in rng.choice(np.flatnonzero(hub > 0), BUDGET.kept_maps + 2,
                                           replace=False)]
+    distance_maps_before = []
     for target in targets:
         distance = lattice.distances_to(target)
+        distance_maps_before.append(distance)
         assert distance[target] == 0 and (distance[~lattice.free] == -1).all()
         node = int(rng.choice(np.flatnonzero(distance > 0)))
         assert distance[free_neighbours(lattice, node)].min() == distance[node] - 1
@@ -184,6 +187,12 @@ def test_distance_maps_to_other_targets_are_kept_only_for_the_last_few(
     recent = lattice.distances_to(targets[-BUDGET.kept_maps])      # asked again: kept longest
     lattice.distances_to(targets[0])
     assert lattice.distances_to(targets[-BUDGET.kept_maps]) is recent
+    lattice.keep(targets[1])                      # (as the stack's: kept for good once made)
+    kept = lattice.distances_to(targets[1])
+    lattice.forget_maps()                         # (a benchmark's plans from the same state)
+    assert set(lattice._distances) == {lattice.hub, targets[1]}
+    assert lattice.distances_to(lattice.hub) is hub and lattice.distances_to(targets[1]) is kept
+    assert (lattice.distances_to(targets[0]) == distance_maps_before[0]).all()
 
 
 def test_a_descent_steps_from_the_nearest_source_to_the_target_in_fewest_steps(
