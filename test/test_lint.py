@@ -44,9 +44,9 @@ def test_docstrings_as_configured():
     files = sources()
     runs = [subprocess.Popen([sys.executable, "-m", "pydocstyle", *half], cwd=ROOT,
                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-            for half in (files[0::2], files[1::2])]
+            for half in (files[0::2], files[1::2]) if half]   # (none: it would walk the cwd)
     reports = [run.communicate()[0] for run in runs]
-    assert [run.returncode for run in runs] == [0, 0], "".join(reports)
+    assert runs and all(run.returncode == 0 for run in runs), "".join(reports)
 
 
 def test_every_source_file_carries_the_licence_header():
