@@ -233,7 +233,7 @@ class PathFinder:
                     continue
                 indices = indices[:1]
             if attempt.strategy is self.lattice and attempt.poses is not candidates and not any(
-                    side.startswith("goal") for side in outcome.lattice_blocked):
+                    side.startswith("goal") for side in sides):
                 continue        # (only where the candidates' goal side stopped the lattice)
             if indices:
                 outcome.tried[name] = outcome.tried.get(name, 0) + len(indices)
