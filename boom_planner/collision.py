@@ -79,6 +79,9 @@ COARSE_STEP_FACTOR = 80
 #: Coarse verdicts of legs kept per collision model (:meth:`CollisionModel.coarsely_refused`);
 #: beyond this many (~6 MB; a hard plan screens ~1 500 distinct legs) they are forgotten.
 COARSE_CACHE_LEGS = 20_000
+#: Leg verdicts of :meth:`CollisionModel.verify_legs` kept per collision model; beyond this many
+#: they are forgotten.
+VERIFIED_CACHE_LEGS = 20_000
 #: Samples a leg starts with before conservative advancement refines it.
 ADVANCE_START_SAMPLES = 9
 #: An arm end closer than this (m) to another arm's centre line touches it, it does not cross.
@@ -282,6 +285,18 @@ class Verification:
 
 
 @dataclass(frozen=True)
+class LegVerdict:
+    """One straight leg's obstacle verdict in :meth:`CollisionModel.verify_legs`: it depends on
+    nothing but the leg's ends and the check step, so a leg that many candidate paths share
+    (a shortcut's legs, then the shortcut path; a screened shortcut that failed, then the
+    verified one) is advanced once."""
+
+    smallest: float                   # smallest arm-obstacle distance measured on it (m)
+    violation: int | None             # its first sample inside a clearance, None when clear
+    reason: str                       # empty when clear
+
+
+@dataclass(frozen=True)
 class _EnclosingSpheres:
     """Spheres enclosing some of a scene's obstacles: lower bounds of an arm's distance to them
     in one matrix product (:meth:`gaps`)."""
@@ -372,6 +387,8 @@ class CollisionModel:
         # Legs of paths verified clear with ``pin`` (:meth:`verify_legs`): their smallest FCL
         # distance; coarse verdicts pinned by :meth:`pin_screened`.  :meth:`forget` keeps both.
         self._pinned: dict[tuple[bytes, bytes, float], float] = {}
+        # Legs verified since :meth:`forget` (:meth:`verify_legs`): each one's verdict.
+        self._verified: dict[tuple[bytes, bytes, float], LegVerdict] = {}
         self._pinned_coarse: dict[tuple[bytes, bytes, float], bool] = {}
         # The boom-motion metric's levers (:func:`.joint_levers`, as :func:`.check_samples`
         # counts a leg's samples), the same without the slew's (:meth:`plane_samples`), and
@@ -647,7 +664,12 @@ class CollisionModel:
         the warm-up's prepared chain out of the transport pose, the first legs of every plan
         from there (its verification took 18-29 ms of each such plan on the
         hard scenes).  A pinned leg gets the same checks at the same samples as any other once,
-        and a leg's verdict depends on nothing but its ends and ``check_step``.
+        and a leg's verdict depends on nothing but its ends and ``check_step``.  So every leg
+        verified on FCL's word is kept (:class:`LegVerdict`, until :meth:`forget`): a shortcut
+        verifies legs, then the path of them, and a screened shortcut that fails its
+        verification is shortcut again on verified legs, mostly through the same ones.  On
+        random seed 16's 54 plans over 100 ms, 2 206 -> 1 773 legs advanced, their
+        verification 5.5-7.2 -> 4.4-5.2 s, every path the same.
 
         Most candidate paths (staged, hub, lift) are refused, many over long sweeps; a numpy
         pass at :data:`COARSE_STEP_FACTOR` times the step refuses those first (a violation at a
@@ -681,9 +703,11 @@ class CollisionModel:
                                         offset + (found.first_violation or 0), found.reason)
                 offset += len(samples)
         keys = [(a.tobytes(), b.tobytes(), check_step) for a, b in legs]
-        pinned = [self._pinned.get(key) for key in keys]
+        if len(self._verified) > VERIFIED_CACHE_LEGS:
+            self._verified.clear()
+        known = [self._known_leg(key) for key in keys]
         blocks = [self.plane_samples(a, b, check_step) for a, b in legs]
-        todo = [k for k, known in enumerate(pinned) if known is None]
+        todo = [k for k, verdict in enumerate(known) if verdict is None]
         if todo:
             crossing = self.self_collisions(np.vstack([blocks[k] for k in todo]))
             if crossing.any():                    # index among all legs' samples
@@ -696,31 +720,43 @@ class CollisionModel:
         if not self.has_obstacles:
             return Verification(True, None, None, "")
         min_clearance, offset = np.inf, 0
-        smallest: list[float] = []
-        for (a, b), known in zip(legs, pinned):
+        for (a, b), key, verdict in zip(legs, keys, known):
             travel = float(np.abs(b - a) @ self._joint_levers)
             count = max(2, int(np.ceil(travel / check_step)) + 1)
-            if known is not None:
-                min_clearance = min(min_clearance, known)
-                smallest.append(known)
-                offset += count
-                continue
-            fractions, distances = self._advance(a, b, travel, check_step)
-            slack = (distances - self.clearances).min(axis=1)
-            min_clearance = min(min_clearance, float(distances.min()))
-            smallest.append(float(distances.min()))
-            if (slack < 0.0).any():
-                first = int(np.argmax(slack < 0.0))
-                k = int(np.argmin(distances[first] - self.clearances))
-                obstacle = self.scene.obstacles[k]
-                index = offset + int(round(fractions[first] * (count - 1)))
-                return Verification(False, min_clearance, index,
-                                    f"{obstacle.name} at {distances[first, k]:.2f} m, inside "
-                                    f"its {obstacle.clearance:.2f} m clearance")
+            if verdict is None:
+                verdict = self._leg_verdict(a, b, travel, check_step, count)
+                self._verified[key] = verdict
+            min_clearance = min(min_clearance, verdict.smallest)
+            if verdict.violation is not None:
+                return Verification(False, min_clearance, offset + verdict.violation,
+                                    verdict.reason)
             offset += count
         if pin:
-            self._pinned.update(zip(keys, smallest))
+            self._pinned.update((key, self._verified[key].smallest) for key in keys
+                                if key not in self._pinned)
         return Verification(True, min_clearance, None, "")
+
+    def _known_leg(self, key: tuple[bytes, bytes, float]) -> LegVerdict | None:
+        """The verdict of the leg ``key`` when a pinned path or one verified since
+        :meth:`forget` had it, else None."""
+        pinned = self._pinned.get(key)
+        return LegVerdict(pinned, None, "") if pinned is not None else self._verified.get(key)
+
+    def _leg_verdict(self, a: np.ndarray, b: np.ndarray, travel: float, check_step: float,
+                     count: int) -> LegVerdict:
+        """One leg's obstacle verdict by conservative advancement (:meth:`_advance`); its
+        violation indexed among the leg's ``count`` samples at ``check_step``."""
+        fractions, distances = self._advance(a, b, travel, check_step)
+        slack = (distances - self.clearances).min(axis=1)
+        smallest = float(distances.min())
+        if not (slack < 0.0).any():
+            return LegVerdict(smallest, None, "")
+        first = int(np.argmax(slack < 0.0))
+        k = int(np.argmin(distances[first] - self.clearances))
+        obstacle = self.scene.obstacles[k]
+        return LegVerdict(smallest, int(round(fractions[first] * (count - 1))),
+                          f"{obstacle.name} at {distances[first, k]:.2f} m, inside "
+                          f"its {obstacle.clearance:.2f} m clearance")
 
     def pin_screened(self) -> None:
         """Keep every coarse leg verdict known now beyond :meth:`forget` (the warm-up's: the
@@ -729,12 +765,13 @@ class CollisionModel:
         self._pinned_coarse.update(self._coarse_verdicts)
 
     def forget(self) -> None:
-        """Drop the coarse leg verdicts kept from earlier calls (:meth:`coarsely_refused`) but
-        those of pinned legs (:meth:`verify_legs`, the warm-up's): a benchmark times each plan
-        from the same state.  Planning never needs it: a verdict depends on nothing but its
+        """Drop the leg verdicts kept from earlier calls (:meth:`coarsely_refused`'s coarse ones,
+        :meth:`verify_legs`'s) but those of pinned legs (the warm-up's): a benchmark times each
+        plan from the same state.  Planning never needs it: a verdict depends on nothing but its
         leg."""
         self._coarse_verdicts.clear()
         self._coarse_verdicts.update(self._pinned_coarse)
+        self._verified.clear()
 
     def coarsely_refused(self, paths: list[np.ndarray], check_step: float) -> np.ndarray:
         """For each path (waypoints), whether :meth:`verify_legs` refuses it on its coarse

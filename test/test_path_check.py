@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The shortcut of :class:`.PathChecker`: which via-points it keeps, and how many screens."""
+"""The shortcut of :class:`.PathChecker`: which via-points it keeps, and how many screens; the leg
+verdicts its verification keeps."""
 
 import math
 
@@ -90,6 +91,42 @@ def _over_the_block(elevation_deg: float) -> np.ndarray:
     b = a.copy()
     b[0] = math.radians(70.0)
     return np.vstack((a, b))
+
+
+def test_legs_verified_since_forget_are_not_advanced_again_and_give_a_full_checks_verdicts(
+        checker):
+    """A leg's verdict is kept once verified, in a clear path or in one refused at it: paths
+    through known legs take no FCL advancement and get the verdict, violation index, reason
+    and smallest clearance that a fresh model finds; :meth:`.CollisionModel.forget` drops the
+    verdicts."""
+    collision = checker.collision
+    raised = _over_the_block(30.0)
+    grazing = [_over_the_block(elevation) for elevation in (16.4, 16.5, 16.6, 16.7)]
+    clear = [_over_the_block(elevation) for elevation in (17.0, 20.0, 25.0)]
+    crossed = np.deg2rad([[0, 60, 30, 90, 0, 0], [0, 60, 40, 40, 180, 180]])  # arm 4 through 1
+    paths = ([np.vstack((raised[::-1], leg[::-1])) for leg in grazing]   # refused at leg 2
+             + [np.vstack((leg, raised[::-1])) for leg in clear] + [crossed])
+    first = [collision.verify_legs(path, 0.05) for path in paths]
+    assert [v.collision_free for v in first] == [False] * 4 + [True] * 3 + [False]
+    assert not any(collision.coarsely_refused(paths[:4], 0.05))    # (refused on FCL's word)
+    assert all(v.first_violation > 0 and v.reason.startswith("block") for v in first[:4])
+    assert first[-1].reason == "two arms cross each other"
+    advanced = []
+    advance = collision._advance
+
+    def counted(*args):
+        advanced.append(args)
+        return advance(*args)
+    collision._advance = counted
+    fresh = CollisionModel(CONFIG46.boom, BLOCK, CONFIG46.collision)
+    for path in paths + [path[:2] for path in paths[:7]] + [path[1:] for path in paths[4:7]]:
+        expected, got = fresh.verify_legs(path, 0.05), collision.verify_legs(path, 0.05)
+        assert (got.collision_free, got.first_violation, got.reason) == (
+            expected.collision_free, expected.first_violation, expected.reason)
+        assert got.min_clearance == pytest.approx(expected.min_clearance)
+    assert not advanced
+    collision.forget()
+    assert collision.verify_legs(paths[0], 0.05) == first[0] and advanced
 
 
 def test_a_leg_that_grazes_a_clearance_is_mended_through_a_midpoint_moved_in_one_arm_joint(
