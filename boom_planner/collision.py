@@ -720,20 +720,20 @@ class CollisionModel:
         if not self.has_obstacles:
             return Verification(True, None, None, "")
         min_clearance, offset = np.inf, 0
-        for (a, b), key, verdict in zip(legs, keys, known):
+        for k, ((a, b), key) in enumerate(zip(legs, keys)):
             travel = float(np.abs(b - a) @ self._joint_levers)
             count = max(2, int(np.ceil(travel / check_step)) + 1)
+            verdict = known[k]
             if verdict is None:
-                verdict = self._leg_verdict(a, b, travel, check_step, count)
-                self._verified[key] = verdict
+                verdict = known[k] = self._verified[key] = self._leg_verdict(
+                    a, b, travel, check_step, count)
             min_clearance = min(min_clearance, verdict.smallest)
             if verdict.violation is not None:
                 return Verification(False, min_clearance, offset + verdict.violation,
                                     verdict.reason)
             offset += count
         if pin:
-            self._pinned.update((key, self._verified[key].smallest) for key in keys
-                                if key not in self._pinned)
+            self._pinned.update((key, verdict.smallest) for key, verdict in zip(keys, known))
         return Verification(True, min_clearance, None, "")
 
     def _known_leg(self, key: tuple[bytes, bytes, float]) -> LegVerdict | None:
