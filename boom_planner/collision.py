@@ -384,9 +384,9 @@ class CollisionModel:
                           for length in boom.arm_lengths]
         self._request = fcl.DistanceRequest(enable_signed_distance=False)  # see module doc
         self._coarse_verdicts: dict[tuple[bytes, bytes, float], bool] = {}
-        # Legs of paths verified clear with ``pin`` (:meth:`verify_legs`): their smallest FCL
-        # distance; coarse verdicts pinned by :meth:`pin_screened`.  :meth:`forget` keeps both.
-        self._pinned: dict[tuple[bytes, bytes, float], float] = {}
+        # Legs of paths verified clear with ``pin`` (:meth:`verify_legs`): their verdicts;
+        # coarse verdicts pinned by :meth:`pin_screened`.  :meth:`forget` keeps both.
+        self._pinned: dict[tuple[bytes, bytes, float], LegVerdict] = {}
         # Legs verified since :meth:`forget` (:meth:`verify_legs`): each one's verdict.
         self._verified: dict[tuple[bytes, bytes, float], LegVerdict] = {}
         self._pinned_coarse: dict[tuple[bytes, bytes, float], bool] = {}
@@ -705,7 +705,7 @@ class CollisionModel:
         keys = [(a.tobytes(), b.tobytes(), check_step) for a, b in legs]
         if len(self._verified) > VERIFIED_CACHE_LEGS:
             self._verified.clear()
-        known = [self._known_leg(key) for key in keys]
+        known = [self._pinned.get(key) or self._verified.get(key) for key in keys]
         blocks = [self.plane_samples(a, b, check_step) for a, b in legs]
         todo = [k for k, verdict in enumerate(known) if verdict is None]
         if todo:
@@ -733,14 +733,8 @@ class CollisionModel:
                                     verdict.reason)
             offset += count
         if pin:
-            self._pinned.update((key, verdict.smallest) for key, verdict in zip(keys, known))
+            self._pinned.update(zip(keys, known))
         return Verification(True, min_clearance, None, "")
-
-    def _known_leg(self, key: tuple[bytes, bytes, float]) -> LegVerdict | None:
-        """The verdict of the leg ``key`` when a pinned path or one verified since
-        :meth:`forget` had it, else None."""
-        pinned = self._pinned.get(key)
-        return LegVerdict(pinned, None, "") if pinned is not None else self._verified.get(key)
 
     def _leg_verdict(self, a: np.ndarray, b: np.ndarray, travel: float, check_step: float,
                      count: int) -> LegVerdict:

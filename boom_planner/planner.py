@@ -154,7 +154,7 @@ class Planner:
         return self.paths.lattice.prepare(self.boom.transport_pose, cancelled)
 
     def forget(self) -> None:
-        """Drop what earlier plans left that a later plan may use: the coarse leg verdicts
+        """Drop what earlier plans left that a later plan may use: the leg verdicts
         (:meth:`.CollisionModel.forget`) and the distances to meeting targets of every lattice
         the store holds in memory (:meth:`.PlanarLattice.forget_maps`); the warm-up's pinned
         verdicts and chain and the maps kept for good stay.  For benchmarks, which time each
