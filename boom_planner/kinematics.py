@@ -42,6 +42,8 @@ Everything is vectorised over a swarm: ``q`` of shape ``(N, n_joints)`` (or ``(n
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .config import BoomGeometry
@@ -50,13 +52,12 @@ GRAVITY = 9.80665  # m/s^2
 
 
 def arm_elevations(q: np.ndarray) -> np.ndarray:
-    """Absolute elevation phi_k of every arm, shape ``(..., n_arms)``."""
+    """Absolute elevation phi_k of every arm, shape ``(..., n_arms)``: ``theta_2`` and then
+    ``theta_{k+1} - pi`` added arm by arm."""
     q = np.asarray(q, dtype=float)
-    bends = q[..., 2:] - np.pi
-    phi = np.empty(q.shape[:-1] + (q.shape[-1] - 1,))
+    phi = q[..., 1:] - np.pi
     phi[..., 0] = q[..., 1]
-    phi[..., 1:] = q[..., 1:2] + bends.cumsum(axis=-1)
-    return phi
+    return phi.cumsum(axis=-1, out=phi)
 
 
 def planar_points(boom: BoomGeometry, q: np.ndarray) -> np.ndarray:
@@ -129,6 +130,90 @@ def outlet_and_jacobian(boom: BoomGeometry, q: np.ndarray) -> tuple[np.ndarray, 
     jac[..., 1, 1:] = -lever_z * s[..., None]
     jac[..., 2, 1:] = lever_r
     return tip, jac
+
+
+@dataclass(frozen=True)
+class PlanarLevers:
+    """The outlet and its Jacobian (:func:`outlet_and_jacobian`) in the boom plane's own basis.
+
+    In the basis ``t = (-sin slew, cos slew, 0)``, ``r = (cos slew, sin slew, 0)``, ``z`` the
+    Jacobian is block-diagonal: the slew moves the outlet along ``t`` only, by the radius, and
+    every other joint moves it within the boom plane by its lever ``(-lever_z, lever_r)``.  So
+    the damped least-squares matrix ``J J^T + d^2 I`` is a scalar and a 2 x 2 block, solved in
+    closed form on whole batches (:meth:`damped_step`): the same step as a 3 x 3 solve with
+    far fewer numpy calls, which is what a refinement's small batches (1-256 rows) pay for.
+    """
+
+    #: ``cos`` and ``sin`` of the slew, ``(M,)``.
+    slew_cos: np.ndarray
+    slew_sin: np.ndarray
+    #: The outlet's offset (R, z) from the joint that starts arm k, ``(M, n_arms)``.
+    lever_r: np.ndarray
+    lever_z: np.ndarray
+    #: ``lever_z ** 2``, ``lever_r ** 2`` and ``lever_z * lever_r`` stacked, ``(M, 3, n_arms)``:
+    #: the 2 x 2 block's terms, one per joint.
+    products: np.ndarray
+
+    @classmethod
+    def of(cls, boom: BoomGeometry, q: np.ndarray) -> PlanarLevers:
+        """The levers of configurations ``q`` ``(M, n_joints)`` (Eq. 3's sums, arm k on)."""
+        phi = arm_elevations(q)
+        steps = np.empty((2,) + phi.shape)
+        np.multiply(boom.arm_lengths, np.cos(phi), out=steps[0])
+        np.multiply(boom.arm_lengths, np.sin(phi), out=steps[1])
+        levers = steps[..., ::-1].cumsum(axis=-1)[..., ::-1]
+        products = np.empty((len(q), 3, phi.shape[-1]))
+        np.multiply(levers[1], levers[1], out=products[:, 0])
+        np.multiply(levers[0], levers[0], out=products[:, 1])
+        np.multiply(levers[1], levers[0], out=products[:, 2])
+        return cls(np.cos(q[:, 0]), np.sin(q[:, 0]), levers[0], levers[1], products)
+
+    def rows(self, keep: np.ndarray) -> PlanarLevers:
+        """The levers of the rows ``keep`` selects (a boolean mask or indices)."""
+        return PlanarLevers(self.slew_cos[keep], self.slew_sin[keep], self.lever_r[keep],
+                            self.lever_z[keep], self.products[keep])
+
+    def goal_error(self, boom: BoomGeometry, goal: np.ndarray) -> np.ndarray:
+        """``goal - outlet`` as (t, r, z) components ``(M, 3)`` (the outlet lies on ``r``)."""
+        c, s = self.slew_cos, self.slew_sin
+        error = np.empty((len(c), 3))
+        error[:, 0] = c * goal[1] - s * goal[0]
+        error[:, 1] = c * goal[0] + s * goal[1] - self.lever_r[:, 0]
+        np.subtract(goal[2] - boom.base_height, self.lever_z[:, 0], out=error[:, 2])
+        return error
+
+    def jacobian_times(self, dq: np.ndarray) -> np.ndarray:
+        """``J dq`` in (t, r, z) components for joint changes ``dq`` ``(M, n_joints)``."""
+        out = np.empty((len(dq), 3))
+        out[:, 0] = self.lever_r[:, 0] * dq[:, 0]
+        out[:, 1] = -(self.lever_z * dq[:, 1:]).sum(axis=1)
+        out[:, 2] = (self.lever_r * dq[:, 1:]).sum(axis=1)
+        return out
+
+    def damped_step(self, vector: np.ndarray, damping_squared: np.ndarray | float,
+                    free: np.ndarray | None = None) -> np.ndarray:
+        """``J_f^T (J_f J_f^T + d^2 I)^-1 v``: the damped least-squares joint step ``(M, n)``
+        for outlet changes ``vector`` in (t, r, z) components (:meth:`goal_error`), with only
+        the ``free`` joints' columns (bool ``(M, n)``; all when None)."""
+        radius, lr, lz = self.lever_r[:, 0], self.lever_r, self.lever_z
+        if free is None:
+            slew_lever, wr, wz = radius, lr, lz
+            sums = self.products.sum(axis=2)
+        else:
+            weights = free.astype(float)
+            arms = weights[:, 1:]
+            slew_lever, wr, wz = radius * weights[:, 0], lr * arms, lz * arms
+            sums = np.matmul(self.products, arms[:, :, None])[..., 0]
+        a_rr = sums[:, 0] + damping_squared
+        a_zz = sums[:, 1] + damping_squared
+        a_rz = sums[:, 2]
+        det = a_rr * a_zz - a_rz * a_rz
+        lam_r = (a_zz * vector[:, 1] + a_rz * vector[:, 2]) / det
+        lam_z = (a_rr * vector[:, 2] + a_rz * vector[:, 1]) / det
+        step = np.empty((len(vector), lr.shape[1] + 1))
+        step[:, 0] = slew_lever * vector[:, 0] / (slew_lever * radius + damping_squared)
+        np.subtract(wr * lam_z[:, None], wz * lam_r[:, None], out=step[:, 1:])
+        return step
 
 
 def centre_of_gravity_radius(boom: BoomGeometry, q: np.ndarray,

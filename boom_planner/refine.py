@@ -23,7 +23,8 @@ stopped at 0.047 m).  From each candidate, damped least squares (Levenberg-Marqu
 moves the outlet onto the goal while changing the joints as little as possible, so the
 sub-objectives the swarm chose (energy, tilt, clearances) are kept to first order.  Joints that
 reach a limit are frozen (their Jacobian column removed) and the step is recomputed, so the
-result stays within the limits.  Vectorised over a batch of candidates.
+result stays within the limits.  Vectorised over a batch of candidates, the 3 x 3 system solved
+in closed form in the boom plane's basis, where it is block-diagonal (:class:`.PlanarLevers`).
 
 Then :func:`descend_on_goal` slides the candidates along the set of configurations that reach the
 goal (the boom's redundancy) to lower the sub-objectives of Eq. 14, and :func:`hold_small_changes`
@@ -39,7 +40,7 @@ from typing import Callable
 import numpy as np
 
 from .config import BoomGeometry
-from .kinematics import outlet, outlet_and_jacobian, outlet_jacobian
+from .kinematics import PlanarLevers, outlet
 
 #: Damping (m) far from the goal: large enough to keep steps sane near singular (stretched-out)
 #: poses; it shrinks in proportion to the error below 1 m.
@@ -69,24 +70,21 @@ def refine_position(boom: BoomGeometry, q: np.ndarray, goal: np.ndarray,
     still = np.zeros(q.shape[0], dtype=bool)
     for _ in range(iterations):
         x = q[rows]
-        tip, jac = outlet_and_jacobian(boom, x)
-        error = goal - tip
+        levers = PlanarLevers.of(boom, x)
+        error = levers.goal_error(boom, goal)
         norm = np.sqrt((error * error).sum(axis=-1))
         moving = (norm > tolerance) & ~still
         if not moving.all():
             errors[rows[~moving]] = norm[~moving]
-            rows, x, jac, error, norm = (rows[moving], x[moving], jac[moving], error[moving],
-                                         norm[moving])
+            rows, x, error, norm = rows[moving], x[moving], error[moving], norm[moving]
+            levers = levers.rows(moving)
             if not rows.size:
                 return q, errors
         # Damping fades with the error: robust far away, Gauss-Newton speed near the goal.
         damping = (DAMPING * norm).clip(MIN_DAMPING, DAMPING)
-        eye = np.eye(3) * damping[:, None, None] ** 2
         free = movable[rows]                                # (M, n)
         for _pass in range(q.shape[1]):
-            jf = jac * free[:, None, :]
-            lam = np.linalg.solve(jf @ jf.transpose(0, 2, 1) + eye, error[..., None])[..., 0]
-            step = (jf.transpose(0, 2, 1) @ lam[..., None])[..., 0]
+            step = levers.damped_step(error, damping * damping, free)
             target = x + step
             blocked = free & (((target < lower) & (step < 0)) | ((target > upper) & (step > 0)))
             if not blocked.any():
@@ -114,6 +112,11 @@ NULL_SPACE_ITERATIONS = 6
 #: 1e-4 -> 1e-3, a plan's Eq. 14 being ~1.4: hard-scene median -3 %, free-space -6.6 %, the
 #: settled Eq. 14 within 1 % on all but 2 of 388 plans; 1e-2 was 15 plans worse).
 DESCENT_GAIN = 1e-3
+#: DLS steps that pull a null-space trial back onto the goal.  Of 6 852 trials (103 hard-scene
+#: plans) 6 634 were on it (<= 1 mm) after 4 steps and 12 more after 8; the steps after the
+#: fourth run on the few that never get there (a batch's step costs the same however few rows
+#: it holds).
+TRIAL_ITERATIONS = 5
 
 
 def descend_on_goal(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarray],
@@ -138,7 +141,6 @@ def descend_on_goal(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarray]
     n = q.shape[1]
     lower, upper = boom.joint_min, boom.joint_max
     offsets = np.concatenate((np.eye(n), -np.eye(n))) * GRADIENT_STEP
-    eye = np.eye(3) * DAMPING ** 2
     steps = np.array(NULL_SPACE_STEPS)
     # The candidates still descending: one whose best trial does not lower its cost would
     # compute the same trials again (the step depends on its configuration only), so it stops.
@@ -156,9 +158,8 @@ def descend_on_goal(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarray]
         values = values.reshape(m, 2, n)
         grad = (values[:, 0] - values[:, 1]) / (2 * GRADIENT_STEP)
         grad = np.where(np.isfinite(grad), grad, 0.0)
-        jac = outlet_jacobian(boom, x)
-        pinv = jac.transpose(0, 2, 1) @ np.linalg.inv(jac @ jac.transpose(0, 2, 1) + eye)
-        direction = -(grad[..., None] - pinv @ (jac @ grad[..., None]))[..., 0]
+        levers = PlanarLevers.of(boom, x)
+        direction = levers.damped_step(levers.jacobian_times(grad), DAMPING ** 2) - grad
         at_bound = ((x <= lower) & (direction < 0)) | ((x >= upper) & (direction > 0))
         direction[at_bound] = 0.0
         size = np.abs(direction).max(axis=1, keepdims=True)
@@ -167,7 +168,7 @@ def descend_on_goal(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarray]
         unit = direction / np.maximum(size, 1e-12)
         trials = (x[:, None, :] + steps[None, :, None] * unit[:, None, :]).clip(
             lower, upper).reshape(-1, n)
-        trials, _ = refine_position(boom, trials, goal, tolerance, iterations=8)
+        trials, _ = refine_position(boom, trials, goal, tolerance, iterations=TRIAL_ITERATIONS)
         trial_cost = cost(trials).reshape(m, steps.size)
         best = trial_cost.argmin(axis=1)
         best_cost = trial_cost[np.arange(m), best]
@@ -189,6 +190,11 @@ FREE_JOINTS = 3
 #: variant steps, every variant ending as without it (to 1e-9 rad); 1e-10 and more let three
 #: stop that crept, then moved on.
 HOLD_STALLED = 1e-12
+#: ... and after this many steps it gives up on a variant: of 3 875 held variants (103
+#: hard-scene plans) 2 546 were on the goal after 5 steps, 2 556 after 10 and 2 557 after 40;
+#: the third that never gets there (the held joints keep the goal out of reach, yet every step
+#: moves a little) made the batch run all 40.
+HOLD_ITERATIONS = 10
 
 
 def hold_small_changes(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarray],
@@ -221,7 +227,7 @@ def hold_small_changes(boom: BoomGeometry, cost: Callable[[np.ndarray], np.ndarr
     owner, held = np.array(owners), np.array(masks)
     trials = np.where(held, q_start, q[owner])
     trials, errors = refine_position(boom, trials, goal, tolerance, held=held,
-                                     stalled=HOLD_STALLED)
+                                     iterations=HOLD_ITERATIONS, stalled=HOLD_STALLED)
     values = cost(np.concatenate((trials, q)))              # one batch: the trials and q
     trial_cost = np.where(errors <= tolerance * 10.0, values[:len(trials)], np.inf)
     current = values[len(trials):]

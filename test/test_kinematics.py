@@ -20,8 +20,9 @@ import numpy as np
 import pytest
 
 from boom_planner.config import load_config
-from boom_planner.kinematics import (centre_of_gravity_radius, joint_points, outlet,
-                                     outlet_jacobian, potential_energy)
+from boom_planner.kinematics import (PlanarLevers, centre_of_gravity_radius, joint_points,
+                                     outlet, outlet_and_jacobian, outlet_jacobian,
+                                     potential_energy)
 
 
 @pytest.fixture(scope="module")
@@ -94,6 +95,38 @@ def test_jacobian_matches_finite_differences(boom46):
     numeric = np.stack([(outlet(boom46, q + eps * e) - outlet(boom46, q - eps * e)) / (2 * eps)
                         for e in np.eye(6)], axis=-1)
     np.testing.assert_allclose(jac, numeric, atol=1e-6)
+
+
+def test_planar_levers_give_the_damped_least_squares_step_of_the_full_jacobian(boom46):
+    # The closed-form step in the boom plane's basis against J_f^T (J_f J_f^T + d^2 I)^-1 e
+    # with the 3 x 6 Jacobian, frozen joints' columns zeroed, in boom_base.
+    rng = np.random.default_rng(5)
+    q = rng.uniform(boom46.joint_min, boom46.joint_max, (40, 6))
+    goal = np.array([12.0, -20.0, 18.0])
+    free = rng.random((40, 6)) < 0.7
+    damping_squared = rng.uniform(1e-6, 2.5e-3, 40)
+    tip, jac = outlet_and_jacobian(boom46, q)
+    jf = jac * free[:, None, :]
+    expected = (jf.transpose(0, 2, 1) @ np.linalg.solve(
+        jf @ jf.transpose(0, 2, 1) + damping_squared[:, None, None] * np.eye(3),
+        (goal - tip)[..., None]))[..., 0]
+    levers = PlanarLevers.of(boom46, q)
+    error = levers.goal_error(boom46, goal)
+    np.testing.assert_allclose(np.linalg.norm(error, axis=1), np.linalg.norm(goal - tip, axis=1))
+    step = levers.damped_step(error, damping_squared, free)
+    np.testing.assert_allclose(step, expected, rtol=1e-7, atol=1e-10)
+    assert not step[~free].any()
+    all_free = (jac.transpose(0, 2, 1) @ np.linalg.solve(
+        jac @ jac.transpose(0, 2, 1) + 1e-3 * np.eye(3), (goal - tip)[..., None]))[..., 0]
+    np.testing.assert_allclose(levers.damped_step(error, 1e-3), all_free, rtol=1e-7, atol=1e-10)
+    # J dq in the same basis: (t, r, z) components of the full Jacobian's product.
+    dq = rng.normal(size=(40, 6))
+    moved = (jac @ dq[..., None])[..., 0]
+    c, s = np.cos(q[:, 0]), np.sin(q[:, 0])
+    np.testing.assert_allclose(levers.jacobian_times(dq), np.stack(
+        (c * moved[:, 1] - s * moved[:, 0], c * moved[:, 0] + s * moved[:, 1], moved[:, 2]),
+        axis=1), atol=1e-9)
+    np.testing.assert_allclose(levers.rows(free[:, 0]).lever_r, levers.lever_r[free[:, 0]])
 
 
 def test_centre_of_gravity_and_potential_energy_of_a_horizontal_boom(boom46):

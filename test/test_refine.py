@@ -73,9 +73,9 @@ def test_a_configuration_whose_free_joints_are_at_their_limits_stops_stepping(mo
     held[0, 1] = False
     goal = outlet(BOOM, q) + np.array([0.0, 0.0, 5.0])
     steps = []
-    original = refine.outlet_and_jacobian
-    monkeypatch.setattr(refine, "outlet_and_jacobian",
-                        lambda boom, x: steps.append(len(x)) or original(boom, x))
+    original = refine.PlanarLevers.of
+    monkeypatch.setattr(refine.PlanarLevers, "of", classmethod(
+        lambda cls, boom, x: steps.append(len(x)) or original(boom, x)))
     stopped, error = refine_position(BOOM, q[None, :], goal, held=held, stalled=1e-12)
     assert len(steps) == 2                       # the step, then the check that it moved nothing
     steps.clear()

@@ -3,45 +3,22 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 9342902385
+    nanoseconds: 9173030164
   files:
   - duration:
-      nanoseconds: 9342902385
-    message_count: 121
+      nanoseconds: 9173030164
+    message_count: 122
     path: bad_inputs.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797534979044484615
-  message_count: 121
+      nanoseconds_since_epoch: 1797597394273609483
+  message_count: 122
   relative_file_paths:
   - bad_inputs.mcap
   ros_distro: jazzy
   starting_time:
-    nanoseconds_since_epoch: 1797534979044484615
+    nanoseconds_since_epoch: 1797597394273609483
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 87
-    topic_metadata:
-      name: /joint_states
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: sensor_msgs/msg/JointState
-      type_description_hash: 
-        RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
   - message_count: 1
     topic_metadata:
       name: /boom/joint_trajectory
@@ -195,6 +172,29 @@ rosbag2_bagfile_information:
       type: diagnostic_msgs/msg/DiagnosticStatus
       type_description_hash: 
         RIHS01_b0e3e692ea2d54a8af2f4ef1930e81556a2db55216b771f8a7d2724ed47bf0e4
+  - message_count: 88
+    topic_metadata:
+      name: /joint_states
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: sensor_msgs/msg/JointState
+      type_description_hash: 
+        RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
   - message_count: 6
     topic_metadata:
       name: /boom/goal

@@ -3,20 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 8700472049
+    nanoseconds: 9023177741
   files:
   - duration:
-      nanoseconds: 8700472049
-    message_count: 123
+      nanoseconds: 9023177741
+    message_count: 124
     path: obstacles.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797534968055338063
-  message_count: 123
+      nanoseconds_since_epoch: 1797597383270966322
+  message_count: 124
   relative_file_paths:
   - obstacles.mcap
   ros_distro: jazzy
   starting_time:
-    nanoseconds_since_epoch: 1797534968055338063
+    nanoseconds_since_epoch: 1797597383270966322
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 3
@@ -42,7 +42,7 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/PointStamped
       type_description_hash: 
         RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897
-  - message_count: 88
+  - message_count: 91
     topic_metadata:
       name: /joint_states
       offered_qos_profiles:
@@ -157,52 +157,6 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/TwistStamped
       type_description_hash: 
         RIHS01_5f0fcd4f81d5d06ad9b4c4c63e3ea51b82d6ae4d0558f1d475229b1121db6f64
-  - message_count: 0
-    topic_metadata:
-      name: /boom/stopped
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: transient_local
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: std_msgs/msg/Bool
-      type_description_hash: 
-        RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9
-  - message_count: 9
-    topic_metadata:
-      name: /boom/execution
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: diagnostic_msgs/msg/DiagnosticStatus
-      type_description_hash: 
-        RIHS01_b0e3e692ea2d54a8af2f4ef1930e81556a2db55216b771f8a7d2724ed47bf0e4
   - message_count: 3
     topic_metadata:
       name: /boom/joint_trajectory
@@ -272,7 +226,7 @@ rosbag2_bagfile_information:
       type: diagnostic_msgs/msg/DiagnosticStatus
       type_description_hash: 
         RIHS01_b0e3e692ea2d54a8af2f4ef1930e81556a2db55216b771f8a7d2724ed47bf0e4
-  - message_count: 13
+  - message_count: 11
     topic_metadata:
       name: /boom/planner_state
       offered_qos_profiles:
@@ -282,6 +236,67 @@ rosbag2_bagfile_information:
           sec: 9223372036
         depth: 0
         durability: transient_local
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: diagnostic_msgs/msg/DiagnosticStatus
+      type_description_hash: 
+        RIHS01_b0e3e692ea2d54a8af2f4ef1930e81556a2db55216b771f8a7d2724ed47bf0e4
+  - message_count: 0
+    topic_metadata:
+      name: /boom/stopped
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: transient_local
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: transient_local
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: std_msgs/msg/Bool
+      type_description_hash: 
+        RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9
+  - message_count: 9
+    topic_metadata:
+      name: /boom/execution
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
         history: unknown
         lifespan:
           nsec: 854775807

@@ -3,22 +3,45 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 12396118562
+    nanoseconds: 12000013271
   files:
   - duration:
-      nanoseconds: 12396118562
-    message_count: 136
+      nanoseconds: 12000013271
+    message_count: 133
     path: section6.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797545557341826845
-  message_count: 136
+      nanoseconds_since_epoch: 1797597369239525175
+  message_count: 133
   relative_file_paths:
   - section6.mcap
   ros_distro: jazzy
   starting_time:
-    nanoseconds_since_epoch: 1797545557341826845
+    nanoseconds_since_epoch: 1797597369239525175
   storage_identifier: mcap
   topics_with_message_count:
+  - message_count: 121
+    topic_metadata:
+      name: /joint_states
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: sensor_msgs/msg/JointState
+      type_description_hash: 
+        RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
   - message_count: 1
     topic_metadata:
       name: /boom/joint_trajectory
@@ -172,29 +195,6 @@ rosbag2_bagfile_information:
       type: diagnostic_msgs/msg/DiagnosticStatus
       type_description_hash: 
         RIHS01_b0e3e692ea2d54a8af2f4ef1930e81556a2db55216b771f8a7d2724ed47bf0e4
-  - message_count: 124
-    topic_metadata:
-      name: /joint_states
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: sensor_msgs/msg/JointState
-      type_description_hash: 
-        RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
   - message_count: 1
     topic_metadata:
       name: /boom/goal
