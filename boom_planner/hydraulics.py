@@ -483,18 +483,35 @@ class HydraulicsModel:
         slew rate.  ``inf`` if nothing moves.
         """
         q_samples = np.asarray(q_samples, dtype=float)
-        dq_ds = np.asarray(dq_ds, dtype=float)
-        dl_ds = self.length_derivative(q_samples[:, 1:]) * dq_ds[:, 1:]
+        if not q_samples.size:
+            return float("inf")
+        lever = self.length_derivative(q_samples[:, 1:])
+        return float(self._path_rates(lever[None], np.asarray(dq_ds, dtype=float)[None])[0])
+
+    def segment_limits(self, q_samples: np.ndarray, dq_ds: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """For a batch of paths ``q_samples`` (S, K, n+1) with derivatives ``dq_ds``: each
+        path's :meth:`max_path_rate` (S,) and the :meth:`joint_acceleration_limits` at its
+        samples (S, K, n+1), from one cylinder-geometry evaluation (the timing of a motion's
+        segments, :func:`.trajectory.time_parameterise`, asked both of each segment in turn:
+        ~0.75 ms a segment, 2-4 ms a plan)."""
+        q_samples = np.asarray(q_samples, dtype=float)
+        lever = self.length_derivative(q_samples[..., 1:])
+        return (self._path_rates(lever, np.asarray(dq_ds, dtype=float)),
+                self._acceleration_limits(lever))
+
+    def _path_rates(self, lever: np.ndarray, dq_ds: np.ndarray) -> np.ndarray:
+        """:meth:`max_path_rate` of paths (S, K, n+1) from their cylinders' ``lever``
+        (dL/dtheta, (S, K, n)), (S,)."""
+        dl_ds = lever * dq_ds[..., 1:]
         speed_per_rate = np.abs(dl_ds)
         limit = np.where(dl_ds > 0.0, self.max_extend_speed, self.max_retract_speed)
         flow_per_rate = (self.area(dl_ds) * speed_per_rate).sum(axis=-1) * _L_MIN_PER_M3_S
         with np.errstate(divide="ignore"):
-            rates = np.concatenate((
-                (limit / speed_per_rate).ravel(),
-                self.pump_flow / flow_per_rate,
-                self.slew_max_rate / np.abs(dq_ds[:, 0]),
-            ))
-        return float(rates.min()) if rates.size else float("inf")
+            rod = (limit / speed_per_rate).min(axis=(1, 2), initial=np.inf)
+            pump = (self.pump_flow / flow_per_rate).min(axis=1, initial=np.inf)
+            slew = (self.slew_max_rate / np.abs(dq_ds[..., 0])).min(axis=1, initial=np.inf)
+        return np.minimum(np.minimum(rod, pump), slew)
 
     def joint_velocity_limits(self, q: np.ndarray) -> np.ndarray:
         """Speed limit of each joint moving alone at ``q`` (..., n+1): rad/s, (..., n+1).
@@ -517,10 +534,14 @@ class HydraulicsModel:
         accelerates by at most (rated flow / area) per ramp time (the slower direction), and the
         joint by that over the lever arm; the slew reaches its rate in the same ramp time.
         """
-        lever = np.abs(self.length_derivative(np.asarray(q, dtype=float)[..., 1:]))
+        return self._acceleration_limits(
+            self.length_derivative(np.asarray(q, dtype=float)[..., 1:]))
+
+    def _acceleration_limits(self, lever: np.ndarray) -> np.ndarray:
+        """:meth:`joint_acceleration_limits` from the cylinders' ``lever`` (dL/dtheta)."""
         q_valve = self.valve_max_flow / _L_MIN_PER_M3_S
         rod_acc = q_valve / np.maximum(self.piston_area, self.annulus_area) / self.valve_ramp_time
-        arms = rod_acc / lever
+        arms = rod_acc / np.abs(lever)
         slew = np.full(arms.shape[:-1] + (1,), self.slew_max_rate / self.valve_ramp_time)
         return np.concatenate((slew, arms), axis=-1)
 

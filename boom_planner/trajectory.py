@@ -21,7 +21,8 @@ continuous (zero at both ends).  The peak rate ``ds/dt`` is the largest that kee
 under its velocity limit and, when a hydraulics model is given, every cylinder under its rod-speed
 limit and all cylinders together under the pump's flow (:meth:`HydraulicsModel.max_path_rate`);
 the acceleration of ``s`` keeps every joint under its acceleration limit (the hydraulics model's
-valve-ramp limit, :meth:`HydraulicsModel.joint_acceleration_limits`).  The ``trajectory.max_*``
+valve-ramp limit, :meth:`HydraulicsModel.joint_acceleration_limits`), both asked of all
+segments in one batch (:meth:`HydraulicsModel.segment_limits`).  The ``trajectory.max_*``
 parameters are operator caps on top: the hydraulics decide how fast the boom can go, the caps
 how fast it may.
 
@@ -46,11 +47,10 @@ RATE_SAMPLES = 33
 class RateLimit(Protocol):
     """What the hydraulics model offers the timing (:class:`HydraulicsModel`)."""
 
-    def max_path_rate(self, q_samples: np.ndarray, dq_ds: np.ndarray) -> float:
-        """Largest admissible ds/dt along the samples of a path."""
-
-    def joint_acceleration_limits(self, q: np.ndarray) -> np.ndarray:
-        """Per-joint acceleration limits (rad/s^2) at configurations ``(..., n)``."""
+    def segment_limits(self, q_samples: np.ndarray, dq_ds: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """Largest admissible ds/dt along each path of a batch ``(S, K, n)`` (``(S,)``), and
+        the per-joint acceleration limits (rad/s^2) at its samples ``(S, K, n)``."""
 
 
 @dataclass(frozen=True)
@@ -104,23 +104,26 @@ class Trajectory:
         return float(self.t[-1]) if self.t.size else 0.0
 
 
-def segment_profile(q_a: np.ndarray, q_b: np.ndarray, settings: TrajectorySettings,
-                    rate_limit: RateLimit | None = None) -> Trapezoid | None:
-    """The fastest admissible profile of one segment (None when it does not move)."""
-    delta = np.abs(q_b - q_a)
+def segment_profiles(waypoints: np.ndarray, settings: TrajectorySettings,
+                     rate_limit: RateLimit | None = None) -> list[Trapezoid | None]:
+    """The fastest admissible profile of each segment ``waypoints[i] -> waypoints[i + 1]``
+    (None for one that does not move); the hydraulic limits of all segments in one batch."""
+    delta = np.abs(np.diff(waypoints, axis=0))
     moving = delta > 1e-12
-    if not moving.any():
-        return None
-    rate = float(np.min(settings.max_velocity[moving] / delta[moving]))
-    accel = float(np.min(settings.max_acceleration[moving] / delta[moving]))
-    if rate_limit is not None:
-        s = np.linspace(0.0, 1.0, RATE_SAMPLES)[:, None]
-        q_samples = q_a + s * (q_b - q_a)
-        dq_ds = np.broadcast_to(q_b - q_a, q_samples.shape)
-        rate = min(rate, float(rate_limit.max_path_rate(q_samples, dq_ds)))
-        joint_accel = rate_limit.joint_acceleration_limits(q_samples)[:, moving]
-        accel = min(accel, float(np.min(joint_accel / delta[moving])))
-    return Trapezoid(rate=rate, accel=accel)
+    with np.errstate(divide="ignore"):
+        rates = np.where(moving, settings.max_velocity / delta, np.inf).min(axis=1)
+        accels = np.where(moving, settings.max_acceleration / delta, np.inf).min(axis=1)
+        if rate_limit is not None and len(delta):
+            s = np.linspace(0.0, 1.0, RATE_SAMPLES)[None, :, None]
+            change = (waypoints[1:] - waypoints[:-1])[:, None, :]
+            q_samples = waypoints[:-1, None, :] + s * change
+            path_rates, joint_accel = rate_limit.segment_limits(
+                q_samples, np.broadcast_to(change, q_samples.shape))
+            rates = np.minimum(rates, path_rates)
+            accels = np.minimum(accels, np.where(moving[:, None, :], joint_accel
+                                                 / delta[:, None, :], np.inf).min(axis=(1, 2)))
+    return [Trapezoid(rate=float(rate), accel=float(accel)) if row.any() else None
+            for rate, accel, row in zip(rates, accels, moving)]
 
 
 def time_parameterise(waypoints: np.ndarray, settings: TrajectorySettings,
@@ -136,8 +139,9 @@ def time_parameterise(waypoints: np.ndarray, settings: TrajectorySettings,
     waypoints = np.atleast_2d(np.asarray(waypoints, dtype=float))
     times, qs, qds, qdds = [np.zeros(1)], [waypoints[:1]], [np.zeros_like(waypoints[:1])], \
         [np.zeros_like(waypoints[:1])]
-    segments = [(q_a, q_b, profile) for q_a, q_b in zip(waypoints[:-1], waypoints[1:])
-                if (profile := segment_profile(q_a, q_b, settings, rate_limit)) is not None]
+    segments = [(q_a, q_b, profile) for q_a, q_b, profile in zip(
+        waypoints[:-1], waypoints[1:], segment_profiles(waypoints, settings, rate_limit))
+        if profile is not None]
     total_time = sum(profile.duration for _, _, profile in segments)
     # ceil() adds at most one sample per segment; the start is one more.
     spare = settings.max_points - 1 - len(segments)

@@ -159,6 +159,25 @@ def test_single_joint_path_rate_matches_the_joint_velocity_limit(cfg46):
     assert acc.shape == (2, 6) and np.all(acc > 0)
 
 
+def test_segment_limits_of_a_batch_are_each_paths_own(cfg):
+    # The timing asks all segments of a motion at once; each must get what it alone would.
+    model, boom = cfg.hydraulics, cfg.boom
+    rng = np.random.default_rng(8)
+    ends = boom.joint_min + rng.random((7, 2, 6)) * (boom.joint_max - boom.joint_min)
+    ends[3, 1, 1:] = ends[3, 0, 1:]                 # only the slew moves
+    ends[5, 1] = ends[5, 0]                         # nothing moves
+    s = np.linspace(0.0, 1.0, 17)[None, :, None]
+    change = (ends[:, 1] - ends[:, 0])[:, None, :]
+    q = ends[:, 0, None, :] + s * change
+    dq_ds = np.broadcast_to(change, q.shape)
+    rates, accel = model.segment_limits(q, dq_ds)
+    assert rates.shape == (7,) and accel.shape == q.shape
+    for k in range(7):
+        assert rates[k] == model.max_path_rate(q[k], dq_ds[k])
+        np.testing.assert_array_equal(accel[k], model.joint_acceleration_limits(q[k]))
+    assert rates[5] == np.inf and rates[3] == model.slew_max_rate / abs(change[3, 0, 0])
+
+
 def test_pump_flow_is_shared_when_several_cylinders_move(cfg46):
     model = cfg46.hydraulics
     q = np.deg2rad([[0.0, 30.0, 90.0, 90.0, 100.0, 120.0]])
