@@ -504,10 +504,10 @@ class LatticePath:
     def _met_off_hub(self, lattice: PlanarLattice, start: np.ndarray, goal_q: np.ndarray,
                      cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:
         """Where a side has no chain to the hub (:attr:`blocked`): the meeting in one plane
-        (:meth:`_met_in_plane`), else, where the hub itself is inside a clearance, the meeting
-        at the stack (:meth:`_met_at_stack`)."""
+        (:meth:`_met_in_plane`), else, where the hub itself is inside a clearance or every
+        search to it was exhausted, the meeting at the stack (:meth:`_met_at_stack`)."""
         met = self._met_in_plane(lattice, start, goal_q, cancelled, check)
-        if met is None and self.blocked.endswith("_hub"):
+        if met is None and (self.blocked.endswith("_hub") or self.blocked in ("start", "goal")):
             met = self._met_at_stack(lattice, start, goal_q, cancelled, check)
         return met
 
@@ -517,14 +517,19 @@ class LatticePath:
         slew, turned there, and unfolded into the goal pose at the pose's slew: the waypoints,
         or None (a search found no chain within :attr:`.LatticeBudget.meeting_nodes`, or the
         folded turn is not clear).  For sides whose hub is inside a clearance at every slew
-        they could turn to (``*_hub``), where the meeting in one plane found nothing.
+        they could turn to (``*_hub``), or whose every search to the hub was exhausted there
+        (``start``, ``goal``), where the meeting in one plane found nothing; not where a search
+        stopped at its node limit (``*_capped``: measured, it cost more than it planned).
 
         Found on a random line scene (seed 16's ``rline_3``): a 380 kV line 24 m up, 8.7 m from
         the slewing axis, whose 15.2 m clearance holds the raised boom at every slew.  An opened
         start at -240 deg has no meeting with its goal pose (turning either at the other's arms
         sweeps the line), but folds into the stack in 60 lattice steps; the stack slews clear,
         and the goal pose unfolds out of it in 64 (the searches ~0.2 s, the stack's distances
-        kept)."""
+        kept).  And on one (seed 18's ``rline_0``): a 132 kV line 16 m up, 7 m from the axis,
+        6.1 m clearance, the raised boom clear of it only pointing away; two starts across the
+        line from their goals with no chain to the hub at any slew they turn to, every search
+        exhausted, fold into the stack and unfold on the goal's side (0.30 and 0.48 s)."""
         node = self._stack(lattice)
         if node is None:
             return None

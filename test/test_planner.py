@@ -746,6 +746,42 @@ def test_sides_the_line_keeps_off_the_hub_and_out_of_one_plane_meet_at_the_stack
     assert np.allclose(waypoints[turning + 1][:, 1], CONFIG46.boom.joint_max[1])
 
 
+def test_a_start_whose_every_search_to_the_hub_is_exhausted_meets_its_goal_at_the_stack():
+    """A 132 kV line (6.1 m clearance) 16 m up and 7 m from the slewing axis (random line scene
+    seed 18's ``rline_0``): the raised stretched boom keeps its clearance only pointing away
+    from the line, and an opened start at -151 deg, across the line from its goal pose at
+    15 deg, has no chain to it at any slew it turns to, every search exhausted (not the hub
+    inside the clearance at every slew, for which the stack was tried until then), nor a
+    meeting in one plane.  It folds into the stack, slews folded, and unfolds on the goal's
+    side; the path keeps every clearance (it was a failure)."""
+    scene = _line_scene([-15.371, 58.417, 16.041], [1.539, -60.386, 16.041], 132.0)
+    planner = Planner(CONFIG46, scene)
+    paths = planner.paths.lattice
+    start = np.deg2rad([-151.026, 62.151, 131.969, 174.889, 168.656, 160.578])
+    goal_q = np.deg2rad([14.553, 82.889, 131.969, 152.075, 136.815, 133.885])
+    blocked = []
+    at_stack = paths._met_at_stack
+
+    def recording(*args):
+        blocked.append(paths.blocked)
+        return at_stack(*args)
+
+    paths._met_at_stack = recording
+    found = paths.find(start, goal_q, np.random.default_rng(0), lambda: False)
+    assert blocked == ["start"]
+    assert found is not None and found.verification.collision_free
+    waypoints = found.waypoints
+    np.testing.assert_allclose(waypoints[[0, -1]], [start, goal_q], atol=1e-12)
+    samples = np.vstack([check_samples(planner.boom, a, b, 0.02)
+                         for a, b in zip(waypoints[:-1], waypoints[1:])])
+    verdict = CollisionModel(planner.boom, scene, planner.config.collision).verify(samples)
+    assert verdict.collision_free, verdict.reason
+    # the turn is made folded: wherever the slew moves, arm 1 stands at its upper limit
+    turning = np.flatnonzero(np.abs(np.diff(waypoints[:, 0])) > 1e-9)
+    assert turning.size
+    assert np.allclose(waypoints[turning][:, 1], CONFIG46.boom.joint_max[1])
+
+
 def test_a_second_goal_pose_is_not_searched_to_the_node_limit_where_the_first_stopped_at_it():
     """A building face 10.8 m from the slewing axis with a 20 kV line along it (random building
     scene seed 9's ``rbuilding_2``): the goal's two best poses, at the same slew, 8 deg apart in
