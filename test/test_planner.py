@@ -704,6 +704,24 @@ def test_a_line_whose_clearance_holds_the_raised_boom_at_every_slew_is_named_as_
             "entering an obstacle's clearance") in result.message
 
 
+def _assert_turned_folded(planner, scene, found, start, goal_q):
+    """``found`` runs from ``start`` to ``goal_q``, keeps every clearance at samples 2 cm of
+    boom motion apart (a fresh model's check), and slews only with arm 1 at its upper limit
+    (folded into the stack on the slewing axis)."""
+    assert found is not None and found.verification.collision_free
+    waypoints = found.waypoints
+    np.testing.assert_allclose(waypoints[[0, -1]], [start, goal_q], atol=1e-12)
+    samples = np.vstack([check_samples(planner.boom, a, b, 0.02)
+                         for a, b in zip(waypoints[:-1], waypoints[1:])])
+    verdict = CollisionModel(planner.boom, scene, planner.config.collision).verify(samples)
+    assert verdict.collision_free, verdict.reason
+    # the turn is made folded: wherever the slew moves, arm 1 stands at its upper limit
+    turning = np.flatnonzero(np.abs(np.diff(waypoints[:, 0])) > 1e-9)
+    assert turning.size
+    assert np.allclose(waypoints[turning][:, 1], CONFIG46.boom.joint_max[1])
+    assert np.allclose(waypoints[turning + 1][:, 1], CONFIG46.boom.joint_max[1])
+
+
 def test_sides_the_line_keeps_off_the_hub_and_out_of_one_plane_meet_at_the_stack(monkeypatch):
     """A 380 kV line (15.24 m clearance) 24 m up and 8.7 m from the slewing axis (random line
     scene seed 16's ``rline_3``): the raised stretched boom is inside its clearance at every
@@ -732,21 +750,11 @@ def test_sides_the_line_keeps_off_the_hub_and_out_of_one_plane_meet_at_the_stack
     hub = lattice.configurations(np.full(36, lattice.hub), 0.0)
     hub[:, 0] = np.deg2rad(np.arange(-180, 180, 10))
     assert (planner.collision.fcl_distances(hub)[:, 0] < scene.obstacles[0].clearance).all()
-    assert found is not None and found.verification.collision_free
-    waypoints = found.waypoints
-    np.testing.assert_allclose(waypoints[[0, -1]], [start, goal_q], atol=1e-12)
-    samples = np.vstack([check_samples(planner.boom, a, b, 0.02)
-                         for a, b in zip(waypoints[:-1], waypoints[1:])])
-    verdict = CollisionModel(planner.boom, scene, planner.config.collision).verify(samples)
-    assert verdict.collision_free, verdict.reason
-    # the turn is made folded: wherever the slew moves, arm 1 stands at its upper limit
-    turning = np.flatnonzero(np.abs(np.diff(waypoints[:, 0])) > 1e-9)
-    assert turning.size
-    assert np.allclose(waypoints[turning][:, 1], CONFIG46.boom.joint_max[1])
-    assert np.allclose(waypoints[turning + 1][:, 1], CONFIG46.boom.joint_max[1])
+    _assert_turned_folded(planner, scene, found, start, goal_q)
 
 
-def test_a_start_whose_every_search_to_the_hub_is_exhausted_meets_its_goal_at_the_stack():
+def test_a_start_whose_every_search_to_the_hub_is_exhausted_meets_its_goal_at_the_stack(
+        monkeypatch):
     """A 132 kV line (6.1 m clearance) 16 m up and 7 m from the slewing axis (random line scene
     seed 18's ``rline_0``): the raised stretched boom keeps its clearance only pointing away
     from the line, and an opened start at -151 deg, across the line from its goal pose at
@@ -766,20 +774,10 @@ def test_a_start_whose_every_search_to_the_hub_is_exhausted_meets_its_goal_at_th
         blocked.append(paths.blocked)
         return at_stack(*args)
 
-    paths._met_at_stack = recording
+    monkeypatch.setattr(paths, "_met_at_stack", recording)
     found = paths.find(start, goal_q, np.random.default_rng(0), lambda: False)
     assert blocked == ["start"]
-    assert found is not None and found.verification.collision_free
-    waypoints = found.waypoints
-    np.testing.assert_allclose(waypoints[[0, -1]], [start, goal_q], atol=1e-12)
-    samples = np.vstack([check_samples(planner.boom, a, b, 0.02)
-                         for a, b in zip(waypoints[:-1], waypoints[1:])])
-    verdict = CollisionModel(planner.boom, scene, planner.config.collision).verify(samples)
-    assert verdict.collision_free, verdict.reason
-    # the turn is made folded: wherever the slew moves, arm 1 stands at its upper limit
-    turning = np.flatnonzero(np.abs(np.diff(waypoints[:, 0])) > 1e-9)
-    assert turning.size
-    assert np.allclose(waypoints[turning][:, 1], CONFIG46.boom.joint_max[1])
+    _assert_turned_folded(planner, scene, found, start, goal_q)
 
 
 def test_a_second_goal_pose_is_not_searched_to_the_node_limit_where_the_first_stopped_at_it():
