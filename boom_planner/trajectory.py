@@ -108,17 +108,17 @@ def segment_profiles(waypoints: np.ndarray, settings: TrajectorySettings,
                      rate_limit: RateLimit | None = None) -> list[Trapezoid | None]:
     """The fastest admissible profile of each segment ``waypoints[i] -> waypoints[i + 1]``
     (None for one that does not move); the hydraulic limits of all segments in one batch."""
-    delta = np.abs(np.diff(waypoints, axis=0))
+    change = np.diff(waypoints, axis=0)
+    delta = np.abs(change)
     moving = delta > 1e-12
     with np.errstate(divide="ignore"):
         rates = np.where(moving, settings.max_velocity / delta, np.inf).min(axis=1)
         accels = np.where(moving, settings.max_acceleration / delta, np.inf).min(axis=1)
         if rate_limit is not None and len(delta):
             s = np.linspace(0.0, 1.0, RATE_SAMPLES)[None, :, None]
-            change = (waypoints[1:] - waypoints[:-1])[:, None, :]
-            q_samples = waypoints[:-1, None, :] + s * change
+            q_samples = waypoints[:-1, None, :] + s * change[:, None, :]
             path_rates, joint_accel = rate_limit.segment_limits(
-                q_samples, np.broadcast_to(change, q_samples.shape))
+                q_samples, np.broadcast_to(change[:, None, :], q_samples.shape))
             rates = np.minimum(rates, path_rates)
             accels = np.minimum(accels, np.where(moving[:, None, :], joint_accel
                                                  / delta[:, None, :], np.inf).min(axis=(1, 2)))
