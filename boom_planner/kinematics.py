@@ -109,14 +109,8 @@ def outlet_and_jacobian(boom: BoomGeometry, q: np.ndarray) -> tuple[np.ndarray, 
     arm-1 pivot is the outlet itself (Eq. 3), which the refinement needs at every step too.
     """
     q = np.asarray(q, dtype=float)
-    phi = arm_elevations(q)
-    dr = boom.arm_lengths * np.cos(phi)
-    dz = boom.arm_lengths * np.sin(phi)
-    # Outlet offset from the joint that starts arm k: sums over arms k..n.
-    lever_r = dr[..., ::-1].cumsum(axis=-1)[..., ::-1]
-    lever_z = dz[..., ::-1].cumsum(axis=-1)[..., ::-1]
-    slew = q[..., 0]
-    c, s = np.cos(slew), np.sin(slew)
+    levers = PlanarLevers.of(boom, q)
+    c, s, lever_r, lever_z = levers.slew_cos, levers.slew_sin, levers.lever_r, levers.lever_z
     radius = lever_r[..., 0]
     tip = np.empty(radius.shape + (3,))
     np.multiply(radius, c, out=tip[..., 0])
@@ -147,7 +141,8 @@ class PlanarLevers:
     #: ``cos`` and ``sin`` of the slew, ``(M,)``.
     slew_cos: np.ndarray
     slew_sin: np.ndarray
-    #: The outlet's offset (R, z) from the joint that starts arm k, ``(M, n_arms)``.
+    #: The outlet's offset (R, z) from the joint that starts arm k (sums over arms k..n),
+    #: ``(M, n_arms)``.
     lever_r: np.ndarray
     lever_z: np.ndarray
     #: ``lever_z ** 2``, ``lever_r ** 2`` and ``lever_z * lever_r`` stacked, ``(M, 3, n_arms)``:
@@ -156,17 +151,19 @@ class PlanarLevers:
 
     @classmethod
     def of(cls, boom: BoomGeometry, q: np.ndarray) -> PlanarLevers:
-        """The levers of configurations ``q`` ``(M, n_joints)`` (Eq. 3's sums, arm k on)."""
+        """The levers of configurations ``q`` ``(M, n_joints)`` (Eq. 3's sums, arm k on; any
+        leading shape for :func:`outlet_and_jacobian`, whose ``M`` is then that shape; the
+        other methods take ``(M, n_joints)``)."""
         phi = arm_elevations(q)
         steps = np.empty((2,) + phi.shape)
         np.multiply(boom.arm_lengths, np.cos(phi), out=steps[0])
         np.multiply(boom.arm_lengths, np.sin(phi), out=steps[1])
         levers = steps[..., ::-1].cumsum(axis=-1)[..., ::-1]
-        products = np.empty((len(q), 3, phi.shape[-1]))
-        np.multiply(levers[1], levers[1], out=products[:, 0])
-        np.multiply(levers[0], levers[0], out=products[:, 1])
-        np.multiply(levers[1], levers[0], out=products[:, 2])
-        return cls(np.cos(q[:, 0]), np.sin(q[:, 0]), levers[0], levers[1], products)
+        products = np.empty(phi.shape[:-1] + (3, phi.shape[-1]))
+        np.multiply(levers[1], levers[1], out=products[..., 0, :])
+        np.multiply(levers[0], levers[0], out=products[..., 1, :])
+        np.multiply(levers[1], levers[0], out=products[..., 2, :])
+        return cls(np.cos(q[..., 0]), np.sin(q[..., 0]), levers[0], levers[1], products)
 
     def rows(self, keep: np.ndarray) -> PlanarLevers:
         """The levers of the rows ``keep`` selects (a boolean mask or indices)."""
