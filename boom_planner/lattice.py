@@ -405,6 +405,21 @@ class PlanarLattice:
         breadth-first, when that region is closed without ``target``; None when it holds
         ``target``, or is still open past ``limit`` nodes (a wave that closes it may carry the
         count past ``limit``: the region is closed all the same)."""
+        flood = self._flood(sources, target, passable, limit)
+        return None if flood is None else flood[1]
+
+    def closed_region(self, sources: np.ndarray, target: int,
+                      passable: Callable[[np.ndarray, np.ndarray], np.ndarray],
+                      limit: int) -> np.ndarray | None:
+        """The nodes of :meth:`region`'s closed region (ascending), or None as there."""
+        flood = self._flood(sources, target, passable, limit)
+        return None if flood is None else np.flatnonzero(flood[0])
+
+    def _flood(self, sources: np.ndarray, target: int,
+               passable: Callable[[np.ndarray, np.ndarray], np.ndarray],
+               limit: int) -> tuple[np.ndarray, int] | None:
+        """:meth:`region`'s breadth-first pass: the mask of the closed region's nodes and
+        their count, or None."""
         seen = np.zeros(self.size, dtype=bool)
         sources = np.asarray(sources, dtype=np.int64)
         frontier = sorted_unique(sources[self.free[sources]])
@@ -420,7 +435,7 @@ class PlanarLattice:
                         else reached)
             seen[frontier] = True
             count += frontier.size
-        return None if seen[target] else count
+        return None if seen[target] else (seen, count)
 
     def neighbours(self, nodes: np.ndarray) -> np.ndarray:
         """The free nodes one step of one joint from ``nodes``, each once, in node order."""

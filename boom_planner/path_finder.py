@@ -87,6 +87,17 @@ class PathOutcome:
     path: PathToGoal | None = None
     tried: dict[str, int] = field(default_factory=dict)
     lattice_blocked: list[str] = field(default_factory=list)
+    #: For each side of :attr:`lattice_blocked`, the obstacles that held it
+    #: (``LatticePath.held_by``), merged over the goal poses tried.
+    lattice_held_by: dict[str, dict[str, list[str]]] = field(default_factory=dict)
+
+    def note_lattice(self, side: str, held_by: dict[str, tuple[str, ...]]) -> None:
+        """Record that the lattice stopped at ``side``, held by ``held_by``'s obstacles."""
+        self.lattice_blocked.append(side)
+        merged = self.lattice_held_by.setdefault(side, {})
+        for part, names in held_by.items():
+            known = merged.setdefault(part, [])
+            known.extend(name for name in names if name not in known)
 
     def explanation(self, extensions: int) -> str:
         """The failure in words: each strategy, how many goal poses it was tried for, and what
@@ -102,7 +113,7 @@ class PathOutcome:
             if name == "lattice" and self.lattice_blocked:
                 sides = sorted(set(self.lattice_blocked))
                 part += (" (its search found no chain " +
-                         " and ".join(LATTICE_SIDES[side] for side in sides) + ")")
+                         " and ".join(self._side_text(side) for side in sides) + ")")
                 if set(sides) & IN_PLANE_TRIED:
                     part += (", nor one from the start into the goal pose's arms at the start's "
                              "or the pose's slew")
@@ -111,6 +122,19 @@ class PathOutcome:
             parts.append(part)
         return "; ".join(parts) or "no goal pose had a leg the screen let through"
 
+    def _side_text(self, side: str) -> str:
+        """:data:`LATTICE_SIDES`' text for ``side``, with the obstacles that held it named."""
+        held = self.lattice_held_by.get(side, {})
+        return LATTICE_SIDES[side].format(**{part: _clearances_of(held.get(part, []))
+                                             for part in ("hub", "border")})
+
+
+def _clearances_of(obstacles: list[str]) -> str:
+    """The clearances of ``obstacles`` in words: "the clearance of a (x m)", "... of a (x m)
+    or b (y m)"; "an obstacle's clearance" when none is known."""
+    return ("the clearance of " + " or ".join(obstacles)) if obstacles else \
+        "an obstacle's clearance"
+
 
 #: The sides after which the lattice tried the meeting in one plane
 #: (:meth:`.LatticePath._met_in_plane`).
@@ -118,7 +142,8 @@ IN_PLANE_TRIED = {"start", "start_hub", "start_capped", "goal", "goal_hub", "goa
 #: The sides after which the lattice tried the meeting at the stack on the slewing axis
 #: (:meth:`.LatticePath._met_at_stack`).
 STACK_TRIED = {"start_hub", "goal_hub"}
-#: What a lattice failure side means, for :meth:`PathOutcome.explanation`.
+#: What a lattice failure side means, for :meth:`PathOutcome.explanation` ("{hub}", "{border}":
+#: the clearances of the obstacles that held it, :attr:`.LatticePath.held_by`).
 LATTICE_SIDES = {"start": "out of the start to the raised stretched boom, at the start's slew "
                           "and at each slew it could turn to",
                  "start_walled": "out of the start, whose own arms wall it in (every lattice "
@@ -131,14 +156,13 @@ LATTICE_SIDES = {"start": "out of the start to the raised stretched boom, at the
                                   "no search left for the raised stretched boom within its "
                                   "repairs of legs where two arms cross",
                  "start_hub": "out of the start: the raised stretched boom itself is inside "
-                              "an obstacle's clearance at the start's slew and at each slew it "
-                              "could turn to",
-                 "start_enclosed": "out of the start: the raised stretched boom is inside an "
-                                   "obstacle's clearance at the start's slew and at each slew "
-                                   "it could turn to, and the lattice configurations the "
-                                   "start reaches there without entering a clearance are a "
-                                   "closed region at each, all visited: the boom cannot leave "
-                                   "this start without entering an obstacle's clearance",
+                              "{hub} at the start's slew and at each slew it could turn to",
+                 "start_enclosed": "out of the start: the raised stretched boom is inside "
+                                   "{hub} at the start's slew and at each slew it could turn "
+                                   "to, and the lattice configurations the start reaches there "
+                                   "without entering a clearance are a closed region at each, "
+                                   "all visited: the boom cannot leave this start without "
+                                   "entering {border}",
                  "start_capped": "out of the start to the raised stretched boom, at the "
                                  "start's slew and at each slew it could turn to (at some of "
                                  "them the search stopped at its node limit, not exhausted)",
@@ -146,13 +170,12 @@ LATTICE_SIDES = {"start": "out of the start to the raised stretched boom, at the
                  "goal_capped": "from the goal pose to the raised stretched boom (at some slews "
                                 "the search stopped at its node limit, not exhausted)",
                  "goal_hub": "from the goal pose: the raised stretched boom itself is inside "
-                             "an obstacle's clearance at the pose's slew and at each slew it "
-                             "could turn to",
-                 "goal_enclosed": "from the goal pose: the raised stretched boom is inside an "
-                                  "obstacle's clearance at the pose's slew and at each slew it "
-                                  "could turn to, and the lattice configurations the pose "
-                                  "reaches there without entering a clearance are a closed "
-                                  "region at each, all visited",
+                             "{hub} at the pose's slew and at each slew it could turn to",
+                 "goal_enclosed": "from the goal pose: the raised stretched boom is inside "
+                                  "{hub} at the pose's slew and at each slew it could turn to, "
+                                  "and the lattice configurations the pose reaches there "
+                                  "without entering a clearance are a closed region at each, "
+                                  "all visited, bordered by {border}",
                  "goal_walled": "from the goal pose, whose own arms wall it in",
                  "goal_tangled": "from the goal pose, which even with every obstacle ignored "
                                  "no search left within its repairs",
@@ -244,7 +267,7 @@ class PathFinder:
                     outcome.path = PathToGoal(attempt.poses, index, found)
                     return outcome
                 if attempt.strategy is self.lattice and self.lattice.blocked:
-                    outcome.lattice_blocked.append(self.lattice.blocked)
+                    outcome.note_lattice(self.lattice.blocked, self.lattice.held_by)
         return outcome
 
     def attempts(self, start: np.ndarray, candidates: GoalPoses, goals: list[int],

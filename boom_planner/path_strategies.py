@@ -305,6 +305,11 @@ class LatticePath:
         #: "goal_capped" when a search stopped at its node limit: :meth:`_side_blocked`),
         #: "turn" (the slew at the hub), "verification".
         self.blocked = ""
+        #: With :attr:`blocked` "*_hub" or "*_enclosed", the obstacles whose clearances hold
+        #: that side (:meth:`_side_blocked`): "hub", those the raised stretched boom enters at
+        #: the side's slews; "border", those the configurations bordering its closed regions
+        #: enter (enclosed only); each "name (clearance m)", the most configurations first.
+        self.held_by: dict[str, tuple[str, ...]] = {}
 
     def shortlist(self, start: np.ndarray, configurations: np.ndarray,
                   indices: list[int]) -> list[int]:
@@ -390,6 +395,7 @@ class LatticePath:
         (``bench/TUNING.md``).
         """
         self.blocked = ""
+        self.held_by = {}
         for check in (LegCheck.SCREENED, LegCheck.VERIFIED):
             asked = self._asked_nodes
             wound = self.path(start, goal_q, cancelled, check)
@@ -581,10 +587,23 @@ class LatticePath:
         among them (breadth-first, :meth:`.PlanarLattice.region`): then no search there needs
         a breadth-first pass to ``target`` (the transport pose under a 380 kV line: 98 nodes,
         ~5 ms)."""
-        slew = float(q[0])
         return lattice.region(self._entry_corners(lattice, q), target,
-                              lambda origin, nodes: self._classify(lattice, nodes, slew),
+                              self._clear_steps(lattice, float(q[0])),
                               self.budget.lattice.first_pass_nodes) is not None
+
+    def _clear_steps(self, lattice: PlanarLattice, slew: float
+                     ) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+        """The steps into lattice nodes clear of the obstacles at ``slew``, as
+        :meth:`.PlanarLattice.region` asks (a mask over the nodes reached)."""
+        return lambda origin, nodes: self._classify(lattice, nodes, slew)
+
+    def _inside_clearances(self, configurations: np.ndarray) -> tuple[str, ...]:
+        """The obstacles whose clearances some of ``configurations`` enter, "name (clearance
+        m)", those that most of them enter first."""
+        inside = (self.collision.obstacle_distances(configurations, horizon=0.0)
+                  < self.collision.clearances).sum(axis=0)
+        return tuple(f"{self.scene.obstacles[k].name} ({self.scene.obstacles[k].clearance:.2f} m)"
+                     for k in np.argsort(-inside, kind="stable") if inside[k])
 
     def _entry_corners(self, lattice: PlanarLattice, q: np.ndarray) -> np.ndarray:
         """The free corners of ``q``'s lattice cell (nearest first) whose straight leg from
@@ -877,10 +896,13 @@ class LatticePath:
         found on a random line scene: a 380 kV line, 15.2 m clearance, 14.7 m up and 10.8 m
         from the slewing axis holds the raised boom's whole reach above the truck), "_enclosed"
         when moreover the nodes clear of the obstacles that ``q`` reaches are a closed region
-        at each of those slews that ``q`` turns to clear (:meth:`_closed_without`): the boom
-        cannot leave ``q``'s neighbourhood without entering a clearance (that scene's
-        transport pose: 98 nodes, arm 1 at most 60 deg and arm 2 at most 10 deg open, at
-        every slew; RRT-Connect with 10 000 extensions found no path either); "_capped" when
+        at each of those slews that ``q`` turns to clear (:meth:`.PlanarLattice.closed_region`,
+        as :meth:`_closed_without`): the boom cannot leave ``q``'s neighbourhood without
+        entering a clearance, those of the obstacles the nodes bordering the regions enter
+        (:attr:`held_by`; that scene's transport pose: 98 nodes, arm 1 at most 60 deg and arm
+        2 at most 10 deg open, at every slew, bordered by the line's clearance and at its own
+        slew also the cab's; RRT-Connect with 10 000 extensions found no path either);
+        "_capped" when
         the hub is clear somewhere and a search of the second pass stopped at
         :attr:`.LatticeBudget.rerun_nodes` (not shown exhaustively)."""
         key = q.tobytes()
@@ -893,9 +915,21 @@ class LatticePath:
             return f"{side}_capped" if key in self._capped else side
         turned = np.tile(q, (len(slews), 1))
         turned[:, 0] = slews
+        raised = lattice.configurations(np.repeat(lattice.hub, len(slews)), 0.0)
+        raised[:, 0] = slews
+        self.held_by = {"hub": self._inside_clearances(raised)}
         reached = [t for t in turned if self._slew_clear(q, t, LegCheck.SCREENED)]
-        enclosed = all(self._closed_without(lattice, t, lattice.hub) for t in reached)
-        return f"{side}_enclosed" if enclosed else f"{side}_hub"
+        borders = []
+        for t in reached:
+            nodes = lattice.closed_region(self._entry_corners(lattice, t), lattice.hub,
+                                          self._clear_steps(lattice, float(t[0])),
+                                          self.budget.lattice.first_pass_nodes)
+            if nodes is None:
+                return f"{side}_hub"
+            beyond = lattice.neighbours(nodes)
+            borders.append(lattice.configurations(beyond[~np.isin(beyond, nodes)], float(t[0])))
+        self.held_by["border"] = self._inside_clearances(np.vstack(borders))
+        return f"{side}_enclosed"
 
     def _opens_at(self, lattice: PlanarLattice, q: np.ndarray, slew: float) -> bool:
         """Whether the chain ``q``'s arms would take to the hub with no obstacle in the scene

@@ -30,6 +30,7 @@ from boom_planner.errors import PlanCancelled
 from boom_planner.goal_pose import GoalPoseSearch, arc_poses
 from boom_planner.kinematics import in_limits, joint_points, outlet
 from boom_planner.path_check import LegCheck
+from boom_planner.path_finder import PathOutcome
 from boom_planner.path_strategies import NodeLimitReached
 from boom_planner.planner import Planner
 from boom_planner.scene import load_scene, scene_from_mapping
@@ -678,8 +679,9 @@ def test_a_line_whose_clearance_holds_the_raised_boom_at_every_slew_is_named_as_
     line scene): the raised stretched boom, where the lattice's chains meet, is inside the
     line's clearance whichever way it points, and the transport pose reaches only a small
     closed region without entering it (arm 1 no higher than 60 deg, arm 2 opened at most
-    10 deg); the failure says that the boom cannot leave its start (it said only that no chain
-    was found, then only that the hub was inside the clearance)."""
+    10 deg); the failure says that the boom cannot leave its start, and names the line's
+    clearance and the cab's that border that region at its own slew (it said only that no chain
+    was found, then only that the hub was inside the clearance, then "an obstacle's")."""
     scene = _line_scene([44.525, 41.640, 14.712], [-56.241, -23.523, 14.712], 380.0)
     planner = Planner(CONFIG46, scene)
     hub = np.tile(np.deg2rad([0.0, LatticeBudget().hub_elevation_deg, 180, 180, 180, 180]),
@@ -697,11 +699,30 @@ def test_a_line_whose_clearance_holds_the_raised_boom_at_every_slew_is_named_as_
     region = lattice.region(corners, lattice.hub,
                             lambda origin, nodes: paths._classify(lattice, nodes, 0.0), 10_000)
     assert region is not None and region < 200          # closed, and small
-    assert ("out of the start: the raised stretched boom is inside an obstacle's clearance at "
-            "the start's slew and at each slew it could turn to, and the lattice "
+    assert ("out of the start: the raised stretched boom is inside the clearance of line "
+            "(15.24 m) at the start's slew and at each slew it could turn to, and the lattice "
             "configurations the start reaches there without entering a clearance are a "
             "closed region at each, all visited: the boom cannot leave this start without "
-            "entering an obstacle's clearance") in result.message
+            "entering the clearance of line (15.24 m) or cab (0.30 m))") in result.message
+    assert paths.held_by == {"hub": ("line (15.24 m)",),
+                             "border": ("line (15.24 m)", "cab (0.30 m)")}
+
+
+def test_a_lattice_failure_names_each_obstacle_that_held_its_goal_poses_once():
+    """The obstacles that held a side are merged over the goal poses the lattice was tried for,
+    in the order first met; a side none is known for reads "an obstacle's clearance"."""
+    outcome = PathOutcome(tried={"lattice": 3})
+    outcome.note_lattice("goal_enclosed", {"hub": ("line (15.24 m)",),
+                                           "border": ("line (15.24 m)",)})
+    outcome.note_lattice("goal_enclosed", {"hub": ("building (1.00 m)", "line (15.24 m)"),
+                                           "border": ("ground (0.50 m)",)})
+    outcome.note_lattice("goal_hub", {})
+    text = outcome.explanation(300)
+    assert ("from the goal pose: the raised stretched boom is inside the clearance of line "
+            "(15.24 m) or building (1.00 m) at the pose's slew") in text
+    assert "all visited, bordered by the clearance of line (15.24 m) or ground (0.50 m)" in text
+    assert ("and from the goal pose: the raised stretched boom itself is inside an obstacle's "
+            "clearance at the pose's slew") in text
 
 
 def _assert_turned_folded(planner, scene, found, start, goal_q):
