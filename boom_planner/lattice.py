@@ -411,7 +411,8 @@ class PlanarLattice:
     def closed_region(self, sources: np.ndarray, target: int,
                       passable: Callable[[np.ndarray, np.ndarray], np.ndarray],
                       limit: int) -> np.ndarray | None:
-        """The nodes of :meth:`region`'s closed region (ascending), or None as there."""
+        """The nodes of the region :meth:`region` counts (ascending), when it is closed without
+        ``target``; None where :meth:`region` gives None."""
         flood = self._flood(sources, target, passable, limit)
         return None if flood is None else np.flatnonzero(flood[0])
 

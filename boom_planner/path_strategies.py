@@ -902,9 +902,9 @@ class LatticePath:
         (:attr:`held_by`; that scene's transport pose: 98 nodes, arm 1 at most 60 deg and arm
         2 at most 10 deg open, at every slew, bordered by the line's clearance and at its own
         slew also the cab's; RRT-Connect with 10 000 extensions found no path either);
-        "_capped" when
-        the hub is clear somewhere and a search of the second pass stopped at
+        "_capped" when the hub is clear somewhere and a search of the second pass stopped at
         :attr:`.LatticeBudget.rerun_nodes` (not shown exhaustively)."""
+        self.held_by = {}
         key = q.tobytes()
         held = "" if self._escapes.get(key) is not None else self._arms_hold.get(key, "")
         if held:
