@@ -56,8 +56,8 @@ from .config import PlannerConfig
 from .goal_pose import GoalPoses
 from .lattice_cache import LatticeStore
 from .path_check import Found, PathChecker
-from .path_strategies import (DirectLeg, LatticePath, LiftPaths, PathStrategy, SamplingPath,
-                              StagedPaths)
+from .path_strategies import (STACK_MEETING_SIDES, DirectLeg, LatticePath, LiftPaths,
+                              PathStrategy, SamplingPath, StagedPaths)
 from .scene import Scene
 
 
@@ -117,7 +117,7 @@ class PathOutcome:
                 if set(sides) & IN_PLANE_TRIED:
                     part += (", nor one from the start into the goal pose's arms at the start's "
                              "or the pose's slew")
-                if set(sides) & STACK_TRIED:
+                if set(sides) & STACK_MEETING_SIDES:
                     part += ", nor one through the boom folded into the stack on the slewing axis"
             parts.append(part)
         return "; ".join(parts) or "no goal pose had a leg the screen let through"
@@ -139,9 +139,6 @@ def _clearances_of(obstacles: list[str]) -> str:
 #: The sides after which the lattice tried the meeting in one plane
 #: (:meth:`.LatticePath._met_in_plane`).
 IN_PLANE_TRIED = {"start", "start_hub", "start_capped", "goal", "goal_hub", "goal_capped"}
-#: The sides after which the lattice tried the meeting at the stack on the slewing axis
-#: (:meth:`.LatticePath._met_at_stack`).
-STACK_TRIED = {"start_hub", "goal_hub"}
 #: What a lattice failure side means, for :meth:`PathOutcome.explanation` ("{hub}", "{border}":
 #: the clearances of the obstacles that held it, :attr:`.LatticePath.held_by`).
 LATTICE_SIDES = {"start": "out of the start to the raised stretched boom, at the start's slew "

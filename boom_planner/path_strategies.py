@@ -60,6 +60,13 @@ class NodeLimitReached(Exception):
     :attr:`.LatticeBudget.rerun_nodes`) before it found a chain or exhausted the lattice."""
 
 
+#: The :attr:`LatticePath.blocked` sides after which the lattice meets at the stack on the
+#: slewing axis when the meeting in one plane found nothing (:meth:`LatticePath._met_off_hub`):
+#: the hub inside a clearance at every slew the side could turn to, or every search to it
+#: exhausted.
+STACK_MEETING_SIDES = frozenset({"start", "goal", "start_hub", "goal_hub"})
+
+
 class PathStrategy(Protocol):
     """One way to find a path from a start to a goal configuration."""
 
@@ -513,7 +520,7 @@ class LatticePath:
         (:meth:`_met_in_plane`), else, where the hub itself is inside a clearance or every
         search to it was exhausted, the meeting at the stack (:meth:`_met_at_stack`)."""
         met = self._met_in_plane(lattice, start, goal_q, cancelled, check)
-        if met is None and (self.blocked.endswith("_hub") or self.blocked in ("start", "goal")):
+        if met is None and self.blocked in STACK_MEETING_SIDES:
             met = self._met_at_stack(lattice, start, goal_q, cancelled, check)
         return met
 

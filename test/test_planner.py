@@ -725,6 +725,18 @@ def test_a_lattice_failure_names_each_obstacle_that_held_its_goal_poses_once():
             "clearance at the pose's slew") in text
 
 
+def test_a_lattice_failure_says_the_stack_was_tried_where_the_lattice_tried_it():
+    """The meeting at the stack runs for sides whose every search to the hub was exhausted too
+    (``LatticePath._met_off_hub``), and the failure says so for them (it said so only for sides
+    whose hub is inside a clearance); not for a side stopped at its node limit."""
+    stack = "nor one through the boom folded into the stack on the slewing axis"
+    for side, tried in (("start", True), ("goal", True), ("start_hub", True),
+                        ("start_capped", False), ("start_walled", False)):
+        outcome = PathOutcome(tried={"lattice": 1})
+        outcome.note_lattice(side, {})
+        assert (stack in outcome.explanation(300)) is tried, side
+
+
 def _assert_turned_folded(planner, scene, found, start, goal_q):
     """``found`` runs from ``start`` to ``goal_q``, keeps every clearance at samples 2 cm of
     boom motion apart (a fresh model's check), and slews only with arm 1 at its upper limit
