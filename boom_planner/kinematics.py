@@ -43,6 +43,7 @@ Everything is vectorised over a swarm: ``q`` of shape ``(N, n_joints)`` (or ``(n
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -145,9 +146,17 @@ class PlanarLevers:
     #: ``(M, n_arms)``.
     lever_r: np.ndarray
     lever_z: np.ndarray
-    #: ``lever_z ** 2``, ``lever_r ** 2`` and ``lever_z * lever_r`` stacked, ``(M, 3, n_arms)``:
-    #: the 2 x 2 block's terms, one per joint.
-    products: np.ndarray
+
+    @cached_property
+    def products(self) -> np.ndarray:
+        """``lever_z ** 2``, ``lever_r ** 2`` and ``lever_z * lever_r`` stacked, ``(M, 3,
+        n_arms)``: the 2 x 2 block's terms, one per joint (made when :meth:`damped_step` first
+        needs them: :func:`outlet_and_jacobian`, the jog's, does not)."""
+        products = np.empty(self.lever_r.shape[:-1] + (3, self.lever_r.shape[-1]))
+        np.multiply(self.lever_z, self.lever_z, out=products[..., 0, :])
+        np.multiply(self.lever_r, self.lever_r, out=products[..., 1, :])
+        np.multiply(self.lever_z, self.lever_r, out=products[..., 2, :])
+        return products
 
     @classmethod
     def of(cls, boom: BoomGeometry, q: np.ndarray) -> PlanarLevers:
@@ -159,16 +168,12 @@ class PlanarLevers:
         np.multiply(boom.arm_lengths, np.cos(phi), out=steps[0])
         np.multiply(boom.arm_lengths, np.sin(phi), out=steps[1])
         levers = steps[..., ::-1].cumsum(axis=-1)[..., ::-1]
-        products = np.empty(phi.shape[:-1] + (3, phi.shape[-1]))
-        np.multiply(levers[1], levers[1], out=products[..., 0, :])
-        np.multiply(levers[0], levers[0], out=products[..., 1, :])
-        np.multiply(levers[1], levers[0], out=products[..., 2, :])
-        return cls(np.cos(q[..., 0]), np.sin(q[..., 0]), levers[0], levers[1], products)
+        return cls(np.cos(q[..., 0]), np.sin(q[..., 0]), levers[0], levers[1])
 
     def rows(self, keep: np.ndarray) -> PlanarLevers:
         """The levers of the rows ``keep`` selects (a boolean mask or indices)."""
         return PlanarLevers(self.slew_cos[keep], self.slew_sin[keep], self.lever_r[keep],
-                            self.lever_z[keep], self.products[keep])
+                            self.lever_z[keep])
 
     def goal_error(self, boom: BoomGeometry, goal: np.ndarray) -> np.ndarray:
         """``goal - outlet`` as (t, r, z) components ``(M, 3)`` (the outlet lies on ``r``)."""
