@@ -410,15 +410,18 @@ class PlanarLattice:
 
     def closed_region(self, sources: np.ndarray, target: int,
                       passable: Callable[[np.ndarray, np.ndarray], np.ndarray],
-                      limit: int) -> np.ndarray | None:
+                      limit: int, cancelled: Callable[[], bool] | None = None
+                      ) -> np.ndarray | None:
         """The nodes of the region :meth:`region` counts (ascending), when it is closed without
-        ``target``; None where :meth:`region` gives None."""
-        flood = self._flood(sources, target, passable, limit)
+        ``target``; None where :meth:`region` gives None, or when ``cancelled()`` stopped the
+        pass (asked once a wave)."""
+        flood = self._flood(sources, target, passable, limit, cancelled)
         return None if flood is None else np.flatnonzero(flood[0])
 
     def _flood(self, sources: np.ndarray, target: int,
                passable: Callable[[np.ndarray, np.ndarray], np.ndarray],
-               limit: int) -> tuple[np.ndarray, int] | None:
+               limit: int, cancelled: Callable[[], bool] | None = None
+               ) -> tuple[np.ndarray, int] | None:
         """:meth:`region`'s breadth-first pass: the mask of the closed region's nodes and
         their count, or None."""
         seen = np.zeros(self.size, dtype=bool)
@@ -427,7 +430,7 @@ class PlanarLattice:
         seen[frontier] = True
         count = frontier.size
         while frontier.size:
-            if seen[target] or count > limit:
+            if seen[target] or count > limit or (cancelled is not None and cancelled()):
                 return None
             reached, origin = self._step(frontier)
             fresh = ~seen[reached]

@@ -56,8 +56,8 @@ from .config import PlannerConfig
 from .goal_pose import GoalPoses
 from .lattice_cache import LatticeStore
 from .path_check import Found, PathChecker
-from .path_strategies import (STACK_MEETING_SIDES, DirectLeg, LatticePath, LiftPaths,
-                              PathStrategy, SamplingPath, StagedPaths)
+from .path_strategies import (CARRIER_MEETING_SIDES, STACK_MEETING_SIDES, DirectLeg,
+                              LatticePath, LiftPaths, PathStrategy, SamplingPath, StagedPaths)
 from .scene import Scene
 
 
@@ -119,6 +119,9 @@ class PathOutcome:
                              "or the pose's slew")
                 if set(sides) & STACK_MEETING_SIDES:
                     part += ", nor one through the boom folded into the stack on the slewing axis"
+                if set(sides) & CARRIER_MEETING_SIDES:
+                    part += (", nor one through a configuration both reach at their own slews "
+                             "that turns clear between them")
             parts.append(part)
         return "; ".join(parts) or "no goal pose had a leg the screen let through"
 

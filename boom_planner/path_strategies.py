@@ -65,6 +65,13 @@ class NodeLimitReached(Exception):
 #: the hub inside a clearance at every slew the side could turn to, or every search to it
 #: exhausted.
 STACK_MEETING_SIDES = frozenset({"start", "goal", "start_hub", "goal_hub"})
+#: The sides after which the lattice meets at a carrier found in the held side's closed region
+#: (:meth:`LatticePath._met_at_carrier`): those whose every search to the hub was exhausted.
+CARRIER_MEETING_SIDES = frozenset({"start", "goal"})
+#: The carriers nearest to both sides whose slew :meth:`LatticePath._met_at_carrier` checks ...
+CARRIER_CANDIDATES = 64
+#: ... and how many of those that turn clear it searches for.
+CARRIER_TRIES = 2
 
 
 class PathStrategy(Protocol):
@@ -265,9 +272,11 @@ class LatticePath:
     """Out of the start to the hub on the arm-joint lattice, slew there, and in to the goal (a
     side that a straight or staged motion takes to the hub needs no lattice search); where a
     side has no chain to the hub, the start's arms into the goal pose's in one plane
-    (:meth:`_met_in_plane`) or, where the hub is inside a clearance, both sides folded into the
-    stack on the slewing axis (:meth:`_met_at_stack`), and where the hub cannot slew, the turn
-    folded (:meth:`_turn_folded`)."""
+    (:meth:`_met_in_plane`) or, where the hub is inside a clearance or every search to it was
+    exhausted, both sides folded into the stack on the slewing axis (:meth:`_met_at_stack`),
+    or, for an exhausted side, met at a configuration of its own region that turns clear
+    (:meth:`_met_at_carrier`); and where the hub cannot slew, the turn folded
+    (:meth:`_turn_folded`)."""
 
     name = "lattice"
 
@@ -518,10 +527,13 @@ class LatticePath:
                      cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:
         """Where a side has no chain to the hub (:attr:`blocked`): the meeting in one plane
         (:meth:`_met_in_plane`), else, where the hub itself is inside a clearance or every
-        search to it was exhausted, the meeting at the stack (:meth:`_met_at_stack`)."""
+        search to it was exhausted, the meeting at the stack (:meth:`_met_at_stack`), else,
+        where every search was exhausted, the meeting at a carrier (:meth:`_met_at_carrier`)."""
         met = self._met_in_plane(lattice, start, goal_q, cancelled, check)
         if met is None and self.blocked in STACK_MEETING_SIDES:
             met = self._met_at_stack(lattice, start, goal_q, cancelled, check)
+        if met is None and self.blocked in CARRIER_MEETING_SIDES:
+            met = self._met_at_carrier(lattice, start, goal_q, cancelled, check)
         return met
 
     def _met_at_stack(self, lattice: PlanarLattice, start: np.ndarray, goal_q: np.ndarray,
@@ -551,6 +563,87 @@ class LatticePath:
         if chains is None or not self._slew_clear(chains[0][-1], chains[1][-1], check):
             return None
         return _without_repeats(np.vstack((chains[0], chains[1][::-1])))
+
+    def _met_at_carrier(self, lattice: PlanarLattice, start: np.ndarray, goal_q: np.ndarray,
+                        cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:
+        """Where a side's every search to the hub was exhausted (:attr:`blocked` "start" or
+        "goal", the side *held*) and neither the meeting in one plane nor the one at the stack
+        was found: a *carrier*, a lattice node of the held side's closed region at its own slew
+        (:meth:`.PlanarLattice.closed_region`) that stays clear of every obstacle over the whole
+        slew to the other side's, met by both sides at their own slews and turned between them;
+        the waypoints, or None.  The hub and the stack are two such carriers, fixed ahead; this
+        one is found in the region the held side was searched out.
+
+        The candidates are the region's nodes clear at the other side's slew, the nearest to
+        both sides' cells first (steps of the lattice, as the searches count them), each kept
+        while it is clear at every half lattice step of the slew between (one call a slew for
+        :data:`CARRIER_CANDIDATES` of them); the first :data:`CARRIER_TRIES` whose turn is clear
+        are searched for, the other side's chain first (at most
+        :attr:`.LatticeBudget.first_pass_nodes` classified: the chains found classified 7-911;
+        the held side's, inside its region, at most :attr:`.LatticeBudget.meeting_nodes`),
+        skipped where that side's clear region closes without the carrier
+        (:meth:`_closed_without`).
+
+        Found on random line scenes (seed 21's ``rline_3``): a 110 kV line 12.3 m up, 6.2 m
+        from the slewing axis, its 6.1 m clearance reaching down to 6.2 m above the truck.
+        Starts opened curled under it, on the far side of the axis from goals low near the
+        truck: no chain to the raised boom at any slew they turn to (every search exhausted,
+        1 200-16 000 nodes), no meeting in one plane (turning the start's arms or the goal
+        pose's sweeps the line) nor at the stack; but 270-4 200 nodes of each start's region
+        turn clear under the line to the goal's slew, reached from both sides.  RRT-Connect
+        planned two of the four with 600 and >2 500 extensions, none of the other two with
+        20 000."""
+        held_is_start = self.blocked == "start"
+        held, other = (start, goal_q) if held_is_start else (goal_q, start)
+        held_slew, other_slew = float(held[0]), float(other[0])
+        region = lattice.closed_region(self._entry_corners(lattice, held), lattice.hub,
+                                       self._clear_steps(lattice, held_slew),
+                                       self.budget.lattice.rerun_nodes, cancelled)
+        if region is None:
+            if cancelled():
+                raise PlanCancelled
+            return None
+        region = region[self._classify(lattice, region, other_slew)]
+        if not region.size:
+            return None
+        ends = [lattice.nearest(held), lattice.nearest(other)]
+        index = (region[:, None] // lattice.strides) % lattice.shape
+        gap = sum(np.abs(index - (end // lattice.strides) % lattice.shape).sum(axis=1)
+                  for end in ends)
+        carriers = region[np.argsort(gap, kind="stable")[:CARRIER_CANDIDATES]]
+        turns = max(2, math.ceil(abs(other_slew - held_slew)
+                                 / math.radians(self.budget.lattice.step_deg / 2.0)) + 1)
+        slews = np.linspace(held_slew, other_slew, turns)[1:-1]
+        if slews.size:              # (the node verdicts' rule, every carrier at every slew)
+            turning = lattice.configurations(np.repeat(carriers, slews.size), 0.0)
+            turning[:, 0] = np.tile(slews, carriers.size)
+            clear = (self.collision.obstacle_distances(turning, horizon=0.0)
+                     >= self.collision.clearances).all(axis=1)
+            carriers = carriers[clear.reshape(carriers.size, slews.size).all(axis=1)]
+        tries = 0
+        for node in carriers:
+            if tries == CARRIER_TRIES:
+                break
+            at_held, at_other = lattice.configurations(np.array([node, node]), held_slew)
+            at_other[0] = other_slew
+            if not self._slew_clear(at_held, at_other, check):
+                continue
+            tries += 1
+            if self._closed_without(lattice, other, int(node)):
+                continue
+            try:
+                into = self._search_chain(lattice, other, int(node), cancelled, check,
+                                          self.budget.lattice.first_pass_nodes)
+                out = (None if into is None else
+                       self._search_chain(lattice, held, int(node), cancelled, check,
+                                          self.budget.lattice.meeting_nodes))
+            except NodeLimitReached:
+                continue
+            if out is None:
+                continue
+            first, second = (out, into) if held_is_start else (into, out)
+            return _without_repeats(np.vstack((first, second[::-1])))
+        return None
 
     def _met_in_plane(self, lattice: PlanarLattice, start: np.ndarray, goal_q: np.ndarray,
                       cancelled: Cancelled, check: LegCheck) -> np.ndarray | None:

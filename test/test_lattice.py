@@ -223,6 +223,25 @@ def test_a_region_is_closed_only_when_every_passable_step_out_was_followed(latti
     assert lattice.region(np.array([node]), lattice.hub, every, 50) is None    # over the limit
     near = int(np.flatnonzero(lattice.distances_to(lattice.hub) == 1)[0])
     assert lattice.region(np.array([near]), lattice.hub, every, 10 ** 6) is None   # the hub
+    np.testing.assert_array_equal(lattice.closed_region(np.array([node]), lattice.hub,
+                                                        only_out, 100),
+                                  np.sort(np.append(around[:2], node)))
+
+
+def test_a_closed_region_pass_stops_at_the_wave_after_it_is_cancelled(lattice):
+    """The breadth-first pass of a closed region asks ``cancelled`` once a wave and gives None
+    from the first wave it is true at (a carrier's region may hold 100 000 nodes)."""
+    node = int(np.flatnonzero(lattice.distances_to(lattice.hub) > 3)[0])
+    below = lambda origins, nodes: nodes < node + 10 ** 5  # noqa: E731
+    waves = []
+
+    def cancelled_at_third():
+        waves.append(len(waves))
+        return len(waves) > 3
+
+    assert lattice.closed_region(np.array([node]), lattice.hub, below, 10 ** 6,
+                                 cancelled_at_third) is None
+    assert len(waves) == 4
 
 
 @pytest.mark.parametrize("single", [0, BUDGET.single_expansions, 10 ** 6],

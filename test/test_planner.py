@@ -728,13 +728,18 @@ def test_a_lattice_failure_names_each_obstacle_that_held_its_goal_poses_once():
 def test_a_lattice_failure_says_the_stack_was_tried_where_the_lattice_tried_it():
     """The meeting at the stack runs for sides whose every search to the hub was exhausted too
     (``LatticePath._met_off_hub``), and the failure says so for them (it said so only for sides
-    whose hub is inside a clearance); not for a side stopped at its node limit."""
+    whose hub is inside a clearance); not for a side stopped at its node limit.  The meeting at
+    a carrier runs for the exhausted sides only, and the failure says so for those."""
     stack = "nor one through the boom folded into the stack on the slewing axis"
-    for side, tried in (("start", True), ("goal", True), ("start_hub", True),
-                        ("start_capped", False), ("start_walled", False)):
+    carrier = "nor one through a configuration both reach at their own slews that turns clear"
+    for side, at_stack, at_carrier in (("start", True, True), ("goal", True, True),
+                                       ("start_hub", True, False),
+                                       ("start_capped", False, False),
+                                       ("start_walled", False, False)):
         outcome = PathOutcome(tried={"lattice": 1})
         outcome.note_lattice(side, {})
-        assert (stack in outcome.explanation(300)) is tried, side
+        assert (stack in outcome.explanation(300)) is at_stack, side
+        assert (carrier in outcome.explanation(300)) is at_carrier, side
 
 
 def _assert_turned_folded(planner, scene, found, start, goal_q):
@@ -811,6 +816,54 @@ def test_a_start_whose_every_search_to_the_hub_is_exhausted_meets_its_goal_at_th
     found = paths.find(start, goal_q, np.random.default_rng(0), lambda: False)
     assert blocked == ["start"]
     _assert_turned_folded(planner, scene, found, start, goal_q)
+
+
+@pytest.mark.parametrize("start_deg, goal_deg", [
+    ([-163.088, 29.2, 176.952, 11.013, 164.784, 145.998],
+     [28.15, 36.596, 172.798, 21.362, 153.466, 145.998]),
+    ([-123.962, 22.749, 171.594, 170.25, 199.306, 5.693],
+     [-33.728, 52.409, 171.594, 109.892, 99.788, 105.92])])
+def test_a_start_held_under_a_low_line_meets_its_goal_at_a_pose_of_its_own_that_turns_clear(
+        monkeypatch, start_deg, goal_deg):
+    """A 110 kV line (6.1 m clearance) 12.3 m up and 6.2 m from the slewing axis (random line
+    scene seed 21's ``rline_3``): its clearance reaches down to 6.2 m above the truck.  Starts
+    opened curled under it, across the axis from goal poses low near the truck, have no chain
+    to the raised stretched boom at any slew they turn to (every search exhausted), no meeting
+    in one plane, and no way into the stack on the slewing axis.  A configuration of the
+    start's own region turns clear under the line to the goal's slew, and both sides reach
+    it: the path keeps every clearance at 2 cm of boom motion (a fresh model's check), and
+    the meeting slews once, from the start's slew to the goal's, moving no other joint, at a
+    pose that is neither the hub nor the stack (both were failures)."""
+    scene = _line_scene([-39.222, 45.830, 12.326], [28.977, -52.907, 12.326], 110.0)
+    planner = Planner(CONFIG46, scene)
+    paths = planner.paths.lattice
+    start, goal_q = np.deg2rad(start_deg), np.deg2rad(goal_deg)
+    tried = []
+    for name in ("_met_in_plane", "_met_at_stack", "_met_at_carrier"):
+        def recording(*args, _meet=getattr(paths, name), _name=name):
+            tried.append((_name, paths.blocked, _meet(*args)))
+            return tried[-1][2]
+        monkeypatch.setattr(paths, name, recording)
+    found = paths.find(start, goal_q, np.random.default_rng(0), lambda: False)
+    assert [(name, side) for name, side, _ in tried] == [("_met_in_plane", "start"),
+                                                         ("_met_at_stack", "start"),
+                                                         ("_met_at_carrier", "start")]
+    assert tried[0][2] is None and tried[1][2] is None
+    assert found is not None and found.verification.collision_free
+    waypoints = found.waypoints
+    np.testing.assert_allclose(waypoints[[0, -1]], [start, goal_q], atol=1e-12)
+    samples = np.vstack([check_samples(planner.boom, a, b, 0.02)
+                         for a, b in zip(waypoints[:-1], waypoints[1:])])
+    verdict = CollisionModel(planner.boom, scene, planner.config.collision).verify(samples)
+    assert verdict.collision_free, verdict.reason
+    met = tried[2][2]          # (before the shortcut, which may turn and fold at once)
+    turning = np.flatnonzero(np.abs(np.diff(met[:, 0])) > 1e-9)
+    assert turning.size == 1
+    before, after = met[turning[0]], met[turning[0] + 1]
+    np.testing.assert_allclose(before[1:], after[1:], atol=1e-12)
+    np.testing.assert_allclose([before[0], after[0]], [start[0], goal_q[0]], atol=1e-12)
+    lattice = paths.lattice()
+    assert lattice.nearest(before) not in (lattice.hub, paths._stack(lattice))
 
 
 def test_a_second_goal_pose_is_not_searched_to_the_node_limit_where_the_first_stopped_at_it():
