@@ -63,6 +63,9 @@ from .scene import Scene
 
 #: More than any node's step distance (the keys of :meth:`PlanarLattice._guided`'s groups).
 KEY_SPAN = 1 << 20
+#: Legs of one family (:meth:`PlanarLattice.search`'s ``held_by``) blocked before the search
+#: leaves out the whole family.
+FAMILY_BLOCKED_LEGS = 3
 #: Steps of a node no search has reached.
 UNREACHED = np.iinfo(np.int32).max
 
@@ -133,7 +136,9 @@ class PlanarLattice:
                admissible: Callable[[np.ndarray], np.ndarray] | None = None,
                first_blocked: Callable[[list[tuple[int, int]]], int | None] | None = None,
                repairs: int | None = None,
-               cancelled: Callable[[], bool] | None = None) -> np.ndarray | None:
+               cancelled: Callable[[], bool] | None = None,
+               held_by: Callable[[tuple[int, int]], Sequence[int] | None] | None = None
+               ) -> np.ndarray | None:
         """A chain of free nodes from one of ``sources`` to ``target`` (both ends included),
         not through ``avoid`` and only through nodes ``admissible(nodes)`` (a mask: the caller's
         obstacles at its slew) accepts, of the fewest steps unless a leg was blocked; None when
@@ -153,6 +158,19 @@ class PlanarLattice:
         searching each repair from the sources took ~14 ms, as long as the first search.  Walled in
         by two boxes, the repairs from ``a`` crept along the side of one, one step each, and only
         searches from the sources got out.
+
+        ``held_by(leg)``, when given, names the lattice joints a blocked leg's verdict depends on
+        alone (None: on every joint, and the slew): for two arms crossing, the interior angles
+        between them, which the leg's other joints, arm 1's elevation among them, only move
+        as a whole.  The same step of the same joint from any node with those joints' indices
+        is then blocked too (a *family* of legs): once :data:`FAMILY_BLOCKED_LEGS` legs of one
+        family were blocked, the search leaves out every step of the family at once
+        (:meth:`alike`, :class:`RefusedSteps`), besides the one node each repair leaves out.
+        Found under 380 kV lines (random seeds 16 and 24): a meeting's repairs crept through
+        one family, arm 3 opening its first step off arm 2 with arm 2 folded onto arm 1, at
+        ~200 postures of arm 1 and arm 5; every search ran all its 49 rounds (1.0-1.4 s) and
+        ended with nothing.  A family blocked fewer times is left as before (a node a repair),
+        so that a chain that needed a repair or two is the same.
         """
         repairs = self.budget.repairs if repairs is None else repairs
         sources = np.asarray(sources, dtype=np.int64)
@@ -166,13 +184,16 @@ class PlanarLattice:
         proven: set[tuple[int, int]] = set()     # legs found clear
         kept: list[int] = []                     # the chain up to the blocked leg
         stuck: set[int] = set()                  # nodes a blocked leg started from
+        families: dict[tuple[int, tuple[int, ...], tuple[int, ...]], int] = {}   # legs blocked
+        refused = RefusedSteps()                 # the steps of families blocked twice
         for repair in range(2 * repairs + 1):
             found = None
             if kept:
                 found = self._guided(np.array(kept[-1:]), target, verdict, admissible,
-                                     cancelled)
+                                     cancelled, refused)
             if found is None:
-                kept, found = [], self._guided(sources, target, verdict, admissible, cancelled)
+                kept, found = [], self._guided(sources, target, verdict, admissible, cancelled,
+                                               refused)
             if found is None:
                 return None
             chain = _without_loops(kept[:-1] + found.tolist())
@@ -189,6 +210,13 @@ class PlanarLattice:
             if blocked == target:
                 return None
             verdict[blocked] = -1
+            joints = None if held_by is None else held_by(legs[k])
+            if joints is not None:
+                index = (at // self.strides) % self.shape
+                family = (blocked - at, tuple(joints), tuple(int(index[d]) for d in joints))
+                families[family] = families.get(family, 0) + 1
+                if families[family] == FAMILY_BLOCKED_LEGS:
+                    refused.add(blocked - at, self.alike(at, joints))
             kept = chain[:k + 1].tolist() if repair < repairs else []
             if at in stuck:               # a second leg out of it blocked: back off from it
                 verdict[at] = -1
@@ -198,10 +226,11 @@ class PlanarLattice:
 
     def _guided(self, sources: np.ndarray, target: int, verdict: np.ndarray,
                 admissible: Callable[[np.ndarray], np.ndarray] | None,
-                cancelled: Callable[[], bool] | None = None) -> np.ndarray | None:
+                cancelled: Callable[[], bool] | None = None,
+                refused: RefusedSteps | None = None) -> np.ndarray | None:
         """A* from ``sources`` to ``target`` over nodes whose ``verdict`` is not -1 (0: ask
-        ``admissible``, the answer kept in ``verdict``), node by node at first
-        (:meth:`_expand_singly`), then in batches of nodes.
+        ``admissible``, the answer kept in ``verdict``) and steps not ``refused``, node by node
+        at first (:meth:`_expand_singly`), then in batches of nodes.
 
         The heuristic is the lattice's own step distance to ``target`` (:meth:`distances_to`: exact
         where nothing is refused, never too long where something is; consistent, so a node's steps
@@ -256,7 +285,7 @@ class PlanarLattice:
 
             try:
                 chain, expanded, frontier = self._expand_singly(
-                    sources, target, distance, verdict, admissible, cancelled, touched)
+                    sources, target, distance, verdict, admissible, cancelled, touched, refused)
                 if chain is not None or frontier is None:
                     return chain
                 push(frontier)
@@ -286,6 +315,9 @@ class PlanarLattice:
                     closed[nodes] = True
                     expanded += nodes.size
                     reached, origin = self._step(nodes)
+                    if refused:
+                        passable = refused.passable(origin, reached)
+                        reached, origin = reached[passable], origin[passable]
                     depth = steps[origin] + 1
                     new = (distance[reached] >= 0) & (verdict[reached] >= 0) & (
                         steps[reached] > depth) & ~closed[reached]
@@ -310,7 +342,8 @@ class PlanarLattice:
     def _expand_singly(self, sources: np.ndarray, target: int, distance: np.ndarray,
                        verdict: np.ndarray,
                        admissible: Callable[[np.ndarray], np.ndarray] | None,
-                       cancelled: Callable[[], bool] | None, touched: list[np.ndarray]
+                       cancelled: Callable[[], bool] | None, touched: list[np.ndarray],
+                       refused: RefusedSteps | None = None
                        ) -> tuple[np.ndarray | None, int, np.ndarray | None]:
         """:meth:`_guided`'s first :attr:`.LatticeBudget.single_expansions` expansions, one node
         at a time in plain Python (the scratch arrays through memoryviews), fewer when more than
@@ -360,7 +393,8 @@ class PlanarLattice:
                 depth = steps[node] + 1
                 for near in self._moves_of(node, axes):
                     if (free[near] and known[near] >= 0 and ruled[near] >= 0
-                            and not closed[near] and steps[near] > depth):
+                            and not closed[near] and steps[near] > depth
+                            and not (refused and refused.holds(node, near))):
                         steps[near] = depth
                         parent[near] = node
                         reached.append(near)
@@ -380,6 +414,16 @@ class PlanarLattice:
         index."""
         return ([node + stride for stride, last in axes if node // stride % (last + 1) < last]
                 + [node - stride for stride, last in axes if node // stride % (last + 1)])
+
+    def alike(self, node: int, joints: Sequence[int]) -> np.ndarray:
+        """The nodes (free or not) whose indices at ``joints`` (lattice axes) are ``node``'s,
+        with every other joint at any of its values, ascending."""
+        index = (node // self.strides) % self.shape
+        nodes = np.zeros(1, dtype=np.int64)
+        for d, (stride, size) in enumerate(zip(self.strides, self.shape)):
+            values = np.array([index[d]]) if d in joints else np.arange(size)
+            nodes = (nodes[:, None] + values * stride).ravel()
+        return nodes
 
     def descent(self, sources: np.ndarray, target: int) -> np.ndarray | None:
         """A fewest-step chain over free nodes from the one of ``sources`` nearest ``target``
@@ -531,6 +575,39 @@ class PlanarLattice:
             depth[frontier] = step
             open_[frontier] = False
         return depth
+
+
+class RefusedSteps:
+    """Lattice steps a search leaves out, by their offset (the step of one joint, up or down)
+    and the nodes they start from: the families of blocked legs of :meth:`PlanarLattice.search`.
+    """
+
+    def __init__(self) -> None:
+        self._origins: dict[int, np.ndarray] = {}       # (ascending)
+        self._lookup: dict[int, set[int]] = {}
+
+    def __bool__(self) -> bool:
+        return bool(self._origins)
+
+    def add(self, offset: int, origins: np.ndarray) -> None:
+        """Leave out the steps by ``offset`` from each of ``origins``."""
+        known = self._origins.get(offset, np.zeros(0, dtype=np.int64))
+        self._origins[offset] = sorted_unique(np.concatenate((known, origins)))
+        self._lookup[offset] = set(self._origins[offset].tolist())
+
+    def holds(self, origin: int, reached: int) -> bool:
+        """Whether the step ``origin -> reached`` is left out."""
+        return origin in self._lookup.get(reached - origin, ())
+
+    def passable(self, origins: np.ndarray, reached: np.ndarray) -> np.ndarray:
+        """Which steps ``origins -> reached`` are not left out (a mask)."""
+        keep = np.ones(origins.size, dtype=bool)
+        offsets = reached - origins
+        for offset, starts in self._origins.items():
+            at = np.flatnonzero(offsets == offset)
+            where = np.minimum(np.searchsorted(starts, origins[at]), starts.size - 1)
+            keep[at[starts[where] == origins[at]]] = False      # (np.isin: 30x the time)
+        return keep
 
 
 #: Open nodes at the top of the heap (the next to be expanded, mostly) that

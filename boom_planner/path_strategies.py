@@ -1186,10 +1186,14 @@ class LatticePath:
             return self.check.first_blocked([lattice.configurations(leg, slew) for leg in legs],
                                             check)
 
+        def crossing_joints(leg: tuple[int, int]) -> tuple[int, ...] | None:
+            return self._crossing_joints(lattice.configurations(leg, slew))
+
         while sources.size:     # the leg into the cell checked for the corner a chain takes
             chain = lattice.search(sources, target, admissible=clear_of_obstacles
                                    if self.collision.has_obstacles else None,
-                                   first_blocked=first_blocked, cancelled=stopped)
+                                   first_blocked=first_blocked, cancelled=stopped,
+                                   held_by=crossing_joints)
             if chain is None:
                 if cancelled():
                     raise PlanCancelled
@@ -1201,6 +1205,22 @@ class LatticePath:
                 return path
             sources = sources[sources != chain[0]]
         return None
+
+    def _crossing_joints(self, leg: np.ndarray) -> tuple[int, ...] | None:
+        """The lattice joints between the two arms that cross along ``leg`` (two
+        configurations) at the verification's samples (:meth:`.CollisionModel.plane_samples`),
+        for the pair with the fewest; None when no two arms cross there.  A crossing depends on
+        the interior angles between its two arms alone (:mod:`.collision`: the straddles are
+        distances in the boom plane, the stack's rule asks the folds between them), and a
+        step's samples on the joint it moves and how far: every leg of that step with those
+        joints' indices crosses the same (:meth:`.PlanarLattice.search`)."""
+        samples = self.collision.plane_samples(leg[0], leg[1], self.check.check_step)
+        crossing = [(j - i, k) for k, (i, j) in enumerate(self.collision.arm_pairs())
+                    if self.collision.crossing_depth(samples, pairs=np.array([k])).any()]
+        if not crossing:
+            return None
+        i, j = self.collision.arm_pairs()[min(crossing)[1]]
+        return tuple(range(int(i) + 1, int(j) + 1))      # (lattice axis = joint index - 1)
 
 
 class SamplingPath:

@@ -23,7 +23,7 @@ from boom_planner.collision import CollisionModel
 from boom_planner.config import load_config
 from boom_planner.kinematics import planar_points
 from boom_planner.budget import LatticeBudget
-from boom_planner.lattice import PlanarLattice, build_lattice, ground_floor
+from boom_planner.lattice import FAMILY_BLOCKED_LEGS, PlanarLattice, build_lattice, ground_floor
 from boom_planner.lattice_cache import LatticeStore
 from boom_planner.scene import Scene, load_scene
 
@@ -363,6 +363,65 @@ def test_a_node_every_leg_out_of_is_blocked_is_left_out_after_two(lattice, repai
     chain = lattice.search(sources, lattice.hub, first_blocked=first_blocked, repairs=repairs)
     assert chain is not None and trap not in chain.tolist()
     assert len(calls) == 3             # blocked, blocked again, then round it
+
+
+def test_a_family_of_legs_blocked_again_and_again_is_left_out_at_once(lattice):
+    """Legs blocked for what depends on some joints alone (two arms crossing: the interior
+    angles between them) are blocked by the same step from every node with those joints'
+    indices.  Told so (``held_by``), the search leaves out every such step once
+    ``FAMILY_BLOCKED_LEGS`` of them were blocked and then finds its chain at once, or finds
+    none; without, its repairs creep from node to node of the family.  A family blocked only
+    once changes nothing."""
+    start = np.deg2rad([0, 40, 20, 120, 80, 110])
+    sources = lattice.cell_corners(start)
+    plain = lattice.search(sources, lattice.hub)
+    arm1 = int(lattice.strides[0])              # (a family ignores arm 1, as crossings do)
+    legs = [leg for leg in zip(plain[:-1].tolist(), plain[1:].tolist())
+            if abs(leg[1] - leg[0]) != arm1]
+    a, b = legs[len(legs) // 2]
+    joints = tuple(range(1, len(lattice.shape)))
+    index = (a // lattice.strides) % lattice.shape
+
+    def in_family(leg):
+        at, to = leg
+        return to - at == b - a and all((at // lattice.strides[j]) % lattice.shape[j]
+                                        == index[j] for j in joints)
+
+    def searched(held_by, blocked):
+        calls = []
+
+        def first_blocked(chain_legs):
+            calls.append(len(chain_legs))
+            return next((k for k, leg in enumerate(chain_legs) if blocked(leg)), None)
+        chain = lattice.search(sources, lattice.hub, first_blocked=first_blocked,
+                               held_by=held_by)
+        return chain, len(calls)
+
+    told = lambda leg: joints if in_family(leg) else None  # noqa: E731
+    chain, calls = searched(told, in_family)
+    assert chain is not None and calls <= FAMILY_BLOCKED_LEGS + 1
+    assert not any(in_family(leg) for leg in zip(chain[:-1].tolist(), chain[1:].tolist()))
+    once = lambda leg: leg == (a, b)  # noqa: E731
+    np.testing.assert_array_equal(searched(told, once)[0], searched(None, once)[0])
+    # A family that walls the way (the step of joint d from its index at a, whatever the
+    # others): found so after FAMILY_BLOCKED_LEGS blocked legs; without being told, after
+    # every repair.
+    wall = lambda leg: leg[1] - leg[0] == b - a and (  # noqa: E731
+        (leg[0] // lattice.strides[d]) % lattice.shape[d] == index[d])
+    d = int(np.flatnonzero(np.abs(b - a) == lattice.strides)[0])
+    assert searched(lambda leg: (d,) if wall(leg) else None, wall) == (None, FAMILY_BLOCKED_LEGS)
+    untold, creeping = searched(None, wall)
+    assert untold is None and creeping > 10
+
+
+def test_the_nodes_alike_at_some_joints_are_all_nodes_with_those_indices(lattice):
+    node = int(lattice.hub)
+    alike = lattice.alike(node, (1, 3))
+    index = (alike[:, None] // lattice.strides) % lattice.shape
+    hub = (node // lattice.strides) % lattice.shape
+    assert (index[:, [1, 3]] == hub[[1, 3]]).all()
+    assert alike.size == lattice.size // (lattice.shape[1] * lattice.shape[3])
+    assert np.unique(alike).size == alike.size and node in alike
 
 
 def test_warm_up_builds_the_lattice_a_later_plan_finds_built():

@@ -866,6 +866,53 @@ def test_a_start_held_under_a_low_line_meets_its_goal_at_a_pose_of_its_own_that_
     assert lattice.nearest(before) not in (lattice.hub, paths._stack(lattice))
 
 
+@pytest.mark.parametrize("goal_deg", [[31.523, 54.1, 97.428, 58.317, 148.368, 7.164],
+                                      [92.54, 72.367, 22.9, 83.651, 136.11, 138.085]])
+def test_a_meeting_whose_repairs_meet_one_family_of_crossings_goes_round_it_at_once(
+        monkeypatch, goal_deg):
+    """A 380 kV line (15.24 m clearance) 24.4 m up and 10.8 m from the slewing axis (random
+    line scene seed 24's ``rline_1``) keeps the raised boom off the transport pose's way at
+    every slew; the stack unfolds into the goal pose's arms at its slew only through one
+    family of arm crossings (arm 3 opening its first step off arm 2 while arm 2 lies folded
+    on arm 1, at every posture of arm 1 and arm 5).  The repairs crept through it one node
+    a search until every search gave up (1.2-3.3 s, no path); told which joints a crossing
+    depends on, the search leaves the family out at once: the path keeps every clearance at
+    2 cm of boom motion (a fresh model's check), and every leg of each family it was told of
+    crosses (sampled), as the leg found blocked did."""
+    scene = _line_scene([42.308, 43.887, 24.373], [-54.935, -26.424, 24.373], 380.0)
+    planner = Planner(CONFIG46, scene)
+    paths = planner.paths.lattice
+    start, goal_q = planner.boom.transport_pose, np.deg2rad(goal_deg)
+    families = []
+    crossing_joints = paths._crossing_joints
+
+    def recording(leg):
+        families.append((leg, crossing_joints(leg)))
+        return families[-1][1]
+
+    monkeypatch.setattr(paths, "_crossing_joints", recording)
+    found = paths.find(start, goal_q, np.random.default_rng(0), lambda: False)
+    assert found is not None and found.verification.collision_free
+    waypoints = found.waypoints
+    np.testing.assert_allclose(waypoints[[0, -1]], [start, goal_q], atol=1e-12)
+    samples = np.vstack([check_samples(planner.boom, a, b, 0.02)
+                         for a, b in zip(waypoints[:-1], waypoints[1:])])
+    verdict = CollisionModel(planner.boom, scene, planner.config.collision).verify(samples)
+    assert verdict.collision_free, verdict.reason
+    # every leg of each family named crosses as the blocked one did (40 of each, both ends free)
+    lattice, collision, rng = paths.lattice(), planner.collision, np.random.default_rng(1)
+    named = [(leg, joints) for leg, joints in families if joints is not None]
+    assert named
+    for leg, joints in named:
+        a, b = lattice.nearest(leg[0]), lattice.nearest(leg[1])
+        members = lattice.alike(a, joints)
+        members = members[lattice.free[members] & lattice.free[members + b - a]]
+        for origin in rng.choice(members, min(40, members.size), replace=False):
+            ends = lattice.configurations(np.array([origin, origin + b - a]), leg[0][0])
+            samples = collision.plane_samples(ends[0], ends[1], paths.check.check_step)
+            assert collision.self_collisions(samples).any()
+
+
 def test_a_second_goal_pose_is_not_searched_to_the_node_limit_where_the_first_stopped_at_it():
     """A building face 10.8 m from the slewing axis with a 20 kV line along it (random building
     scene seed 9's ``rbuilding_2``): the goal's two best poses, at the same slew, 8 deg apart in
