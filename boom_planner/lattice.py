@@ -64,8 +64,10 @@ from .scene import Scene
 #: More than any node's step distance (the keys of :meth:`PlanarLattice._guided`'s groups).
 KEY_SPAN = 1 << 20
 #: Legs of one family (:meth:`PlanarLattice.search`'s ``held_by``) blocked before the search
-#: leaves out the whole family.
-FAMILY_BLOCKED_LEGS = 3
+#: leaves out the whole family.  At 3 a random seed-23 plan under a 380 kV line failed after
+#: 2.5 s (at 2 planned in 0.7 s) and seed 24's creeping plans took up to 1.8 s (0.8 s): see
+#: ``bench/TUNING.md``.
+FAMILY_BLOCKED_LEGS = 2
 #: Steps of a node no search has reached.
 UNREACHED = np.iinfo(np.int32).max
 
@@ -169,8 +171,8 @@ class PlanarLattice:
         Found under 380 kV lines (random seeds 16 and 24): a meeting's repairs crept through
         one family, arm 3 opening its first step off arm 2 with arm 2 folded onto arm 1, at
         ~200 postures of arm 1 and arm 5; every search ran all its 49 rounds (1.0-1.4 s) and
-        ended with nothing.  A family blocked fewer times is left as before (a node a repair),
-        so that a chain that needed a repair or two is the same.
+        ended with nothing.  A family blocked once is left as before (a node a repair), so
+        that a chain that needed one repair there is the same.
         """
         repairs = self.budget.repairs if repairs is None else repairs
         sources = np.asarray(sources, dtype=np.int64)
