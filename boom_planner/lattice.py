@@ -186,8 +186,8 @@ class PlanarLattice:
         proven: set[tuple[int, int]] = set()     # legs found clear
         kept: list[int] = []                     # the chain up to the blocked leg
         stuck: set[int] = set()                  # nodes a blocked leg started from
-        families: dict[tuple[int, tuple[int, ...], tuple[int, ...]], int] = {}   # legs blocked
-        refused = RefusedSteps()                 # the steps of families blocked twice
+        families: dict[tuple[int, tuple[int, ...], tuple[int, ...]], int] = {}  # legs blocked
+        refused = RefusedSteps()                 # the steps of families blocked often enough
         for repair in range(2 * repairs + 1):
             found = None
             if kept:

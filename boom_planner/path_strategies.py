@@ -576,13 +576,13 @@ class LatticePath:
 
         The candidates are the region's nodes clear at the other side's slew, the nearest to
         both sides' cells first (steps of the lattice, as the searches count them), each kept
-        while it is clear at every half lattice step of the slew between (one call a slew for
-        :data:`CARRIER_CANDIDATES` of them); the first :data:`CARRIER_TRIES` whose turn is clear
-        are searched for, the other side's chain first (at most
-        :attr:`.LatticeBudget.first_pass_nodes` classified: the chains found classified 7-911;
-        the held side's, inside its region, at most :attr:`.LatticeBudget.meeting_nodes`),
-        skipped where that side's clear region closes without the carrier
-        (:meth:`_closed_without`).
+        while it is clear at every half lattice step of the slew between (the first
+        :data:`CARRIER_CANDIDATES` of them, every slew in one numpy call); the first
+        :data:`CARRIER_TRIES` whose turn is clear are searched for, the other side's chain
+        first (at most :attr:`.LatticeBudget.first_pass_nodes` classified: the chains found
+        classified 7-911; the held side's, inside its region, at most
+        :attr:`.LatticeBudget.meeting_nodes`), skipped where that side's clear region closes
+        without the carrier (:meth:`_closed_without`).
 
         Found on random line scenes (seed 21's ``rline_3``): a 110 kV line 12.3 m up, 6.2 m
         from the slewing axis, its 6.1 m clearance reaching down to 6.2 m above the truck.

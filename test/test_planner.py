@@ -742,10 +742,9 @@ def test_a_lattice_failure_says_the_stack_was_tried_where_the_lattice_tried_it()
         assert (carrier in outcome.explanation(300)) is at_carrier, side
 
 
-def _assert_turned_folded(planner, scene, found, start, goal_q):
-    """``found`` runs from ``start`` to ``goal_q``, keeps every clearance at samples 2 cm of
-    boom motion apart (a fresh model's check), and slews only with arm 1 at its upper limit
-    (folded into the stack on the slewing axis)."""
+def _assert_clear_path(planner, scene, found, start, goal_q):
+    """``found`` runs from ``start`` to ``goal_q`` and keeps every clearance at samples 2 cm of
+    boom motion apart (a fresh model's check)."""
     assert found is not None and found.verification.collision_free
     waypoints = found.waypoints
     np.testing.assert_allclose(waypoints[[0, -1]], [start, goal_q], atol=1e-12)
@@ -753,6 +752,13 @@ def _assert_turned_folded(planner, scene, found, start, goal_q):
                          for a, b in zip(waypoints[:-1], waypoints[1:])])
     verdict = CollisionModel(planner.boom, scene, planner.config.collision).verify(samples)
     assert verdict.collision_free, verdict.reason
+
+
+def _assert_turned_folded(planner, scene, found, start, goal_q):
+    """``found`` is a clear path (:func:`_assert_clear_path`) that slews only with arm 1 at its
+    upper limit (folded into the stack on the slewing axis)."""
+    _assert_clear_path(planner, scene, found, start, goal_q)
+    waypoints = found.waypoints
     # the turn is made folded: wherever the slew moves, arm 1 stands at its upper limit
     turning = np.flatnonzero(np.abs(np.diff(waypoints[:, 0])) > 1e-9)
     assert turning.size
@@ -849,13 +855,7 @@ def test_a_start_held_under_a_low_line_meets_its_goal_at_a_pose_of_its_own_that_
                                                          ("_met_at_stack", "start"),
                                                          ("_met_at_carrier", "start")]
     assert tried[0][2] is None and tried[1][2] is None
-    assert found is not None and found.verification.collision_free
-    waypoints = found.waypoints
-    np.testing.assert_allclose(waypoints[[0, -1]], [start, goal_q], atol=1e-12)
-    samples = np.vstack([check_samples(planner.boom, a, b, 0.02)
-                         for a, b in zip(waypoints[:-1], waypoints[1:])])
-    verdict = CollisionModel(planner.boom, scene, planner.config.collision).verify(samples)
-    assert verdict.collision_free, verdict.reason
+    _assert_clear_path(planner, scene, found, start, goal_q)
     met = tried[2][2]          # (before the shortcut, which may turn and fold at once)
     turning = np.flatnonzero(np.abs(np.diff(met[:, 0])) > 1e-9)
     assert turning.size == 1
@@ -892,13 +892,7 @@ def test_a_meeting_whose_repairs_meet_one_family_of_crossings_goes_round_it_at_o
 
     monkeypatch.setattr(paths, "_crossing_joints", recording)
     found = paths.find(start, goal_q, np.random.default_rng(0), lambda: False)
-    assert found is not None and found.verification.collision_free
-    waypoints = found.waypoints
-    np.testing.assert_allclose(waypoints[[0, -1]], [start, goal_q], atol=1e-12)
-    samples = np.vstack([check_samples(planner.boom, a, b, 0.02)
-                         for a, b in zip(waypoints[:-1], waypoints[1:])])
-    verdict = CollisionModel(planner.boom, scene, planner.config.collision).verify(samples)
-    assert verdict.collision_free, verdict.reason
+    _assert_clear_path(planner, scene, found, start, goal_q)
     # every leg of each family named crosses as the blocked one did (40 of each, both ends free)
     lattice, collision, rng = paths.lattice(), planner.collision, np.random.default_rng(1)
     named = [(leg, joints) for leg, joints in families if joints is not None]
