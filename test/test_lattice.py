@@ -404,11 +404,11 @@ def test_a_family_of_legs_blocked_again_and_again_is_left_out_at_once(lattice):
     once = lambda leg: leg == (a, b)  # noqa: E731
     np.testing.assert_array_equal(searched(told, once)[0], searched(None, once)[0])
     # A family that walls the way (the step of joint d from its index at a, whatever the
-    # others): found so after FAMILY_BLOCKED_LEGS blocked legs; without being told, after
-    # every repair.
+    # others): found so after FAMILY_BLOCKED_LEGS blocked legs; without being told, only after
+    # repairs that creep through it one node at a time.
+    d = int(np.flatnonzero(np.abs(b - a) == lattice.strides)[0])
     wall = lambda leg: leg[1] - leg[0] == b - a and (  # noqa: E731
         (leg[0] // lattice.strides[d]) % lattice.shape[d] == index[d])
-    d = int(np.flatnonzero(np.abs(b - a) == lattice.strides)[0])
     assert searched(lambda leg: (d,) if wall(leg) else None, wall) == (None, FAMILY_BLOCKED_LEGS)
     untold, creeping = searched(None, wall)
     assert untold is None and creeping > 10

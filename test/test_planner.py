@@ -872,13 +872,13 @@ def test_a_meeting_whose_repairs_meet_one_family_of_crossings_goes_round_it_at_o
         monkeypatch, goal_deg):
     """A 380 kV line (15.24 m clearance) 24.4 m up and 10.8 m from the slewing axis (random
     line scene seed 24's ``rline_1``) keeps the raised boom off the transport pose's way at
-    every slew; the stack unfolds into the goal pose's arms at its slew only through one
-    family of arm crossings (arm 3 opening its first step off arm 2 while arm 2 lies folded
-    on arm 1, at every posture of arm 1 and arm 5).  The repairs crept through it one node
-    a search until every search gave up (1.2-3.3 s, no path); told which joints a crossing
-    depends on, the search leaves the family out at once: the path keeps every clearance at
-    2 cm of boom motion (a fresh model's check), and every leg of each family it was told of
-    crosses (sampled), as the leg found blocked did."""
+    every slew; the transport pose unfolds into the goal pose's arms at its own slew only
+    round one family of arm crossings (arm 3 opening its first step off arm 2 while arm 2
+    lies folded on arm 1, at every posture of arm 1 and arm 5).  The repairs crept through it
+    one node a search until every search gave up (1.2-3.3 s, no path); told which joints a
+    crossing depends on, the search leaves the family out at once: the path keeps every
+    clearance at 2 cm of boom motion (a fresh model's check), and every leg of each family it
+    was told of crosses (sampled), as the leg found blocked did."""
     scene = _line_scene([42.308, 43.887, 24.373], [-54.935, -26.424, 24.373], 380.0)
     planner = Planner(CONFIG46, scene)
     paths = planner.paths.lattice
