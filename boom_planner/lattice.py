@@ -214,7 +214,7 @@ class PlanarLattice:
             verdict[blocked] = -1
             joints = None if held_by is None else held_by(legs[k])
             if joints is not None:
-                index = (at // self.strides) % self.shape
+                index = self.indices(at)
                 family = (blocked - at, tuple(joints), tuple(int(index[d]) for d in joints))
                 families[family] = families.get(family, 0) + 1
                 if families[family] == FAMILY_BLOCKED_LEGS:
@@ -417,10 +417,14 @@ class PlanarLattice:
         return ([node + stride for stride, last in axes if node // stride % (last + 1) < last]
                 + [node - stride for stride, last in axes if node // stride % (last + 1)])
 
+    def indices(self, nodes: np.ndarray | int) -> np.ndarray:
+        """Each node's index along every lattice axis, ``(..., joints)``."""
+        return (np.asarray(nodes)[..., None] // self.strides) % self.shape
+
     def alike(self, node: int, joints: Sequence[int]) -> np.ndarray:
         """The nodes (free or not) whose indices at ``joints`` (lattice axes) are ``node``'s,
         with every other joint at any of its values, ascending."""
-        index = (node // self.strides) % self.shape
+        index = self.indices(node)
         nodes = np.zeros(1, dtype=np.int64)
         for d, (stride, size) in enumerate(zip(self.strides, self.shape)):
             values = np.array([index[d]]) if d in joints else np.arange(size)

@@ -42,6 +42,7 @@ from .collision import CollisionModel, signed_distance
 from .config import BoomGeometry, CollisionSettings
 from .errors import PlanCancelled
 from .fine_escape import fine_escape
+from .kinematics import planar_points
 from .lattice import PlanarLattice, sorted_unique
 from .lattice_cache import LatticeStore
 from .path_check import Found, LegCheck, PathChecker
@@ -307,6 +308,9 @@ class LatticePath:
         self._escapes: dict[bytes, np.ndarray | None] = {}
         # This plan's configurations whose second pass stopped at its node limit somewhere.
         self._capped: set[bytes] = set()
+        # This plan's closed regions of exhausted sides at their slews, by configuration
+        # (:meth:`_met_at_carrier`; None: not closed within its limit).
+        self._regions: dict[bytes, np.ndarray | None] = {}
         # The slews at which a search of this plan's second pass stopped at its node limit.
         self._capped_slews: list[float] = []
         # Nodes the lattice searches asked about so far (counted as their node limits count).
@@ -368,7 +372,7 @@ class LatticePath:
 
     def new_plan(self) -> None:
         """Forget the last plan's searches (:meth:`_to_hub`, :meth:`held_by_its_arms`,
-        :meth:`_verdicts_at`)."""
+        :meth:`_verdicts_at`, :meth:`_met_at_carrier`'s regions)."""
         self._searched.clear()
         self._arms_hold.clear()
         self._verdicts.clear()
@@ -376,6 +380,7 @@ class LatticePath:
         self._escapes.clear()
         self._capped.clear()
         self._capped_slews.clear()
+        self._regions.clear()
 
     def _verdicts_at(self, lattice: PlanarLattice, slew: float) -> SlewVerdicts:
         """This plan's verdicts of the lattice nodes against the scene's obstacles at ``slew``,
@@ -596,20 +601,23 @@ class LatticePath:
         held_is_start = self.blocked == "start"
         held, other = (start, goal_q) if held_is_start else (goal_q, start)
         held_slew, other_slew = float(held[0]), float(other[0])
-        region = lattice.closed_region(self._entry_corners(lattice, held), lattice.hub,
-                                       self._clear_steps(lattice, held_slew),
-                                       self.budget.lattice.rerun_nodes, cancelled)
-        if region is None:
-            if cancelled():
+        key = held.tobytes()
+        if key not in self._regions:        # (the start's: the same for every goal pose)
+            region = lattice.closed_region(self._entry_corners(lattice, held), lattice.hub,
+                                           self._clear_steps(lattice, held_slew),
+                                           self.budget.lattice.rerun_nodes, cancelled)
+            if region is None and cancelled():
                 raise PlanCancelled
+            self._regions[key] = region
+        region = self._regions[key]
+        if region is None:
             return None
         region = region[self._classify(lattice, region, other_slew)]
         if not region.size:
             return None
-        ends = [lattice.nearest(held), lattice.nearest(other)]
-        index = (region[:, None] // lattice.strides) % lattice.shape
-        gap = sum(np.abs(index - (end // lattice.strides) % lattice.shape).sum(axis=1)
-                  for end in ends)
+        index = lattice.indices(region)
+        gap = sum(np.abs(index - lattice.indices(lattice.nearest(end))).sum(axis=1)
+                  for end in (held, other))
         carriers = region[np.argsort(gap, kind="stable")[:CARRIER_CANDIDATES]]
         turns = max(2, math.ceil(abs(other_slew - held_slew)
                                  / math.radians(self.budget.lattice.step_deg / 2.0)) + 1)
@@ -1215,8 +1223,10 @@ class LatticePath:
         step's samples on the joint it moves and how far: every leg of that step with those
         joints' indices crosses the same (:meth:`.PlanarLattice.search`)."""
         samples = self.collision.plane_samples(leg[0], leg[1], self.check.check_step)
+        planar = planar_points(self.boom, samples)          # (once for every pair)
         crossing = [(j - i, k) for k, (i, j) in enumerate(self.collision.arm_pairs())
-                    if self.collision.crossing_depth(samples, pairs=np.array([k])).any()]
+                    if self.collision.crossing_depth(samples, planar=planar,
+                                                     pairs=np.array([k])).any()]
         if not crossing:
             return None
         i, j = self.collision.arm_pairs()[min(crossing)[1]]

@@ -380,12 +380,12 @@ def test_a_family_of_legs_blocked_again_and_again_is_left_out_at_once(lattice):
             if abs(leg[1] - leg[0]) != arm1]
     a, b = legs[len(legs) // 2]
     joints = tuple(range(1, len(lattice.shape)))
-    index = (a // lattice.strides) % lattice.shape
+    index = lattice.indices(a)
 
     def in_family(leg):
         at, to = leg
-        return to - at == b - a and all((at // lattice.strides[j]) % lattice.shape[j]
-                                        == index[j] for j in joints)
+        return to - at == b - a and (lattice.indices(at)[list(joints)]
+                                     == index[list(joints)]).all()
 
     def searched(held_by, blocked):
         calls = []
@@ -407,8 +407,8 @@ def test_a_family_of_legs_blocked_again_and_again_is_left_out_at_once(lattice):
     # others): found so after FAMILY_BLOCKED_LEGS blocked legs; without being told, only after
     # repairs that creep through it one node at a time.
     d = int(np.flatnonzero(np.abs(b - a) == lattice.strides)[0])
-    wall = lambda leg: leg[1] - leg[0] == b - a and (  # noqa: E731
-        (leg[0] // lattice.strides[d]) % lattice.shape[d] == index[d])
+    wall = lambda leg: (leg[1] - leg[0] == b - a  # noqa: E731
+                        and lattice.indices(leg[0])[d] == index[d])
     assert searched(lambda leg: (d,) if wall(leg) else None, wall) == (None, FAMILY_BLOCKED_LEGS)
     untold, creeping = searched(None, wall)
     assert untold is None and creeping > 10
@@ -417,8 +417,9 @@ def test_a_family_of_legs_blocked_again_and_again_is_left_out_at_once(lattice):
 def test_the_nodes_alike_at_some_joints_are_all_nodes_with_those_indices(lattice):
     node = int(lattice.hub)
     alike = lattice.alike(node, (1, 3))
-    index = (alike[:, None] // lattice.strides) % lattice.shape
-    hub = (node // lattice.strides) % lattice.shape
+    index = lattice.indices(alike)
+    hub = np.array([(node // stride) % size
+                    for stride, size in zip(lattice.strides, lattice.shape)])
     assert (index[:, [1, 3]] == hub[[1, 3]]).all()
     assert alike.size == lattice.size // (lattice.shape[1] * lattice.shape[3])
     assert np.unique(alike).size == alike.size and node in alike
